@@ -1,0 +1,408 @@
+"""Model parameters: frozen, validated dataclasses with units in every name.
+
+Units follow MODEL.md: lengths in micrometres (um), moduli in kPa, so forces
+come out in nN and energies in fJ.
+
+Every parameter has a dotted name used by the CLI (``--set``) and by TOML
+configuration files, e.g. ``nucleus.youngs_modulus_kPa`` or ``mesh.size_um``.
+Validation happens at construction: a value that makes no sense raises
+:class:`ParameterError` (a ``ValueError``) or :class:`ParameterTypeError`
+(a ``TypeError``) naming the parameter, its value and the allowed range,
+before anything is meshed or solved.
+
+Example
+-------
+>>> p = Parameters().with_values({"nucleus.youngs_modulus_kPa": "50"})
+>>> p.nucleus.youngs_modulus_kPa
+50.0
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, Mapping
+
+__all__ = [
+    "ParameterError",
+    "ParameterTypeError",
+    "Nucleus",
+    "Actin",
+    "MeshSettings",
+    "SolverSettings",
+    "Parameters",
+    "load_parameters",
+    "lame_parameters",
+]
+
+METHODS = ("coupled", "segregated")
+
+
+class ParameterError(ValueError):
+    """A parameter value outside its allowed range."""
+
+
+class ParameterTypeError(TypeError):
+    """A parameter value of the wrong type (e.g. a string where a number belongs)."""
+
+
+# --------------------------------------------------------------------------- checks
+def _number(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterTypeError(
+            f"{name} must be a number, got {value!r} ({type(value).__name__})"
+        )
+    value = float(value)
+    if not math.isfinite(value):
+        raise ParameterError(f"{name} must be finite, got {value!r}")
+    return value
+
+
+def _integer(name: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        if isinstance(value, float) and value.is_integer():
+            return int(value)
+        raise ParameterTypeError(
+            f"{name} must be an integer, got {value!r} ({type(value).__name__})"
+        )
+    return int(value)
+
+
+def _positive(name: str, value: Any) -> float:
+    value = _number(name, value)
+    if not value > 0.0:
+        raise ParameterError(f"{name} = {value!r} is not allowed: it must be > 0")
+    return value
+
+
+def _poisson(name: str, value: Any) -> float:
+    value = _number(name, value)
+    if not -1.0 < value < 0.5:
+        raise ParameterError(
+            f"{name} = {value!r} is not allowed: it must lie in (-1, 0.5) "
+            "(open interval; 0.5 is incompressible and not supported)"
+        )
+    return value
+
+
+def _in_range(name: str, value: float, low: float, high: float) -> float:
+    if not low <= value <= high:
+        raise ParameterError(f"{name} = {value!r} is not allowed: it must lie in [{low}, {high}]")
+    return value
+
+
+def _set(obj: Any, name: str, value: Any) -> None:
+    object.__setattr__(obj, name, value)
+
+
+def lame_parameters(youngs_modulus_kPa: float, poisson_ratio: float) -> tuple[float, float]:
+    """Lamé constants (mu, lambda) in kPa from E (kPa) and nu.
+
+    mu = E / (2 (1 + nu)),  lambda = E nu / ((1 + nu)(1 - 2 nu))  (MODEL.md).
+    """
+    mu = youngs_modulus_kPa / (2.0 * (1.0 + poisson_ratio))
+    lmbda = youngs_modulus_kPa * poisson_ratio / ((1.0 + poisson_ratio) * (1.0 - 2.0 * poisson_ratio))
+    return mu, lmbda
+
+
+# --------------------------------------------------------------------------- bodies
+@dataclass(frozen=True)
+class Nucleus:
+    """The nuclear shell: a hollow sphere of compressible neo-Hookean material.
+
+    Defaults are the paper's geometry and its best-fit moduli (E_s ~ 60 kPa,
+    nu_s ~ 0.3).
+    """
+
+    inner_radius_um: float = 2.7
+    outer_radius_um: float = 2.8
+    youngs_modulus_kPa: float = 60.0
+    poisson_ratio: float = 0.3
+
+    def __post_init__(self) -> None:
+        p = "nucleus."
+        _set(self, "inner_radius_um", _positive(p + "inner_radius_um", self.inner_radius_um))
+        _set(self, "outer_radius_um", _positive(p + "outer_radius_um", self.outer_radius_um))
+        if not self.inner_radius_um < self.outer_radius_um:
+            raise ParameterError(
+                f"nucleus.inner_radius_um = {self.inner_radius_um!r} must be smaller than "
+                f"nucleus.outer_radius_um = {self.outer_radius_um!r}"
+            )
+        _set(self, "youngs_modulus_kPa", _positive(p + "youngs_modulus_kPa", self.youngs_modulus_kPa))
+        _set(self, "poisson_ratio", _poisson(p + "poisson_ratio", self.poisson_ratio))
+
+    @property
+    def shell_thickness_um(self) -> float:
+        return self.outer_radius_um - self.inner_radius_um
+
+
+@dataclass(frozen=True)
+class Actin:
+    """The polymerised actin layer: a hollow cylinder (tube).
+
+    The tube runs along z from its free edge (z = 0) to its base on the bead
+    (z = length_um), as in the paper's supplement (base at z = 12 um).
+    """
+
+    inner_radius_um: float = 1.0
+    thickness_um: float = 0.75
+    length_um: float = 12.0
+    youngs_modulus_kPa: float = 10.0
+    poisson_ratio: float = 0.4
+
+    def __post_init__(self) -> None:
+        p = "actin."
+        _set(self, "inner_radius_um", _positive(p + "inner_radius_um", self.inner_radius_um))
+        _set(self, "thickness_um", _positive(p + "thickness_um", self.thickness_um))
+        _set(self, "length_um", _positive(p + "length_um", self.length_um))
+        _set(self, "youngs_modulus_kPa", _positive(p + "youngs_modulus_kPa", self.youngs_modulus_kPa))
+        _set(self, "poisson_ratio", _poisson(p + "poisson_ratio", self.poisson_ratio))
+
+    @property
+    def outer_radius_um(self) -> float:
+        return self.inner_radius_um + self.thickness_um
+
+    @property
+    def base_area_um2(self) -> float:
+        """Area of the ring on which the tube rests on the bead, pi (R_o^2 - R_i^2)."""
+        return math.pi * (self.outer_radius_um**2 - self.inner_radius_um**2)
+
+
+# --------------------------------------------------------------------------- numerics
+@dataclass(frozen=True)
+class MeshSettings:
+    """Mesh resolution: one size plus the number of elements through each wall.
+
+    Elements are 9-node (bi-quadratic) quadrilaterals. ``size_um`` is the target
+    element length along the surfaces (the nucleus's arc and the tube's length);
+    refining means lowering it. The tube is graded: ``size_um`` holds within
+    the middle where the nucleus sits, elements grow by ``actin_grading`` per
+    element towards the ends.
+    """
+
+    size_um: float = 0.2
+    nucleus_wall_elements: int = 2
+    actin_wall_elements: int = 4
+    actin_grading: float = 1.15
+    actin_rounded_free_edge: bool = False
+
+    def __post_init__(self) -> None:
+        p = "mesh."
+        _set(self, "size_um", _positive(p + "size_um", self.size_um))
+        for name in ("nucleus_wall_elements", "actin_wall_elements"):
+            value = _integer(p + name, getattr(self, name))
+            if value < 1:
+                raise ParameterError(f"{p}{name} = {value!r} is not allowed: it must be >= 1")
+            _set(self, name, value)
+        grading = _number(p + "actin_grading", self.actin_grading)
+        _set(self, "actin_grading", _in_range(p + "actin_grading", grading, 1.0, 2.0))
+        if not isinstance(self.actin_rounded_free_edge, bool):
+            raise ParameterTypeError(
+                f"{p}actin_rounded_free_edge must be true or false, got {self.actin_rounded_free_edge!r}"
+            )
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Newton-Raphson with a line search on the energy, and load stepping.
+
+    Convergence: the norm of the free residual (nN) below
+    ``residual_tolerance`` times the norm of the first residual of the step
+    (plus ``absolute_tolerance_nN``), and the Newton increment below
+    ``increment_tolerance_um``.
+    """
+
+    residual_tolerance: float = 1e-8
+    absolute_tolerance_nN: float = 1e-9
+    increment_tolerance_um: float = 1e-8
+    max_newton_iterations: int = 40
+    initial_steps: int = 8
+    min_step_fraction: float = 1e-4
+    max_step_fraction: float = 0.25
+
+    def __post_init__(self) -> None:
+        p = "solver."
+        for name in ("residual_tolerance", "absolute_tolerance_nN", "increment_tolerance_um"):
+            _set(self, name, _positive(p + name, getattr(self, name)))
+        for name in ("max_newton_iterations", "initial_steps"):
+            value = _integer(p + name, getattr(self, name))
+            if value < 1:
+                raise ParameterError(f"{p}{name} = {value!r} is not allowed: it must be >= 1")
+            _set(self, name, value)
+        for name in ("min_step_fraction", "max_step_fraction"):
+            value = _positive(p + name, getattr(self, name))
+            _set(self, name, _in_range(p + name, value, 0.0, 1.0))
+        if self.min_step_fraction > self.max_step_fraction:
+            raise ParameterError(
+                f"solver.min_step_fraction = {self.min_step_fraction!r} must not exceed "
+                f"solver.max_step_fraction = {self.max_step_fraction!r}"
+            )
+
+
+# --------------------------------------------------------------------------- all
+_SECTIONS = ("nucleus", "actin", "mesh", "solver")
+_TOP_LEVEL = ("method",)
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """Everything a run needs: bodies, mesh, solver, and the method.
+
+    ``method`` is ``"coupled"`` (the exact two-body contact solve) or
+    ``"segregated"`` (the paper's contact-ellipsoid approximation).
+    """
+
+    nucleus: Nucleus = field(default_factory=Nucleus)
+    actin: Actin = field(default_factory=Actin)
+    mesh: MeshSettings = field(default_factory=MeshSettings)
+    solver: SolverSettings = field(default_factory=SolverSettings)
+    method: str = "coupled"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.method, str):
+            raise ParameterTypeError(f"method must be a string, got {self.method!r}")
+        if self.method not in METHODS:
+            raise ParameterError(f"method = {self.method!r} is not allowed: it must be one of {METHODS}")
+        if self.actin.length_um <= 2.0 * self.nucleus.outer_radius_um:
+            raise ParameterError(
+                f"actin.length_um = {self.actin.length_um!r} is too short: the tube must be longer "
+                f"than the nucleus's diameter 2 x nucleus.outer_radius_um = "
+                f"{2.0 * self.nucleus.outer_radius_um!r} um to engulf it"
+            )
+        if self.actin.inner_radius_um >= self.nucleus.outer_radius_um:
+            raise ParameterError(
+                f"actin.inner_radius_um = {self.actin.inner_radius_um!r} must be smaller than "
+                f"nucleus.outer_radius_um = {self.nucleus.outer_radius_um!r}: otherwise the tube "
+                "does not touch the nucleus and there is nothing to compute"
+            )
+
+    # ------------------------------------------------------------ dict / dotted names
+    def to_dict(self) -> dict[str, Any]:
+        """Nested plain dict (sections -> name -> value), JSON/TOML ready."""
+        out: dict[str, Any] = {name: getattr(self, name) for name in _TOP_LEVEL}
+        for section in _SECTIONS:
+            out[section] = dataclasses.asdict(getattr(self, section))
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "Parameters":
+        """Build from a nested dict; unknown names are errors."""
+        return cls().with_values(_flatten(data))
+
+    @staticmethod
+    def names() -> list[str]:
+        """All dotted parameter names."""
+        out = list(_TOP_LEVEL)
+        for section in _SECTIONS:
+            out += [f"{section}.{f.name}" for f in fields(_SECTION_TYPES[section])]
+        return out
+
+    def get(self, name: str) -> Any:
+        """Value of a dotted parameter name."""
+        section, _, key = name.rpartition(".")
+        _check_name(name)
+        return getattr(getattr(self, section), key) if section else getattr(self, key)
+
+    def with_values(self, values: Mapping[str, Any]) -> "Parameters":
+        """A copy with some dotted parameters replaced.
+
+        String values (from the command line) are parsed to the field's type;
+        everything is validated as at construction.
+        """
+        sections = {s: dataclasses.asdict(getattr(self, s)) for s in _SECTIONS}
+        top = {name: getattr(self, name) for name in _TOP_LEVEL}
+        for name, value in values.items():
+            _check_name(name)
+            section, _, key = name.rpartition(".")
+            if section:
+                current = sections[section][key]
+                sections[section][key] = _parse_like(name, value, current)
+            else:
+                top[key] = value
+        built = {s: _SECTION_TYPES[s](**sections[s]) for s in _SECTIONS}
+        return Parameters(**built, **top)
+
+    # ------------------------------------------------------------ TOML
+    def to_toml(self) -> str:
+        """TOML text that :func:`load_parameters` reads back to an equal object."""
+        data = self.to_dict()
+        lines = [f"{name} = {_toml_value(data[name])}" for name in _TOP_LEVEL]
+        for section in _SECTIONS:
+            lines.append("")
+            lines.append(f"[{section}]")
+            lines += [f"{k} = {_toml_value(v)}" for k, v in data[section].items()]
+        return "\n".join(lines) + "\n"
+
+    def save_toml(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.write_text(self.to_toml())
+        return path
+
+
+_SECTION_TYPES = {"nucleus": Nucleus, "actin": Actin, "mesh": MeshSettings, "solver": SolverSettings}
+
+
+def _check_name(name: str) -> None:
+    if name not in Parameters.names():
+        raise ParameterError(
+            f"unknown parameter {name!r}; known parameters: {', '.join(Parameters.names())}"
+        )
+
+
+def _flatten(data: Mapping[str, Any]) -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in data.items():
+        if isinstance(value, Mapping):
+            if key not in _SECTIONS:
+                raise ParameterError(f"unknown section [{key}]; known sections: {', '.join(_SECTIONS)}")
+            for sub, subvalue in value.items():
+                flat[f"{key}.{sub}"] = subvalue
+        else:
+            flat[key] = value
+    return flat
+
+
+def _parse_like(name: str, value: Any, current: Any) -> Any:
+    """Parse a command-line string to the type of the current value."""
+    if not isinstance(value, str):
+        return value
+    text = value.strip()
+    if isinstance(current, bool):
+        if text.lower() in ("true", "yes", "1", "on"):
+            return True
+        if text.lower() in ("false", "no", "0", "off"):
+            return False
+        raise ParameterTypeError(f"{name} must be true or false, got {value!r}")
+    if isinstance(current, (int, float)):
+        try:
+            number = float(text)
+        except ValueError:
+            raise ParameterTypeError(f"{name} must be a number, got {value!r}") from None
+        return int(number) if isinstance(current, int) and number.is_integer() else number
+    return text
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    raise TypeError(f"cannot write {value!r} to TOML")
+
+
+def load_parameters(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Parameters:
+    """Read a TOML file (any subset of the parameters) and apply overrides."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ParameterError(f"configuration file {str(path)!r} does not exist") from None
+    except tomllib.TOMLDecodeError as error:
+        raise ParameterError(f"configuration file {str(path)!r} is not valid TOML: {error}") from None
+    params = Parameters.from_dict(data)
+    return params.with_values(overrides) if overrides else params

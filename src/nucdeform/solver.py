@@ -1,0 +1,356 @@
+"""Energy minimisation by Newton's method with a line search, and load stepping.
+
+The state x (um) stacks the displacements of all bodies. The total potential
+
+    E(x) = sum_bodies W_b(x_b) + sum_terms Pi_t(x)      (fJ)
+
+(terms: pressure potentials, contact) is minimised over the free degrees of
+freedom with the prescribed ones held at their values, subject to optional
+linear constraints ``c . x = value`` (enforced exactly with Lagrange
+multipliers; their multipliers are the constraint forces, nN).
+
+One load step (load factor t -> t + dt):
+
+1. *Predictor.* Prescribed values and loads move to t + dt; the free dofs
+   follow the tangent: K_ff dx_f = -(g_f + K_fp dx_p).
+2. *Newton.* K_ff dx_f = -g_f, then a backtracking line search on E along
+   dx: the first alpha in 1, 1/2, 1/4, ... with det F > 0 everywhere and
+   E(x + alpha dx) <= E(x) + 1e-4 alpha g.dx (Armijo). A trial point with
+   det F <= 0 anywhere has E = +inf and is rejected, so no NaN is ever
+   produced.
+3. *Convergence:* ||g_f|| <= rtol * ||f_int|| + atol, with f_int the
+   bodies' internal forces (the force scale of the problem, nN).
+
+A step whose predictor is inadmissible, whose line search fails or whose
+Newton iterations run out is cut in half and retried, down to
+``min_step_fraction``; after a converged step the next step grows by 1.5
+(at most ``max_step_fraction``). A path that cannot be completed returns a
+:class:`SolveResult` with ``converged = False`` and a message saying at which
+load factor, iteration and residual it stopped.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Protocol, Sequence
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .bodies import ElasticBody
+from .parameters import SolverSettings
+
+__all__ = ["Assembly", "Problem", "LinearConstraint", "SolveResult", "solve", "newton"]
+
+log = logging.getLogger(__name__)
+
+
+class Term(Protocol):
+    """An energy term acting on some bodies (pressure potential, contact...)."""
+
+    bodies: tuple[ElasticBody, ...]
+
+    def energy(self, *u: np.ndarray) -> float: ...
+
+    def gradient(self, *u: np.ndarray) -> list[np.ndarray]: ...
+
+    def hessian(self, *u: np.ndarray) -> list[list[sp.spmatrix]]: ...
+
+
+class Assembly:
+    """Bodies stacked into one state vector, plus energy terms coupling them."""
+
+    def __init__(self, bodies: Sequence[ElasticBody], terms: Sequence[Term] = ()):
+        self.bodies = list(bodies)
+        self.terms = list(terms)
+        sizes = [b.ndof for b in self.bodies]
+        self.offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
+        self.ndof = int(self.offsets[-1])
+
+    def index(self, body: ElasticBody) -> int:
+        for i, b in enumerate(self.bodies):
+            if b is body:
+                return i
+        raise KeyError(f"body {body.mesh.name!r} is not part of this assembly")
+
+    def slice(self, body: ElasticBody) -> slice:
+        i = self.index(body)
+        return slice(self.offsets[i], self.offsets[i + 1])
+
+    def split(self, x: np.ndarray) -> list[np.ndarray]:
+        return [x[self.offsets[i]:self.offsets[i + 1]] for i in range(len(self.bodies))]
+
+    def _args(self, term: Term, x: np.ndarray) -> list[np.ndarray]:
+        return [x[self.slice(b)] for b in term.bodies]
+
+    def body_energies(self, x: np.ndarray) -> list[float]:
+        return [b.energy(u) for b, u in zip(self.bodies, self.split(x))]
+
+    def energy(self, x: np.ndarray) -> float:
+        total = sum(self.body_energies(x))
+        if not np.isfinite(total):
+            return np.inf
+        return float(total + sum(t.energy(*self._args(t, x)) for t in self.terms))
+
+    def internal_force(self, x: np.ndarray) -> np.ndarray:
+        return np.concatenate([b.gradient(u) for b, u in zip(self.bodies, self.split(x))])
+
+    def gradient(self, x: np.ndarray) -> np.ndarray:
+        g = self.internal_force(x)
+        for t in self.terms:
+            for b, gb in zip(t.bodies, t.gradient(*self._args(t, x))):
+                g[self.slice(b)] += gb
+        return g
+
+    def hessian(self, x: np.ndarray) -> sp.csr_matrix:
+        K = sp.block_diag([b.hessian(u) for b, u in zip(self.bodies, self.split(x))], format="csr")
+        for t in self.terms:
+            blocks = t.hessian(*self._args(t, x))
+            idx = [self.index(b) for b in t.bodies]
+            for bi, row in zip(idx, blocks):
+                for bj, block in zip(idx, row):
+                    K = K + _embed(block, self.offsets[bi], self.offsets[bj], self.ndof)
+        return K.tocsr()
+
+    def admissible(self, x: np.ndarray) -> bool:
+        return all(b.min_jacobian(u) > 0 for b, u in zip(self.bodies, self.split(x)))
+
+
+def _embed(block: sp.spmatrix, row0: int, col0: int, n: int) -> sp.csr_matrix:
+    block = block.tocoo()
+    return sp.csr_matrix((block.data, (block.row + row0, block.col + col0)), shape=(n, n))
+
+
+@dataclass
+class LinearConstraint:
+    """sum_i weights_i x[dofs_i] = value(t); its multiplier is the constraint force (nN)."""
+
+    name: str
+    dofs: np.ndarray
+    weights: np.ndarray
+    value: Callable[[float], float] = lambda t: 0.0
+
+
+@dataclass
+class Problem:
+    """What to minimise and under which conditions, as functions of the load factor t.
+
+    ``set_load(t)`` updates loads and growth inside the assembly's bodies and
+    terms; ``prescribed(t)`` returns the values of ``fixed_dofs``.
+    """
+
+    assembly: Assembly
+    fixed_dofs: np.ndarray
+    prescribed: Callable[[float], np.ndarray]
+    set_load: Callable[[float], None] = lambda t: None
+    constraints: list[LinearConstraint] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.fixed_dofs = np.asarray(self.fixed_dofs, dtype=int)
+        mask = np.ones(self.assembly.ndof, dtype=bool)
+        mask[self.fixed_dofs] = False
+        self.free_dofs = np.flatnonzero(mask)
+
+    def constraint_matrix(self) -> sp.csr_matrix:
+        """Constraints restricted to the free dofs, shape (m, n_free)."""
+        position = -np.ones(self.assembly.ndof, dtype=int)
+        position[self.free_dofs] = np.arange(len(self.free_dofs))
+        rows, cols, vals = [], [], []
+        for k, c in enumerate(self.constraints):
+            p = position[c.dofs]
+            if np.any(p < 0):
+                raise ValueError(f"constraint {c.name!r} acts on a prescribed dof")
+            rows += [k] * len(p)
+            cols += list(p)
+            vals += list(c.weights)
+        return sp.csr_matrix((vals, (rows, cols)), shape=(len(self.constraints), len(self.free_dofs)))
+
+
+@dataclass
+class SolveResult:
+    """Outcome of a load path. ``x`` is the last converged state (um)."""
+
+    converged: bool
+    message: str
+    x: np.ndarray
+    load_factor: float
+    load_factors: list[float] = field(default_factory=list)
+    newton_iterations: list[int] = field(default_factory=list)
+    residual_history: list[list[float]] = field(default_factory=list)
+    step_cuts: int = 0
+    wall_time_s: float = 0.0
+    dofs: int = 0
+    multipliers_nN: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def steps(self) -> int:
+        return len(self.load_factors)
+
+    @property
+    def total_newton_iterations(self) -> int:
+        return int(sum(self.newton_iterations))
+
+    def summary(self) -> dict:
+        return {
+            "converged": self.converged,
+            "message": self.message,
+            "steps": self.steps,
+            "step_cuts": self.step_cuts,
+            "newton_iterations": self.total_newton_iterations,
+            "newton_iterations_per_step": list(self.newton_iterations),
+            "wall_time_s": round(self.wall_time_s, 3),
+            "dofs": self.dofs,
+        }
+
+
+class StepFailure(Exception):
+    """A load step that did not converge (the step is cut and retried)."""
+
+
+@dataclass
+class _Newton:
+    x: np.ndarray
+    iterations: int
+    residuals: list[float]
+    multipliers: np.ndarray
+
+
+def _solve_saddle(K_ff: sp.spmatrix, rhs: np.ndarray, C: sp.spmatrix | None, c_rhs: np.ndarray | None):
+    """Solve [K C^T; C 0] [dx; lam] = [rhs; c_rhs] (plain K dx = rhs without constraints)."""
+    if C is None or C.shape[0] == 0:
+        lu = spla.splu(K_ff.tocsc())
+        return lu.solve(rhs), np.zeros(0)
+    m = C.shape[0]
+    A = sp.bmat([[K_ff, C.T], [C, None]], format="csc")
+    sol = spla.splu(A).solve(np.concatenate([rhs, c_rhs]))
+    return sol[:-m], sol[-m:]
+
+
+def newton(problem: Problem, x: np.ndarray, settings: SolverSettings, t: float) -> _Newton:
+    """Newton iterations with line search at fixed load factor; raises StepFailure."""
+    asm, free = problem.assembly, problem.free_dofs
+    C = problem.constraint_matrix() if problem.constraints else None
+    residuals: list[float] = []
+    energy = asm.energy(x)
+    multipliers = np.zeros(len(problem.constraints))
+    for iteration in range(settings.max_newton_iterations + 1):
+        g = asm.gradient(x)
+        g_free = g[free]
+        if C is not None:
+            # multipliers by least squares: the constrained residual is g_f - C^T lam
+            multipliers = spla.lsqr(C.T, g_free, atol=1e-14, btol=1e-14)[0]
+            g_free = g_free - C.T @ multipliers
+        norm = float(np.linalg.norm(g_free))
+        residuals.append(norm)
+        scale = float(np.linalg.norm(asm.internal_force(x)))
+        if norm <= settings.residual_tolerance * scale + settings.absolute_tolerance_nN:
+            return _Newton(x, iteration, residuals, multipliers)
+        if iteration == settings.max_newton_iterations:
+            break
+        K = asm.hessian(x)[free][:, free]
+        try:
+            dx_free, _ = _solve_saddle(K, -g_free, C, np.zeros(C.shape[0]) if C is not None else None)
+        except RuntimeError as error:  # singular factorisation
+            raise StepFailure(f"t = {t:.6g}, iteration {iteration}: singular tangent ({error})") from None
+        slope = float(g_free @ dx_free)
+        if slope > 0:  # tangent not positive definite here: go downhill instead
+            dx_free, slope = -dx_free, -slope
+        dx = np.zeros_like(x)
+        dx[free] = dx_free
+        alpha, accepted = 1.0, False
+        while alpha >= 1e-8:
+            trial = x + alpha * dx
+            e_trial = asm.energy(trial)
+            tolerance = 1e-12 * max(abs(energy), 1e-30)
+            if np.isfinite(e_trial) and e_trial <= energy + 1e-4 * alpha * slope + tolerance:
+                accepted = True
+                break
+            alpha *= 0.5
+        if not accepted:
+            # energy differences at round-off: accept the full step if the residual drops
+            trial = x + dx
+            if asm.admissible(trial):
+                g_trial = asm.gradient(trial)[free]
+                if C is not None:
+                    g_trial = g_trial - C.T @ spla.lsqr(C.T, g_trial, atol=1e-14, btol=1e-14)[0]
+                if np.linalg.norm(g_trial) < norm:
+                    accepted, e_trial = True, asm.energy(trial)
+        if not accepted:
+            raise StepFailure(
+                f"t = {t:.6g}, iteration {iteration}: line search failed (residual {norm:.3e} nN)"
+            )
+        x, energy = trial, e_trial
+    raise StepFailure(
+        f"t = {t:.6g}: no convergence in {settings.max_newton_iterations} Newton iterations "
+        f"(residual {residuals[-1]:.3e} nN)"
+    )
+
+
+def _predict(problem: Problem, x: np.ndarray, t_new: float) -> np.ndarray:
+    """Tangent predictor: prescribed values and loads at t_new, free dofs follow linearly."""
+    asm, free, fixed = problem.assembly, problem.free_dofs, problem.fixed_dofs
+    K = asm.hessian(x)
+    problem.set_load(t_new)
+    g = asm.gradient(x)
+    dx = np.zeros_like(x)
+    dx[fixed] = problem.prescribed(t_new) - x[fixed]
+    rhs = -(g[free] + K[free][:, fixed] @ dx[fixed])
+    C = problem.constraint_matrix() if problem.constraints else None
+    c_rhs = None
+    if C is not None:
+        c_rhs = np.array([c.value(t_new) - float(c.weights @ x[c.dofs]) for c in problem.constraints])
+    dx[free], _ = _solve_saddle(K[free][:, free], rhs, C, c_rhs)
+    return x + dx
+
+
+def solve(problem: Problem, settings: SolverSettings, x0: np.ndarray | None = None,
+          on_step: Callable[[float, np.ndarray], None] | None = None) -> SolveResult:
+    """Follow the load factor t from 0 to 1 with adaptive steps."""
+    start = time.perf_counter()
+    asm = problem.assembly
+    x = np.zeros(asm.ndof) if x0 is None else np.array(x0, dtype=float)
+    problem.set_load(0.0)
+    x[problem.fixed_dofs] = problem.prescribed(0.0)
+    result = SolveResult(False, "", x.copy(), 0.0, dofs=asm.ndof)
+
+    def finish(converged: bool, message: str) -> SolveResult:
+        result.converged, result.message = converged, message
+        result.wall_time_s = time.perf_counter() - start
+        return result
+
+    try:
+        first = newton(problem, x, settings, 0.0)
+    except StepFailure as failure:
+        return finish(False, f"initial state: {failure}")
+    x = first.x
+    t, dt = 0.0, min(1.0 / settings.initial_steps, settings.max_step_fraction)
+    while t < 1.0 - 1e-12:
+        t_new = min(1.0, t + dt)
+        try:
+            trial = _predict(problem, x, t_new)
+            if not asm.admissible(trial):
+                raise StepFailure(f"t = {t_new:.6g}: predictor inverts an element (det F <= 0)")
+            step = newton(problem, trial, settings, t_new)
+        except (StepFailure, RuntimeError) as failure:
+            result.step_cuts += 1
+            log.info("step to t = %.6g failed (%s); cutting", t_new, failure)
+            dt *= 0.5
+            problem.set_load(t)
+            if dt < settings.min_step_fraction:
+                return finish(False, f"stopped at load factor {t:.6g}: {failure}; "
+                                     f"step below solver.min_step_fraction = {settings.min_step_fraction}")
+            continue
+        x, t = step.x, t_new
+        result.x, result.load_factor = x.copy(), t
+        result.load_factors.append(t)
+        result.newton_iterations.append(step.iterations)
+        result.residual_history.append(step.residuals)
+        result.multipliers_nN = {c.name: float(m) for c, m in zip(problem.constraints, step.multipliers)}
+        log.debug("t = %.6g converged in %d iterations", t, step.iterations)
+        if on_step is not None:
+            on_step(t, x)
+        dt = min(1.5 * dt, settings.max_step_fraction)
+    return finish(True, f"converged in {result.steps} steps, {result.total_newton_iterations} Newton iterations")

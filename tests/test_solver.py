@@ -1,0 +1,28 @@
+"""The solver: step cutting, the det F guard, honest failure."""
+import numpy as np
+
+from nucdeform.parameters import SolverSettings
+from setups import pressurised_sphere
+
+
+def test_load_past_the_pressure_maximum_fails_honestly():
+    # the thin shell's pressure has a maximum near 0.91 kPa: 1.5 kPa has no equilibrium
+    body, result = pressurised_sphere(2.7, 2.8, 60.0, 0.3, 1.5, "inside", size_um=0.4, wall_elements=1)
+    assert not result.converged
+    assert "stopped at load factor" in result.message
+    assert 0.45 < result.load_factor < 0.7  # 0.91 / 1.5 = 0.61
+    assert result.step_cuts > 0
+    assert np.all(np.isfinite(result.x))
+
+
+def test_result_records_steps_iterations_and_residuals():
+    body, result = pressurised_sphere(2.7, 2.8, 60.0, 0.3, 0.5, "inside", size_um=0.4, wall_elements=1, steps=4)
+    assert result.converged
+    assert result.load_factors[-1] == 1.0
+    assert len(result.newton_iterations) == result.steps == len(result.residual_history)
+    assert result.dofs == body.ndof
+    summary = result.summary()
+    assert summary["newton_iterations"] == sum(result.newton_iterations)
+    # quadratic convergence at the end of each step
+    last = result.residual_history[-1]
+    assert last[-1] < 1e-6 * last[0] or len(last) == 1
