@@ -32,6 +32,7 @@ __all__ = [
     "Nucleus",
     "Actin",
     "MeshSettings",
+    "ContactSettings",
     "SolverSettings",
     "Parameters",
     "load_parameters",
@@ -210,14 +211,12 @@ class SolverSettings:
     """Newton-Raphson with a line search on the energy, and load stepping.
 
     Convergence: the norm of the free residual (nN) below
-    ``residual_tolerance`` times the norm of the first residual of the step
-    (plus ``absolute_tolerance_nN``), and the Newton increment below
-    ``increment_tolerance_um``.
+    ``residual_tolerance`` times the norm of the bodies' internal forces, plus
+    ``absolute_tolerance_nN``.
     """
 
     residual_tolerance: float = 1e-8
     absolute_tolerance_nN: float = 1e-9
-    increment_tolerance_um: float = 1e-8
     max_newton_iterations: int = 40
     initial_steps: int = 8
     min_step_fraction: float = 1e-4
@@ -225,7 +224,7 @@ class SolverSettings:
 
     def __post_init__(self) -> None:
         p = "solver."
-        for name in ("residual_tolerance", "absolute_tolerance_nN", "increment_tolerance_um"):
+        for name in ("residual_tolerance", "absolute_tolerance_nN"):
             _set(self, name, _positive(p + name, getattr(self, name)))
         for name in ("max_newton_iterations", "initial_steps"):
             value = _integer(p + name, getattr(self, name))
@@ -242,8 +241,28 @@ class SolverSettings:
             )
 
 
+@dataclass(frozen=True)
+class ContactSettings:
+    """Frictionless penalty contact (see :mod:`nucdeform.contact`).
+
+    ``penalty_kPa_per_um``: contact pressure per unit penetration; the
+    penetration is pressure / penalty (at 1e4 kPa/um, 1 nm per 10 kPa).
+    ``growth_clearance_um``: the radial gap between the nucleus and the tube's
+    inner surface in the stress-free state the tube is meshed in, before its
+    growth to the true radius (the "shrink-fit" path).
+    """
+
+    penalty_kPa_per_um: float = 1.0e4
+    growth_clearance_um: float = 0.05
+
+    def __post_init__(self) -> None:
+        p = "contact."
+        _set(self, "penalty_kPa_per_um", _positive(p + "penalty_kPa_per_um", self.penalty_kPa_per_um))
+        _set(self, "growth_clearance_um", _positive(p + "growth_clearance_um", self.growth_clearance_um))
+
+
 # --------------------------------------------------------------------------- all
-_SECTIONS = ("nucleus", "actin", "mesh", "solver")
+_SECTIONS = ("nucleus", "actin", "mesh", "contact", "solver")
 _TOP_LEVEL = ("method",)
 
 
@@ -258,6 +277,7 @@ class Parameters:
     nucleus: Nucleus = field(default_factory=Nucleus)
     actin: Actin = field(default_factory=Actin)
     mesh: MeshSettings = field(default_factory=MeshSettings)
+    contact: ContactSettings = field(default_factory=ContactSettings)
     solver: SolverSettings = field(default_factory=SolverSettings)
     method: str = "coupled"
 
@@ -342,7 +362,8 @@ class Parameters:
         return path
 
 
-_SECTION_TYPES = {"nucleus": Nucleus, "actin": Actin, "mesh": MeshSettings, "solver": SolverSettings}
+_SECTION_TYPES = {"nucleus": Nucleus, "actin": Actin, "mesh": MeshSettings, "contact": ContactSettings,
+                  "solver": SolverSettings}
 
 
 def _check_name(name: str) -> None:

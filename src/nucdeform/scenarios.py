@@ -1,0 +1,121 @@
+"""Load paths that reach the model's states.
+
+Full engulfment by growth ("shrink-fit")
+----------------------------------------
+Pushing the hollow shell into the tube makes its front cap snap through
+(STACK.md), so the fully engulfed state is reached by growth instead. The
+tube is meshed with its inner radius at R_n + clearance (it clears the
+nucleus) and the same wall thickness; a growth map moves its stress-free
+state to the true one. A mesh point at radius R has the stress-free radius
+
+    rho_s(R) = R - s (R_n + clearance - R_i),   s: 0 -> 1 (the load factor),
+
+so F_g = diag(1, 1, rho_s / R) in (z, r, theta) and the tube's energy is
+int det(F_g) psi(F F_g^-1) dV, exactly the energy relative to the true
+stress-free tube at s = 1.
+
+Boundary conditions (physical configuration):
+- nucleus: u_r = 0 on the axis; held axially at the tube's mid-length by one
+  linear constraint, the mean axial displacement of its nodes = 0 (a Lagrange
+  multiplier: its value is the holding force, nN, the membrane's reaction);
+- tube: base (z = L, on the bead) clamped at its physical radius at every
+  step, u_z = 0 and r = rho_s(R); free edge and outer surface free;
+- contact between the nucleus's outer and the tube's inner surface
+  (:mod:`nucdeform.contact`).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .bodies import ElasticBody
+from .contact import PenaltyContact
+from .geometry import shell_mesh, tube_mesh
+from .materials import NeoHookean
+from .parameters import Parameters
+from .solver import Assembly, LinearConstraint, Problem, SolveResult, solve
+
+__all__ = ["EngulfmentModel", "build_full_engulfment", "solve_full_engulfment", "ConvergenceError"]
+
+log = logging.getLogger(__name__)
+
+
+class ConvergenceError(RuntimeError):
+    """A load path that could not be completed; the message says where and why."""
+
+
+@dataclass
+class EngulfmentModel:
+    """The two bodies, their contact, and the load path's problem."""
+
+    parameters: Parameters
+    nucleus: ElasticBody
+    actin: ElasticBody
+    contact: PenaltyContact
+    problem: Problem
+    centre_z_um: float
+    growth_shift_um: float
+
+    @property
+    def assembly(self) -> Assembly:
+        return self.problem.assembly
+
+
+def _tube_growth(body: ElasticBody, shift_um: float, s: float) -> np.ndarray:
+    R = body.quadrature_radius_um
+    ones = np.ones_like(R)
+    return np.stack([ones, ones, (R - s * shift_um) / R])
+
+
+def build_full_engulfment(parameters: Parameters) -> EngulfmentModel:
+    """Meshes, bodies, contact and boundary conditions of the growth path."""
+    nuc, act, mesh = parameters.nucleus, parameters.actin, parameters.mesh
+    centre = 0.5 * act.length_um
+    clearance = parameters.contact.growth_clearance_um
+    mesh_inner = nuc.outer_radius_um + clearance
+    shift = mesh_inner - act.inner_radius_um
+    nucleus_mesh = shell_mesh(nuc, mesh, centre_z_um=centre)
+    # fine elements where the elongated nucleus can reach (1.6 x its radius either side)
+    half = 1.6 * nuc.outer_radius_um
+    tube = tube_mesh(act, mesh, fine_zone_um=(centre - half, centre + half), inner_radius_um=mesh_inner)
+    nucleus = ElasticBody(nucleus_mesh, NeoHookean(nuc.youngs_modulus_kPa, nuc.poisson_ratio))
+    actin = ElasticBody(tube, NeoHookean(act.youngs_modulus_kPa, act.poisson_ratio))
+    contact = PenaltyContact(nucleus, "outer", actin, "inner", parameters.contact.penalty_kPa_per_um)
+    assembly = Assembly([nucleus, actin], [contact])
+    offset = assembly.offsets[1]
+
+    axis = nucleus_mesh.boundary_nodes("axis")
+    base = tube.boundary_nodes("base")
+    fixed = np.concatenate([2 * axis + 1, offset + 2 * base + 1, offset + 2 * base])
+    n_axis, n_base = len(axis), len(base)
+
+    def prescribed(t: float) -> np.ndarray:
+        return np.concatenate([np.zeros(n_axis), np.full(n_base, -t * shift), np.zeros(n_base)])
+
+    def set_load(t: float) -> None:
+        actin.set_growth(_tube_growth(actin, shift, t))
+
+    n_nodes = nucleus_mesh.npoints
+    holding = LinearConstraint("nucleus_mean_axial_displacement", 2 * np.arange(n_nodes),
+                               np.full(n_nodes, 1.0 / n_nodes), lambda t: 0.0)
+    problem = Problem(assembly, fixed, prescribed, set_load, [holding])
+    return EngulfmentModel(parameters, nucleus, actin, contact, problem, centre, shift)
+
+
+def solve_full_engulfment(parameters: Parameters,
+                          on_step: Callable[[float, np.ndarray], None] | None = None
+                          ) -> tuple[EngulfmentModel, SolveResult]:
+    """Follow the growth path to the fully engulfed equilibrium.
+
+    Returns the model and the solver's result; check ``result.converged``
+    (the analysis refuses a state that did not converge).
+    """
+    model = build_full_engulfment(parameters)
+    result = solve(model.problem, parameters.solver, on_step=on_step)
+    if not result.converged:
+        log.warning("full engulfment did not converge: %s", result.message)
+    return model, result
