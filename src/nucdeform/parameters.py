@@ -184,7 +184,7 @@ class MeshSettings:
     element towards the ends.
     """
 
-    size_um: float = 0.2
+    size_um: float = 0.3
     nucleus_wall_elements: int = 2
     actin_wall_elements: int = 4
     actin_grading: float = 1.15
@@ -247,17 +247,21 @@ class ContactSettings:
 
     ``penalty_kPa_per_um``: contact pressure per unit penetration; the
     penetration is pressure / penalty (at 1e4 kPa/um, 1 nm per 10 kPa).
+    ``smoothing_um``: the width over which the penalty ramp is rounded (C2)
+    around zero gap.
     ``growth_clearance_um``: the radial gap between the nucleus and the tube's
     inner surface in the stress-free state the tube is meshed in, before its
     growth to the true radius (the "shrink-fit" path).
     """
 
     penalty_kPa_per_um: float = 1.0e4
+    smoothing_um: float = 1.0e-5
     growth_clearance_um: float = 0.05
 
     def __post_init__(self) -> None:
         p = "contact."
         _set(self, "penalty_kPa_per_um", _positive(p + "penalty_kPa_per_um", self.penalty_kPa_per_um))
+        _set(self, "smoothing_um", _positive(p + "smoothing_um", self.smoothing_um))
         _set(self, "growth_clearance_um", _positive(p + "growth_clearance_um", self.growth_clearance_um))
 
 

@@ -84,7 +84,10 @@ def build_full_engulfment(parameters: Parameters) -> EngulfmentModel:
     tube = tube_mesh(act, mesh, fine_zone_um=(centre - half, centre + half), inner_radius_um=mesh_inner)
     nucleus = ElasticBody(nucleus_mesh, NeoHookean(nuc.youngs_modulus_kPa, nuc.poisson_ratio))
     actin = ElasticBody(tube, NeoHookean(act.youngs_modulus_kPa, act.poisson_ratio))
-    contact = PenaltyContact(nucleus, "outer", actin, "inner", parameters.contact.penalty_kPa_per_um)
+    # slave: the tube's inner nodes; master: the nucleus's outer surface, convex as
+    # seen from the tube, so that the nearest-point choice gives a C1 gap
+    contact = PenaltyContact(actin, "inner", nucleus, "outer", parameters.contact.penalty_kPa_per_um,
+                             parameters.contact.smoothing_um)
     assembly = Assembly([nucleus, actin], [contact])
     offset = assembly.offsets[1]
 

@@ -229,6 +229,29 @@ def _solve_saddle(K_ff: sp.spmatrix, rhs: np.ndarray, C: sp.spmatrix | None, c_r
     return sol[:-m], sol[-m:]
 
 
+def _descent_direction(K, g_free, C, t, iteration):
+    """Newton direction; where the tangent is not positive definite along it
+    (buckling-prone states of the thin shell), a Levenberg-Marquardt shift
+    K + mu diag(K), mu = 1e-6, 1e-5, ..., until the direction goes downhill
+    with positive curvature."""
+    diag = sp.diags(np.abs(K.diagonal()) + 1e-12)
+    c_rhs = np.zeros(C.shape[0]) if C is not None else None
+    for mu in [0.0] + [10.0**k for k in range(-6, 3)]:
+        A = K if mu == 0.0 else K + mu * diag
+        try:
+            dx, _ = _solve_saddle(A, -g_free, C, c_rhs)
+        except RuntimeError as error:  # singular factorisation
+            if mu == 0.0:
+                continue
+            raise StepFailure(f"t = {t:.6g}, iteration {iteration}: singular tangent ({error})") from None
+        slope = float(g_free @ dx)
+        if slope < 0 and float(dx @ (K @ dx)) > 0:
+            if mu > 0:
+                log.debug("t = %.6g, iteration %d: tangent shifted by mu = %.0e", t, iteration, mu)
+            return dx, slope
+    raise StepFailure(f"t = {t:.6g}, iteration {iteration}: no descent direction found")
+
+
 def newton(problem: Problem, x: np.ndarray, settings: SolverSettings, t: float) -> _Newton:
     """Newton iterations with line search at fixed load factor; raises StepFailure."""
     asm, free = problem.assembly, problem.free_dofs
@@ -251,13 +274,7 @@ def newton(problem: Problem, x: np.ndarray, settings: SolverSettings, t: float) 
         if iteration == settings.max_newton_iterations:
             break
         K = asm.hessian(x)[free][:, free]
-        try:
-            dx_free, _ = _solve_saddle(K, -g_free, C, np.zeros(C.shape[0]) if C is not None else None)
-        except RuntimeError as error:  # singular factorisation
-            raise StepFailure(f"t = {t:.6g}, iteration {iteration}: singular tangent ({error})") from None
-        slope = float(g_free @ dx_free)
-        if slope > 0:  # tangent not positive definite here: go downhill instead
-            dx_free, slope = -dx_free, -slope
+        dx_free, slope = _descent_direction(K, g_free, C, t, iteration)
         dx = np.zeros_like(x)
         dx[free] = dx_free
         alpha, accepted = 1.0, False
@@ -282,10 +299,12 @@ def newton(problem: Problem, x: np.ndarray, settings: SolverSettings, t: float) 
             raise StepFailure(
                 f"t = {t:.6g}, iteration {iteration}: line search failed (residual {norm:.3e} nN)"
             )
+        log.debug("t = %.6g, iteration %d: residual %.3e, alpha %.3g", t, iteration, norm, alpha)
         x, energy = trial, e_trial
     raise StepFailure(
         f"t = {t:.6g}: no convergence in {settings.max_newton_iterations} Newton iterations "
-        f"(residual {residuals[-1]:.3e} nN)"
+        f"(residual {residuals[-1]:.3e} nN; last residuals "
+        + ", ".join(f"{r:.2e}" for r in residuals[-6:]) + ")"
     )
 
 

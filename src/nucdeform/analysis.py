@@ -1,0 +1,153 @@
+"""Quantities of a converged full-engulfment state (MODEL.md, "Quantities reported").
+
+Definitions
+-----------
+- ``equatorial_semiaxis_um`` a, ``polar_semiaxis_um`` c: from the extents of
+  the nucleus's deformed outer surface, a = max r, c = (z_max - z_min) / 2.
+  The default aspect ratio c/a uses the extents because they are what a
+  microscope measures of a nucleus (its length and width) and need no model of
+  the shape; a least-squares ellipse fit (r/a)^2 + ((z - z0)/c)^2 = 1 to the
+  outer nodes is reported beside them (``*_fit_um``), so a user sees how far
+  the shape is from an ellipse.
+- actin wall thickness at a point of the tube's inner surface: the distance
+  along the inner surface's normal (into the wall) to the deformed outer
+  surface. ``actin_thickness_at_contact_nm`` is its minimum over the contact
+  region (tube nodes with positive contact pressure),
+  ``actin_thickness_at_base_nm`` its value at the base.
+- energies: the bodies' strain energies (fJ), relative to their true
+  stress-free states; the contact penalty's energy is reported apart.
+- ``nucleus_area_ratio``: deformed / initial area of the outer surface.
+- ``nucleus_holding_force_nN``: the axial force of the support that holds
+  the nucleus (the multiplier of its mean-axial-position constraint), +z.
+- ``base_reaction_nN``: the axial reaction of the bead on the tube's base,
+  the sum of the internal nodal forces there (= int sigma_zz dA by virtual
+  work), +z. Global equilibrium: base_reaction + holding_force = 0.
+- ``max_penetration_nm``: the largest overlap allowed by the penalty.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .contact import tributary_areas
+from .scenarios import EngulfmentModel
+
+__all__ = ["analyse_full_engulfment", "ellipse_fit", "wall_thickness", "contact_profile"]
+
+
+def ellipse_fit(points_rz: np.ndarray) -> tuple[float, float, float]:
+    """Least-squares fit of (r/a)^2 + ((z - z0)/c)^2 = 1; returns (a, c, z0) in um.
+
+    Linear in (A, B, D): A r^2 + B z^2 + D z = 1, then z0 = -D / (2B),
+    a^2 = (1 + B z0^2) / A, c^2 = (1 + B z0^2) / B.
+    """
+    r, z = points_rz[:, 0], points_rz[:, 1]
+    zc = z.mean()
+    zs = z - zc
+    M = np.stack([r**2, zs**2, zs], axis=1)
+    A, B, D = np.linalg.lstsq(M, np.ones_like(r), rcond=None)[0]
+    z0 = -D / (2 * B)
+    k = 1 + B * z0**2
+    return float(np.sqrt(k / A)), float(np.sqrt(k / B)), float(z0 + zc)
+
+
+def wall_thickness(inner_rz: np.ndarray, outer_rz: np.ndarray) -> np.ndarray:
+    """Thickness (um) at each inner-surface node, along the inner surface's normal.
+
+    ``inner_rz`` and ``outer_rz`` are the deformed node chains (ordered along
+    +z). The normal at a node is rot90 of the chain's central-difference
+    tangent, pointing into the wall (+r for a straight tube); the thickness is
+    the distance to the first crossing of the outer chain (straight segments
+    between its nodes).
+    """
+    tangent = np.gradient(inner_rz, axis=0)
+    tangent /= np.linalg.norm(tangent, axis=1)[:, None]
+    normal = np.stack([tangent[:, 1], -tangent[:, 0]], axis=1)  # (t_z, -t_r): +r for t = +z
+    q1, q2 = outer_rz[:-1], outer_rz[1:]
+    d = q2 - q1
+    out = np.full(len(inner_rz), np.nan)
+    for i, (p, n) in enumerate(zip(inner_rz, normal)):
+        # p + s n = q1 + tau d  ->  [n, -d] [s, tau]^T = q1 - p
+        det = n[0] * (-d[:, 1]) - n[1] * (-d[:, 0])
+        rhs = q1 - p
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = (rhs[:, 0] * (-d[:, 1]) - rhs[:, 1] * (-d[:, 0])) / det
+            tau = (n[0] * rhs[:, 1] - n[1] * rhs[:, 0]) / det
+        ok = (np.abs(det) > 1e-14) & (tau >= -1e-9) & (tau <= 1 + 1e-9) & (s > 0)
+        if np.any(ok):
+            out[i] = s[ok].min()
+    return out
+
+
+def contact_profile(model: EngulfmentModel, x: np.ndarray) -> dict[str, np.ndarray]:
+    """Contact pressure along the tube's inner surface: deformed z, r (um), pressure (kPa).
+
+    The penalty gives a force A_ref p per slave node; the pressure reported is
+    that force over the node's *deformed* tributary area.
+    """
+    contact = model.contact
+    u_nucleus, u_actin = model.assembly.split(x)
+    pressure_ref = contact.pressure_kPa(u_actin, u_nucleus)
+    edges = model.actin.mesh.boundaries["inner"].edges
+    deformed = model.actin.deformed_points_rz(u_actin)
+    area_def = tributary_areas(deformed, edges)[contact.slave_nodes]
+    pressure = pressure_ref * contact.areas_um2 / area_def
+    points = deformed[contact.slave_nodes]
+    return {"z_um": points[:, 1], "r_um": points[:, 0], "pressure_kPa": pressure,
+            "force_nN": pressure_ref * contact.areas_um2}
+
+
+def analyse_full_engulfment(model: EngulfmentModel, x: np.ndarray, holding_force_nN: float) -> dict[str, float]:
+    """The reported quantities of a converged state (see the module docstring)."""
+    asm = model.assembly
+    u_nucleus, u_actin = asm.split(x)
+    nucleus_mesh, actin_mesh = model.nucleus.mesh, model.actin.mesh
+    outer_nodes = nucleus_mesh.boundary_nodes("outer")
+    nucleus_deformed = model.nucleus.deformed_points_rz(u_nucleus)
+    outer = nucleus_deformed[outer_nodes]
+    a = float(outer[:, 0].max())
+    c = float(0.5 * (outer[:, 1].max() - outer[:, 1].min()))
+    a_fit, c_fit, z0_fit = ellipse_fit(outer)
+
+    actin_deformed = model.actin.deformed_points_rz(u_actin)
+    inner = actin_deformed[actin_mesh.boundary_nodes("inner")]
+    outer_tube = actin_deformed[actin_mesh.boundary_nodes("outer")]
+    thickness = wall_thickness(inner, outer_tube)
+    profile = contact_profile(model, x)
+    in_contact = profile["pressure_kPa"] > 0
+    if not np.any(in_contact):
+        raise ValueError("no contact between nucleus and tube in this state")
+    # contact slave nodes are the inner chain's nodes in the same order
+    thickness_contact = float(np.nanmin(thickness[in_contact]))
+
+    energy_nucleus, energy_actin = asm.body_energies(x)
+    edges = nucleus_mesh.boundaries["outer"].edges
+    area_ratio = float(tributary_areas(nucleus_deformed, edges).sum()
+                       / tributary_areas(nucleus_mesh.points_rz, edges).sum())
+    base = actin_mesh.boundary_nodes("base")
+    internal = model.actin.gradient(u_actin)
+    base_reaction = float(internal[2 * base].sum())
+    gap = model.contact.state(u_actin, u_nucleus).gap
+    z_contact = profile["z_um"][in_contact]
+    return {
+        "equatorial_semiaxis_um": a,
+        "polar_semiaxis_um": c,
+        "aspect_ratio": c / a,
+        "equatorial_semiaxis_fit_um": a_fit,
+        "polar_semiaxis_fit_um": c_fit,
+        "aspect_ratio_fit": c_fit / a_fit,
+        "actin_thickness_at_contact_nm": 1e3 * thickness_contact,
+        "actin_thickness_at_base_nm": 1e3 * float(thickness[-1]),
+        "energy_nucleus_fJ": float(energy_nucleus),
+        "energy_actin_fJ": float(energy_actin),
+        "energy_total_fJ": float(energy_nucleus + energy_actin),
+        "energy_contact_penalty_fJ": float(model.contact.energy(u_actin, u_nucleus)),
+        "nucleus_area_ratio": area_ratio,
+        "nucleus_holding_force_nN": float(holding_force_nN),
+        "base_reaction_nN": base_reaction,
+        "max_penetration_nm": 1e3 * float(max(0.0, -gap.min())),
+        "max_contact_pressure_kPa": float(profile["pressure_kPa"].max()),
+        "contact_extent_z_min_um": float(z_contact.min()),
+        "contact_extent_z_max_um": float(z_contact.max()),
+        "nucleus_centre_z_um": float(0.5 * (outer[:, 1].max() + outer[:, 1].min())),
+    }

@@ -1,0 +1,152 @@
+"""Command line: a thin layer over the package's functions.
+
+    nucdeform solve [--config FILE] [--set name=value ...] [--out DIR]
+    nucdeform validate-config FILE
+    nucdeform show-config [--set name=value ...]
+
+Units: lengths um, moduli kPa, forces nN, energies fJ. Parameter names are
+dotted (``nucleus.youngs_modulus_kPa``); ``nucdeform show-config`` lists them
+all with their defaults.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+import time
+from pathlib import Path
+
+from .parameters import ParameterError, Parameters, load_parameters
+
+PAPER = {
+    "aspect_ratio": "~2 at E_s ~ 60 kPa, nu_s > 0.3",
+    "actin_thickness_at_contact_nm": "500 at E_s = 50 kPa, 400 at 150 kPa (measured 410 +/- 92)",
+    "actin_thickness_at_base_nm": "750",
+}
+
+ROWS = [
+    ("equatorial_semiaxis_um", "a (equatorial semiaxis)", "um"),
+    ("polar_semiaxis_um", "c (polar semiaxis)", "um"),
+    ("aspect_ratio", "c/a", ""),
+    ("aspect_ratio_fit", "c/a (ellipse fit)", ""),
+    ("actin_thickness_at_contact_nm", "actin thickness at contact (min)", "nm"),
+    ("actin_thickness_at_base_nm", "actin thickness at base", "nm"),
+    ("energy_nucleus_fJ", "elastic energy, nucleus", "fJ"),
+    ("energy_actin_fJ", "elastic energy, actin", "fJ"),
+    ("energy_total_fJ", "elastic energy, total", "fJ"),
+    ("nucleus_area_ratio", "nucleus outer area / initial", ""),
+    ("max_contact_pressure_kPa", "max contact pressure", "kPa"),
+    ("nucleus_holding_force_nN", "axial force holding the nucleus", "nN"),
+    ("base_reaction_nN", "axial reaction at the base", "nN"),
+    ("max_penetration_nm", "max penetration (penalty)", "nm"),
+]
+
+
+def _overrides(pairs: list[str] | None) -> dict[str, str]:
+    out = {}
+    for pair in pairs or []:
+        if "=" not in pair:
+            raise ParameterError(f"--set expects name=value, got {pair!r}")
+        name, value = pair.split("=", 1)
+        out[name.strip()] = value.strip()
+    return out
+
+
+def _parameters(args) -> Parameters:
+    overrides = _overrides(args.set)
+    if getattr(args, "config", None):
+        return load_parameters(args.config, overrides)
+    return Parameters().with_values(overrides)
+
+
+def _add_parameter_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", metavar="FILE", help="TOML file with any subset of the parameters")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE",
+                   help="override one parameter, e.g. --set nucleus.youngs_modulus_kPa=50 (repeatable; "
+                        "units are in the names: um, kPa)")
+
+
+def cmd_solve(args) -> int:
+    params = _parameters(args)
+    if params.method != "coupled":
+        print("error: method = 'segregated' is not implemented yet; use method = coupled", file=sys.stderr)
+        return 2
+    from .results import run_full_engulfment
+
+    start = time.perf_counter()
+    n = params.nucleus
+    print(f"full engulfment: E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, "
+          f"mesh size {params.mesh.size_um:g} um", file=sys.stderr)
+
+    def progress(t, x):
+        print(f"\r  growth path {100 * t:5.1f} %  ({time.perf_counter() - start:6.1f} s)", end="",
+              file=sys.stderr, flush=True)
+
+    result = run_full_engulfment(params, on_step=progress)
+    print(file=sys.stderr)
+    out = Path(args.out)
+    result.save(out)
+    if not result.converged:
+        print(f"NOT CONVERGED: {result.solve.message}", file=sys.stderr)
+        print(f"(parameters and solver history written to {out / 'result.json'}; no quantities)", file=sys.stderr)
+        return 1
+    q = result.quantities
+    print(f"{'quantity':38s} {'value':>12s}  unit   paper")
+    for key, label, unit in ROWS:
+        print(f"{label:38s} {q[key]:12.4g}  {unit:5s}  {PAPER.get(key, '')}")
+    s = result.solve
+    print(f"solver: {s.steps} steps, {s.total_newton_iterations} Newton iterations, {s.step_cuts} step cuts, "
+          f"{s.dofs} dofs, {s.wall_time_s:.1f} s")
+    print(f"written: {out / 'result.json'}, {out / 'nucleus.vtu'}, {out / 'actin.vtu'}, {out / 'cross_section.png'}")
+    return 0
+
+
+def cmd_validate(args) -> int:
+    params = load_parameters(args.file)
+    print(f"{args.file}: valid")
+    if args.verbose:
+        print(params.to_toml())
+    return 0
+
+
+def cmd_show(args) -> int:
+    print(_parameters(args).to_toml(), end="")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="nucdeform", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("-v", "--verbose", action="store_true", help="log solver steps")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("solve", help="full-engulfment equilibrium (default: the paper's best fit, "
+                                     "E_s = 60 kPa, nu_s = 0.3)")
+    _add_parameter_options(p)
+    p.add_argument("--out", default="nucdeform-out", metavar="DIR",
+                   help="output folder (default: nucdeform-out)")
+    p.set_defaults(func=cmd_solve)
+    p = sub.add_parser("validate-config", help="check a TOML configuration file")
+    p.add_argument("file")
+    p.set_defaults(func=cmd_validate)
+    p = sub.add_parser("show-config", help="print the parameters (defaults plus overrides) as TOML")
+    _add_parameter_options(p)
+    p.set_defaults(func=cmd_show)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
+                        format="%(levelname)s %(name)s: %(message)s")
+    try:
+        return args.func(args)
+    except (ParameterError, TypeError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
