@@ -1,0 +1,42 @@
+"""Command line: bad input exits non-zero before any meshing; configs validate."""
+import subprocess
+import sys
+
+from nucdeform.cli import main
+from nucdeform.parameters import Parameters, load_parameters
+
+
+def test_bad_set_value_exits_nonzero_before_meshing(tmp_path, capsys):
+    out = tmp_path / "out"
+    code = main(["solve", "--set", "nucleus.poisson_ratio=0.7", "--out", str(out)])
+    assert code == 2
+    assert "nucleus.poisson_ratio" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_non_number_and_unknown_names_are_clear_errors(tmp_path, capsys):
+    assert main(["solve", "--set", "actin.length_um=long", "--out", str(tmp_path / "o")]) == 2
+    assert "must be a number" in capsys.readouterr().err
+    assert main(["solve", "--set", "nucleus.radius=3", "--out", str(tmp_path / "o")]) == 2
+    assert "unknown parameter" in capsys.readouterr().err
+
+
+def test_validate_config(tmp_path, capsys):
+    good = Parameters().with_values({"nucleus.youngs_modulus_kPa": 80}).save_toml(tmp_path / "good.toml")
+    assert main(["validate-config", str(good)]) == 0
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[nucleus]\npoisson_ratio = 0.5\n")
+    assert main(["validate-config", str(bad)]) == 2
+    assert "(-1, 0.5)" in capsys.readouterr().err
+
+
+def test_show_config_round_trips(tmp_path, capsys):
+    assert main(["show-config", "--set", "actin.thickness_um=0.8"]) == 0
+    path = tmp_path / "shown.toml"
+    path.write_text(capsys.readouterr().out)
+    assert load_parameters(path).actin.thickness_um == 0.8
+
+
+def test_console_script_help_names_units():
+    out = subprocess.run([sys.executable, "-m", "nucdeform.cli", "solve", "--help"], capture_output=True, text=True)
+    assert out.returncode == 0 and "kPa" in out.stdout and "um" in out.stdout

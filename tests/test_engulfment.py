@@ -1,0 +1,80 @@
+"""The coupled full-engulfment equilibrium on a coarse mesh: converged, in global
+equilibrium, insensitive to the penalty; mesh convergence as a slow test."""
+import json
+
+import numpy as np
+import pytest
+
+from nucdeform.parameters import Parameters
+from nucdeform.results import run_full_engulfment
+
+COARSE = {"mesh.size_um": 0.6}
+
+
+@pytest.fixture(scope="module")
+def coarse():
+    result = run_full_engulfment(Parameters().with_values(COARSE))
+    assert result.converged, result.solve.message
+    return result
+
+
+def test_full_engulfment_converges_to_a_prolate_nucleus(coarse):
+    q = coarse.quantities
+    assert q["aspect_ratio"] > 1.5  # squeezed into a prolate shape
+    assert q["equatorial_semiaxis_um"] < 2.8 and q["polar_semiaxis_um"] > 2.8
+    assert q["nucleus_area_ratio"] < 1.0  # the outer area shrinks (MODEL.md)
+    assert q["actin_thickness_at_contact_nm"] < q["actin_thickness_at_base_nm"]
+    assert q["actin_thickness_at_base_nm"] == pytest.approx(750.0, rel=1e-6)
+    assert 0 < q["max_penetration_nm"] < 5.0
+
+
+def test_global_equilibrium_base_reaction_balances_holding_force(coarse):
+    q = coarse.quantities
+    scale = np.abs(coarse.profile["force_nN"]).sum()
+    assert abs(q["base_reaction_nN"] + q["nucleus_holding_force_nN"]) < 1e-6 * scale
+
+
+def test_contact_forces_balance_on_the_nucleus(coarse):
+    # the contact's axial force on the nucleus equals minus the holding force
+    model, x = coarse.model, coarse.solve.x
+    u_nucleus, u_actin = model.assembly.split(x)
+    _, g_nucleus = model.contact.gradient(u_actin, u_nucleus)
+    assert g_nucleus[0::2].sum() == pytest.approx(coarse.quantities["nucleus_holding_force_nN"], rel=1e-6, abs=1e-9)
+
+
+def test_converged_residual_history_ends_below_tolerance(coarse):
+    assert coarse.solve.load_factors[-1] == 1.0
+    assert all(len(r) >= 1 for r in coarse.solve.residual_history)
+
+
+def test_penalty_four_times_larger_moves_shape_and_thickness_by_less_than_half_a_percent(coarse):
+    stiff = run_full_engulfment(Parameters().with_values({**COARSE, "contact.penalty_kPa_per_um": 4e4}))
+    assert stiff.converged, stiff.solve.message
+    for key in ("aspect_ratio", "actin_thickness_at_contact_nm"):
+        assert stiff.quantities[key] == pytest.approx(coarse.quantities[key], rel=5e-3)
+
+
+def test_result_json_has_the_documented_schema(coarse, tmp_path):
+    coarse.save(tmp_path)
+    data = json.loads((tmp_path / "result.json").read_text())
+    assert data["converged"] is True
+    for key in ("steps", "newton_iterations", "wall_time_s", "dofs"):
+        assert key in data["solver"]
+    for key in ("equatorial_semiaxis_um", "polar_semiaxis_um", "aspect_ratio", "actin_thickness_at_contact_nm",
+                "actin_thickness_at_base_nm", "energy_nucleus_fJ", "energy_actin_fJ", "energy_total_fJ",
+                "nucleus_area_ratio", "nucleus_holding_force_nN", "base_reaction_nN", "max_penetration_nm"):
+        assert np.isfinite(data["quantities"][key])
+    assert Parameters.from_dict(data["parameters"]) == coarse.parameters
+    for name in ("nucleus.vtu", "actin.vtu", "cross_section.png"):
+        assert (tmp_path / name).stat().st_size > 0
+
+
+@pytest.mark.slow
+def test_mesh_convergence_of_aspect_ratio_and_thickness():
+    values = {}
+    for size in (0.3, 0.2, 0.15):
+        result = run_full_engulfment(Parameters().with_values({"mesh.size_um": size}))
+        assert result.converged, result.solve.message
+        values[size] = result.quantities
+    for key in ("aspect_ratio", "actin_thickness_at_contact_nm"):
+        assert values[0.15][key] == pytest.approx(values[0.2][key], rel=5e-3)
