@@ -1,0 +1,49 @@
+"""Benchmark: the default full-engulfment case, next to one sparse factorisation
+of the same system (the floor of any Newton iteration). Prints JSON lines.
+
+    python benchmarks/full_engulfment.py [--set name=value ...]
+"""
+import argparse
+import json
+import time
+
+import numpy as np
+import scipy.sparse.linalg as spla
+
+from nucdeform.parameters import Parameters
+from nucdeform.results import run_full_engulfment
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--set", action="append", default=[])
+    args = parser.parse_args()
+    params = Parameters().with_values(dict(s.split("=", 1) for s in args.set))
+    start = time.perf_counter()
+    result = run_full_engulfment(params)
+    wall = time.perf_counter() - start
+    s = result.solve
+    print(json.dumps({"benchmark": "full_engulfment", "converged": s.converged,
+                      "mesh_size_um": params.mesh.size_um, "dofs": s.dofs, "steps": s.steps,
+                      "step_cuts": s.step_cuts, "newton_iterations": s.total_newton_iterations,
+                      "wall_time_s": round(wall, 2),
+                      "aspect_ratio": result.quantities.get("aspect_ratio")}))
+    # one factorisation and one assembly of the converged system, the same matrix Newton solves
+    problem, x = result.model.problem, s.x
+    t0 = time.perf_counter()
+    K = problem.assembly.hessian(x)
+    t_assembly = time.perf_counter() - t0
+    K_ff = K[problem.free_dofs][:, problem.free_dofs].tocsc()
+    repeats = 5
+    t0 = time.perf_counter()
+    for _ in range(repeats):
+        spla.splu(K_ff)
+    t_factor = (time.perf_counter() - t0) / repeats
+    print(json.dumps({"benchmark": "one_iteration_parts", "dofs_free": int(K_ff.shape[0]),
+                      "tangent_assembly_s": round(t_assembly, 4), "splu_factorisation_s": round(t_factor, 4),
+                      "wall_time_over_factorisation": round(wall / t_factor, 1),
+                      "newton_iterations": s.total_newton_iterations}))
+
+
+if __name__ == "__main__":
+    main()
