@@ -1,5 +1,6 @@
 """Verification set-ups built through nucdeform's own API (shared by the tests)."""
 import numpy as np
+import pytest
 
 from nucdeform.bodies import ElasticBody
 from nucdeform.geometry import shell_mesh, tube_mesh
@@ -53,3 +54,14 @@ def deformed_radius_errors(body, x, reference, kind):
         R, r = np.hypot(*X.T), np.hypot(*y.T)
     exact = reference(R)
     return float(np.max(np.abs(r - exact) / exact))
+
+
+def check_derivatives(energy, gradient, hessian, x, seed, h=1e-6, rel=1e-6):
+    """Residual against central differences of the energy, tangent against central
+    differences of the residual, along a random direction (zero where x is zero)."""
+    direction = np.where(x == 0.0, 0.0, np.random.default_rng(seed).standard_normal(len(x)))
+    fd_energy = (energy(x + h * direction) - energy(x - h * direction)) / (2 * h)
+    assert gradient(x) @ direction == pytest.approx(fd_energy, rel=rel)
+    fd_gradient = (gradient(x + h * direction) - gradient(x - h * direction)) / (2 * h)
+    exact = hessian(x) @ direction
+    assert np.linalg.norm(exact - fd_gradient) <= rel * np.linalg.norm(exact)

@@ -9,6 +9,7 @@ from nucdeform.loads import FollowerPressure
 from nucdeform.materials import NeoHookean
 from nucdeform.parameters import Actin, MeshSettings, Nucleus
 from nucdeform.solver import Assembly
+from setups import check_derivatives
 
 
 def random_state(body, seed, amplitude=0.0005):
@@ -19,16 +20,6 @@ def random_state(body, seed, amplitude=0.0005):
     x = smooth + amplitude * np.random.default_rng(seed).standard_normal(body.ndof)
     x[2 * np.flatnonzero(body.mesh.points_rz[:, 0] == 0.0) + 1] = 0.0
     return x
-
-
-def check_derivatives(energy, gradient, hessian, x, seed):
-    direction = np.where(x == 0.0, 0.0, np.random.default_rng(seed).standard_normal(len(x)))
-    h = 1e-6
-    fd_energy = (energy(x + h * direction) - energy(x - h * direction)) / (2 * h)
-    assert gradient(x) @ direction == pytest.approx(fd_energy, rel=1e-6)
-    fd_gradient = (gradient(x + h * direction) - gradient(x - h * direction)) / (2 * h)
-    exact = hessian(x) @ direction
-    assert np.linalg.norm(exact - fd_gradient) <= 1e-6 * np.linalg.norm(exact)
 
 
 def nucleus_body():

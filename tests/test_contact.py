@@ -5,6 +5,7 @@ import scipy.sparse as sp
 
 from nucdeform.parameters import MeshSettings, Parameters
 from nucdeform.scenarios import build_full_engulfment
+from setups import check_derivatives
 
 
 @pytest.fixture(scope="module")
@@ -37,13 +38,7 @@ def test_contact_residual_and_tangent_match_finite_differences(penetrating_state
     energy = lambda X: c.energy(X[:n], X[n:])
     gradient = lambda X: np.concatenate(c.gradient(X[:n], X[n:]))
     hessian = lambda X: sp.bmat(c.hessian(X[:n], X[n:])).tocsr()
-    direction = np.random.default_rng(1).standard_normal(len(X)) * (X != 0)
-    h = 1e-7
-    fd = (energy(X + h * direction) - energy(X - h * direction)) / (2 * h)
-    assert gradient(X) @ direction == pytest.approx(fd, rel=1e-5)
-    fd_g = (gradient(X + h * direction) - gradient(X - h * direction)) / (2 * h)
-    exact = hessian(X) @ direction
-    assert np.linalg.norm(exact - fd_g) <= 1e-5 * np.linalg.norm(exact)
+    check_derivatives(energy, gradient, hessian, X, seed=1, h=1e-7, rel=1e-5)
 
 
 def test_contact_action_equals_reaction(penetrating_state):
