@@ -68,10 +68,9 @@ def test_poisson_ratio_outside_open_interval_always_rejected(nu):
 
 def test_strings_from_the_command_line_are_parsed_to_the_field_type():
     p = Parameters().with_values({"nucleus.youngs_modulus_kPa": "50", "mesh.actin_wall_elements": "6",
-                                  "mesh.actin_rounded_free_edge": "true", "method": "segregated"})
+                                  "method": "segregated"})
     assert p.nucleus.youngs_modulus_kPa == 50.0
     assert p.mesh.actin_wall_elements == 6 and isinstance(p.mesh.actin_wall_elements, int)
-    assert p.mesh.actin_rounded_free_edge is True
     assert p.method == "segregated"
 
 

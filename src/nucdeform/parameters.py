@@ -188,7 +188,6 @@ class MeshSettings:
     nucleus_wall_elements: int = 2
     actin_wall_elements: int = 4
     actin_grading: float = 1.15
-    actin_rounded_free_edge: bool = False
 
     def __post_init__(self) -> None:
         p = "mesh."
@@ -200,10 +199,6 @@ class MeshSettings:
             _set(self, name, value)
         grading = _number(p + "actin_grading", self.actin_grading)
         _set(self, "actin_grading", _in_range(p + "actin_grading", grading, 1.0, 2.0))
-        if not isinstance(self.actin_rounded_free_edge, bool):
-            raise ParameterTypeError(
-                f"{p}actin_rounded_free_edge must be true or false, got {self.actin_rounded_free_edge!r}"
-            )
 
 
 @dataclass(frozen=True)
