@@ -390,12 +390,6 @@ def _parse_like(name: str, value: Any, current: Any) -> Any:
     if not isinstance(value, str):
         return value
     text = value.strip()
-    if isinstance(current, bool):
-        if text.lower() in ("true", "yes", "1", "on"):
-            return True
-        if text.lower() in ("false", "no", "0", "off"):
-            return False
-        raise ParameterTypeError(f"{name} must be true or false, got {value!r}")
     if isinstance(current, (int, float)):
         try:
             number = float(text)
