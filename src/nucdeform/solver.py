@@ -99,11 +99,16 @@ class Assembly:
         return np.concatenate([b.gradient(u) for b, u in zip(self.bodies, self.split(x))])
 
     def gradient(self, x: np.ndarray) -> np.ndarray:
-        g = self.internal_force(x)
+        return self.gradient_and_internal_force(x)[0]
+
+    def gradient_and_internal_force(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """dE/dx and the bodies' internal forces alone (one assembly of each body)."""
+        internal = self.internal_force(x)
+        g = internal.copy()
         for t in self.terms:
             for b, gb in zip(t.bodies, t.gradient(*self._args(t, x))):
                 g[self.slice(b)] += gb
-        return g
+        return g, internal
 
     def hessian(self, x: np.ndarray) -> sp.csr_matrix:
         K = sp.block_diag([b.hessian(u) for b, u in zip(self.bodies, self.split(x))], format="csr")
@@ -260,7 +265,7 @@ def newton(problem: Problem, x: np.ndarray, settings: SolverSettings, t: float) 
     energy = asm.energy(x)
     multipliers = np.zeros(len(problem.constraints))
     for iteration in range(settings.max_newton_iterations + 1):
-        g = asm.gradient(x)
+        g, internal = asm.gradient_and_internal_force(x)
         g_free = g[free]
         if C is not None:
             # multipliers by least squares: the constrained residual is g_f - C^T lam
@@ -268,7 +273,7 @@ def newton(problem: Problem, x: np.ndarray, settings: SolverSettings, t: float) 
             g_free = g_free - C.T @ multipliers
         norm = float(np.linalg.norm(g_free))
         residuals.append(norm)
-        scale = float(np.linalg.norm(asm.internal_force(x)))
+        scale = float(np.linalg.norm(internal))
         if norm <= settings.residual_tolerance * scale + settings.absolute_tolerance_nN:
             return _Newton(x, iteration, residuals, multipliers)
         if iteration == settings.max_newton_iterations:
