@@ -24,7 +24,9 @@ def test_full_engulfment_converges_to_a_prolate_nucleus(coarse):
     assert q["equatorial_semiaxis_um"] < 2.8 and q["polar_semiaxis_um"] > 2.8
     assert q["nucleus_area_ratio"] < 1.0  # the outer area shrinks (MODEL.md)
     assert q["actin_thickness_at_contact_nm"] < q["actin_thickness_at_base_nm"]
-    assert q["actin_thickness_at_base_nm"] == pytest.approx(750.0, rel=1e-6)
+    # the base is clamped at its physical radii (750 nm apart); the normal there
+    # tilts with the inner surface next to the clamp, by a few 1e-4
+    assert q["actin_thickness_at_base_nm"] == pytest.approx(750.0, rel=1e-3)
     assert 0 < q["max_penetration_nm"] < 5.0
 
 

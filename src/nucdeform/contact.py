@@ -1,46 +1,76 @@
-"""Frictionless contact in axisymmetry: a penalty on the signed gap.
+"""Frictionless contact in axisymmetry: an augmented-Lagrangian penalty on the signed gap.
 
-Formulation (node-to-segment, one pass)
+Formulation (node-to-surface, one pass)
 ---------------------------------------
-Slave points are the nodes s of the nucleus's outer surface, each with the
-tributary area of the surface of revolution in the reference state,
+Slave points are the nodes s of one body's boundary (in the full-engulfment
+scenario the tube's inner surface), each with the tributary area of the
+surface of revolution in the reference state,
 
     A_s = int N_s 2 pi R dS   (um^2, positive for quadratic edges).
 
-The master is the tube's inner surface with its quadratic edges, a curve
-that is smooth inside each edge (straight segments would put a kink in the
-gap at every node and make Newton's method cycle). The signed gap g_s is the
-distance from the slave point p to its closest point x(xi) on the nearest
-master edge, positive on the lumen side: with n = rot90(x_xi)/|x_xi|,
+The master is a curve x(t) in the r-z plane, the generating curve of a
+surface of revolution, either
 
-    g = n . (p - x(xi)),   (p - x(xi)) . x_xi(xi) = 0,
-    dg/dp = n,  dg/dx_a = -N_a(xi) n,
+- :class:`SplineSurface`: the deformed boundary of another body, as the
+  uniform Catmull-Rom spline through its nodes. It interpolates the nodes and
+  is C1: the closest-point gap of a point near it is then C1 on both sides.
+  (The finite elements' own quadratic edges meet at kinks; a penetrating
+  point near a convex kink has two projections and its gap a kink, which
+  made Newton's method crawl.) Each span depends on four consecutive nodes;
+  at an end on the axis the curve is continued by the mirror image (r -> -r)
+  of the next node, so it meets the axis at a right angle, elsewhere by
+  linear extrapolation. The spline differs from the quadratic edges by
+  O(h^3 kappa^2) (measured in the tests).
+- :class:`RigidEllipse`: the ellipse r = a sin(theta), z = z0 - c cos(theta),
+  a rigid scaffold (for the segregated method).
 
-and the second derivatives in :meth:`PenaltyContact._active_derivatives`.
-Beyond an edge's end the nearest point is a node v and g = +-|p - v|.
-The contact energy and the contact pressure (kPa) are
+The signed gap of a slave point p is its distance to the closest point
+x(t) of the curve, positive on the allowed side: with n the unit normal
+(rot90 of the tangent x_t, times the side's sign),
 
-    Pi_c = sum_s A_s e(g_s),     p_s = -e'(g_s),
+    g = n . (p - x(t)),   (p - x(t)) . x_t(t) = 0.
 
-with a penalty ramp made twice differentiable over a width delta (so that
-Newton's method does not cycle when a node enters or leaves contact):
+With the curve linear in the master's nodal positions y_j,
+x(t) = sum_j w_j(t) o y_j (component-wise weights, so that the mirror ghost
+fits), and for a variation dX = (dp, dy_j):
+
+    D dX = dp - sum_j w_j o dy_j,      (the relative motion)
+    T dX = x_t . D dX,    Nd dX = n . sum_j w_j' o dy_j,
+    dg/dX = n . D,
+    d2g/dX2 = -(T Nd^T + Nd T^T)/m - kappa/(m L^2) T T^T - g/m Nd Nd^T,
+
+with L = |x_t|, kappa = n . x_tt and m = L^2 - g kappa (implicit
+differentiation of the closest-point condition). Beyond a free end of the
+curve the nearest point is the end x_e and g = +-|p - x_e|, with
+d2g/dX2 = D^T (I - u u^T) D / |p - x_e| (u the unit vector to p, times sign).
+
+Energy (augmented Lagrangian)
+-----------------------------
+With multipliers lambda_s (kPa, zero at first) and the shifted gap
+g~ = g - lambda/eps,
+
+    Pi_c = sum_s A_s e(g~_s),     p_s = -e'(g~_s)   (the contact pressure, kPa),
+
+and a penalty ramp made twice differentiable over a width delta (so that
+Newton's method does not cycle when a point enters or leaves contact):
 
     e(g) = eps/2 g^2 + eps delta^2 / 6        g <= -delta,
     e(g) = eps (delta - g)^3 / (12 delta)     -delta < g < delta,
     e(g) = 0                                  g >= delta,
 
-i.e. p = eps (-g) for g <= -delta, the plain penalty with ``eps`` in kPa/um;
-the penetration is about p / eps. Residual
-and tangent are the exact first and second derivatives of Pi_c for a fixed
-choice of nearest segment (the choice changes only where the two candidates
-give the same gap). Action equals reaction by construction: Pi_c depends
-only on differences of positions, so its forces on the two bodies sum to zero.
-
-A rigid analytic surface (an ellipse r^2/a^2 + (z-z0)^2/c^2 = 1) is in
-:class:`RigidEllipseContact`.
+i.e. p = lambda - eps g in contact. The load path is followed with a soft
+penalty eps (fast Newton convergence); at its end the Uzawa update
+lambda <- p, each followed by a new equilibrium, drives the penetration to
+zero (to a tolerance) at fixed eps: the answer does not depend on eps.
+Residual and tangent are the exact first and second derivatives of Pi_c for
+a fixed choice of nearest span. Action equals reaction by construction:
+Pi_c depends only on differences of positions, so its forces on the two
+bodies sum to zero.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -49,18 +79,10 @@ from .bodies import ElasticBody
 from .geometry import BodyMesh
 from .loads import EdgeQuadrature
 
-__all__ = ["PenaltyContact", "tributary_areas", "ContactState"]
+__all__ = ["PenaltyContact", "SplineSurface", "RigidEllipse", "Projection", "tributary_areas"]
 
 _ROT = np.array([[0.0, -1.0], [1.0, 0.0]])  # rot90 in (r, z): (a, b) -> (-b, a)
-
-
-def _shape(xi: np.ndarray):
-    """Quadratic edge shape functions (start, middle, end) and their first and second
-    derivatives at xi in [-1, 1]; each of shape xi.shape + (3,)."""
-    N = np.stack([xi * (xi - 1) / 2, 1 - xi**2, xi * (xi + 1) / 2], axis=-1)
-    dN = np.stack([xi - 0.5, -2 * xi, xi + 0.5], axis=-1)
-    ddN = np.broadcast_to(np.array([1.0, -2.0, 1.0]), xi.shape + (3,))
-    return N, dN, ddN
+_MIRROR = np.array([-1.0, 1.0])  # r -> -r
 
 
 def tributary_areas(points_rz: np.ndarray, edges: np.ndarray) -> np.ndarray:
@@ -75,74 +97,240 @@ def tributary_areas(points_rz: np.ndarray, edges: np.ndarray) -> np.ndarray:
     return areas
 
 
-class ContactState:
-    """Gaps and nearest features of every slave node, for one configuration."""
+@dataclass
+class Projection:
+    """Closest points of slave points on a master curve, and how they move with it.
 
-    def __init__(self, gap, segment, xi, vertex_region):
-        self.gap = gap
-        self.segment = segment
-        self.xi = xi
-        self.vertex_region = vertex_region
+    ``nodes`` (s, J) are the master nodes the closest point depends on, with
+    component-wise weights ``weights`` and their t-derivatives ``dweights``,
+    (s, J, 2) in (r, z); J = 0 for a rigid master. ``end_point`` marks points
+    whose nearest point is a free end of the curve.
+    """
+
+    gap: np.ndarray
+    point: np.ndarray
+    tangent: np.ndarray
+    second: np.ndarray
+    normal: np.ndarray
+    nodes: np.ndarray
+    weights: np.ndarray
+    dweights: np.ndarray
+    end_point: np.ndarray
+    location: np.ndarray  # curve parameter of the closest point (span index + t, or theta)
+
+
+def _catmull_rom(t: np.ndarray):
+    """Uniform Catmull-Rom basis on a span, t in [0, 1]: b, b', b'' of shape t.shape + (4,)."""
+    t2, t3 = t * t, t * t * t
+    b = np.stack([-t3 + 2 * t2 - t, 3 * t3 - 5 * t2 + 2, -3 * t3 + 4 * t2 + t, t3 - t2], axis=-1) / 2
+    db = np.stack([-3 * t2 + 4 * t - 1, 9 * t2 - 10 * t, -9 * t2 + 8 * t + 1, 3 * t2 - 2 * t], axis=-1) / 2
+    ddb = np.stack([-6 * t + 4, 18 * t - 10, -18 * t + 8, 6 * t - 2], axis=-1) / 2
+    return b, db, ddb
+
+
+def _closest_on_curve(p, evaluate, t0, lower, upper, iterations=12):
+    """Newton on (p - x(t)) . x_t(t) = 0 for each candidate, t clamped to [lower, upper].
+
+    ``evaluate(t)`` returns x, x_t, x_tt with shape t.shape + (2,); p broadcasts."""
+    t = np.clip(t0, lower, upper)
+    for _ in range(iterations):
+        x, xt, xtt = evaluate(t)
+        rho = p - x
+        f = np.sum(rho * xt, axis=-1)
+        df = -np.sum(xt * xt, axis=-1) + np.sum(rho * xtt, axis=-1)
+        step = np.where(df < 0, -f / np.where(df < 0, df, -1.0), 0.0)
+        t = np.clip(t + step, lower, upper)
+    return t
+
+
+class SplineSurface:
+    """The C1 Catmull-Rom curve through the nodes of a body's boundary chain (a deformable master).
+
+    ``normal_sign`` = +1 when rot90 of the chain's direction points to the
+    side where the slave belongs (the shell's outer chain runs from the +z
+    pole to the -z pole, and rot90 points outwards).
+    """
+
+    def __init__(self, body: ElasticBody, boundary: str, normal_sign: float = 1.0):
+        self.body = body
+        self.bodies = (body,)
+        self.sign = float(normal_sign)
+        self.nodes = body.mesh.boundaries[boundary].nodes
+        ref = body.mesh.points_rz[self.nodes]
+        n = len(self.nodes)
+        if n < 3:
+            raise ValueError(f"boundary {boundary!r} has {n} nodes; a spline surface needs at least 3")
+        scale = float(np.ptp(ref, axis=0).max())
+        # extended chain [ghost, y_0 .. y_{n-1}, ghost] as component-wise combinations of the nodes
+        P = np.zeros((n + 2, n, 2))
+        P[np.arange(1, n + 1), np.arange(n)] = 1.0
+        self.free_start = abs(ref[0, 0]) > 1e-9 * scale
+        self.free_end = abs(ref[-1, 0]) > 1e-9 * scale
+        for ghost, end, next_ in ((0, 0, 1), (n + 1, n - 1, n - 2)):
+            if abs(ref[end, 0]) <= 1e-9 * scale:
+                P[ghost, next_] = _MIRROR
+            else:
+                P[ghost, end], P[ghost, next_] = 2.0, -1.0
+        self.extension = P
+        spans = np.arange(n - 1)
+        self.span_nodes = np.clip(spans[:, None] + np.arange(-1, 3)[None], 0, n - 1)  # (n-1, 4) real nodes
+        # Q[i, k, j, c]: weight of span node j in extended row i + k, component c
+        Q = np.zeros((n - 1, 4, 4, 2))
+        for i in spans:
+            for j, node in enumerate(self.span_nodes[i]):
+                if j > 0 and node in self.span_nodes[i][:j]:
+                    continue  # a clipped duplicate: its weight sits on the first copy
+                Q[i, :, j] = P[i:i + 4, node]
+        self.span_weights = Q
+
+    def positions(self, u: np.ndarray) -> np.ndarray:
+        """Deformed chain nodes (n, 2), (r, z)."""
+        return self.body.mesh.points_rz[self.nodes] + BodyMesh.to_rz(u)[self.nodes]
+
+    def project(self, p: np.ndarray, u: np.ndarray) -> Projection:
+        y = self.positions(u)
+        n = len(y)
+        extended = np.einsum("ijc,jc->ic", self.extension, y)
+        control = np.stack([extended[i:i + n - 1] for i in range(4)], axis=1)  # (n-1, 4, 2)
+        # candidate spans: both spans at each of the two nearest nodes
+        distance = np.linalg.norm(p[:, None] - y[None], axis=-1)
+        nearest = np.argpartition(distance, 1, axis=1)[:, :2]
+        cand = np.clip(np.concatenate([nearest - 1, nearest], axis=1), 0, n - 2)  # (s, 4)
+        C = control[cand]  # (s, 4, 4, 2)
+
+        def evaluate(t):
+            b, db, ddb = _catmull_rom(t)
+            return (np.einsum("skq,skqc->skc", b, C), np.einsum("skq,skqc->skc", db, C),
+                    np.einsum("skq,skqc->skc", ddb, C))
+
+        t = _closest_on_curve(p[:, None], evaluate, np.full(cand.shape, 0.5), 0.0, 1.0)
+        x, _, _ = evaluate(t)
+        best = np.argmin(np.linalg.norm(p[:, None] - x, axis=-1), axis=1)
+        rows = np.arange(len(p))
+        span, t = cand[rows, best], t[rows, best]
+        b, db, ddb = _catmull_rom(t)
+        Cs = control[span]
+        point = np.einsum("sq,sqc->sc", b, Cs)
+        tangent = np.einsum("sq,sqc->sc", db, Cs)
+        second = np.einsum("sq,sqc->sc", ddb, Cs)
+        Q = self.span_weights[span]  # (s, 4 rows, 4 nodes, 2)
+        weights = np.einsum("sq,sqjc->sjc", b, Q)
+        dweights = np.einsum("sq,sqjc->sjc", db, Q)
+        end_point = ((span == 0) & (t <= 0.0) & self.free_start) | ((span == n - 2) & (t >= 1.0) & self.free_end)
+        return _finish(p, point, tangent, second, self.sign, self.nodes[self.span_nodes[span]],
+                       weights, dweights, end_point, span + t)
+
+
+class RigidEllipse:
+    """A rigid ellipsoid of revolution: r = a sin(theta), z = z0 - c cos(theta), theta in [0, pi].
+
+    ``side`` is where the slave belongs: ``"inside"`` (a scaffold around the
+    nucleus) or ``"outside"`` (a scaffold expanding the tube). The semiaxes
+    and centre may be changed between solves (a load path).
+    """
+
+    bodies: tuple = ()
+
+    def __init__(self, equatorial_semiaxis_um: float, polar_semiaxis_um: float, centre_z_um: float,
+                 side: str = "inside"):
+        if side not in ("inside", "outside"):
+            raise ValueError(f"side must be 'inside' or 'outside', got {side!r}")
+        if equatorial_semiaxis_um <= 0 or polar_semiaxis_um <= 0:
+            raise ValueError("the ellipse's semiaxes must be > 0 um, got "
+                             f"a = {equatorial_semiaxis_um!r}, c = {polar_semiaxis_um!r}")
+        self.equatorial_semiaxis_um = float(equatorial_semiaxis_um)
+        self.polar_semiaxis_um = float(polar_semiaxis_um)
+        self.centre_z_um = float(centre_z_um)
+        # theta grows from the -z pole along r > 0: rot90 of the tangent points to the axis (inside)
+        self.sign = 1.0 if side == "inside" else -1.0
+
+    def _evaluate(self, theta):
+        a, c = self.equatorial_semiaxis_um, self.polar_semiaxis_um
+        s, k = np.sin(theta), np.cos(theta)
+        x = np.stack([a * s, self.centre_z_um - c * k], axis=-1)
+        xt = np.stack([a * k, c * s], axis=-1)
+        xtt = np.stack([-a * s, c * k], axis=-1)
+        return x, xt, xtt
+
+    def project(self, p: np.ndarray) -> Projection:
+        grid = np.linspace(0.0, np.pi, 65)
+        x, _, _ = self._evaluate(grid)
+        start = grid[np.argmin(np.linalg.norm(p[:, None] - x[None], axis=-1), axis=1)]
+        theta = _closest_on_curve(p, self._evaluate, start, 0.0, np.pi)
+        point, tangent, second = self._evaluate(theta)
+        s = len(p)
+        empty = np.zeros((s, 0, 2))
+        return _finish(p, point, tangent, second, self.sign, np.zeros((s, 0), dtype=int), empty, empty,
+                       np.zeros(s, dtype=bool), theta)
+
+
+def _finish(p, point, tangent, second, sign, nodes, weights, dweights, end_point, location) -> Projection:
+    normal = sign * (tangent @ _ROT.T) / np.linalg.norm(tangent, axis=1)[:, None]
+    gap = np.sum(normal * (p - point), axis=1)
+    if np.any(end_point):
+        dist = np.linalg.norm(p - point, axis=1)
+        gap = np.where(end_point, np.sign(gap) * dist, gap)
+    return Projection(gap, point, tangent, second, normal, nodes, weights, dweights, end_point, location)
+
+
+def _gap_derivatives(p: np.ndarray, pr: Projection):
+    """dg/dX (s, 2 + 2J) and d2g/dX2 (s, 2 + 2J, 2 + 2J), X = (p, y_0, ..., y_{J-1}) in (r, z)."""
+    s, J = pr.nodes.shape
+    eye = np.broadcast_to(np.eye(2), (s, 2, 2))
+    # D: (s, 2, 2 + 2J), the relative motion p - x; DT: the motion of the tangent x_t
+    D = np.concatenate([eye] + [-eye * pr.weights[:, j, None, :] for j in range(J)], axis=2)
+    DT = np.concatenate([np.zeros((s, 2, 2))] + [eye * pr.dweights[:, j, None, :] for j in range(J)], axis=2)
+    n, xt = pr.normal, pr.tangent
+    G = np.einsum("sk,skX->sX", n, D)
+    T = np.einsum("sk,skX->sX", xt, D)
+    Nd = np.einsum("sk,skX->sX", n, DT)
+    L2 = np.sum(xt * xt, axis=1)
+    kappa = np.sum(n * pr.second, axis=1)
+    m = L2 - pr.gap * kappa
+    outer = lambda u, v: u[:, :, None] * v[:, None, :]
+    H = (-(outer(T, Nd) + outer(Nd, T)) / m[:, None, None]
+         - (kappa / (m * L2))[:, None, None] * outer(T, T)
+         - (pr.gap / m)[:, None, None] * outer(Nd, Nd))
+    if np.any(pr.end_point):
+        i = np.flatnonzero(pr.end_point)
+        e = p[i] - pr.point[i]
+        dist = np.linalg.norm(e, axis=1)
+        sign = np.sign(pr.gap[i])
+        unit = e / dist[:, None]
+        G[i] = sign[:, None] * np.einsum("sk,skX->sX", unit, D[i])
+        B = sign[:, None, None] * (np.eye(2)[None] - outer(unit, unit)) / dist[:, None, None]
+        H[i] = np.einsum("skX,skl,slY->sXY", D[i], B, D[i])
+    return G, H
 
 
 class PenaltyContact:
-    """Penalty contact of a slave surface (nucleus outer) on a master surface (tube inner).
+    """Contact of a slave boundary's nodes with a master surface (:class:`SplineSurface`
+    or :class:`RigidEllipse`), by an augmented-Lagrangian penalty.
 
-    ``penalty_kPa_per_um`` is eps; ``master_normal_sign`` = +1 when rot90 of the
-    master chain's direction points to the side where the slave is allowed
-    (the tube's inner chain runs along +z, rot90 gives -r: the lumen).
+    ``penalty_kPa_per_um`` is eps, ``smoothing_um`` delta. ``bodies`` lists
+    the slave body, then the master's body if it has one: the energy,
+    gradient and Hessian take one displacement vector per body.
     """
 
-    def __init__(self, slave: ElasticBody, slave_boundary: str, master: ElasticBody, master_boundary: str,
-                 penalty_kPa_per_um: float, smoothing_um: float = 1e-3, master_normal_sign: float = 1.0):
+    def __init__(self, slave: ElasticBody, slave_boundary: str, master: SplineSurface | RigidEllipse,
+                 penalty_kPa_per_um: float, smoothing_um: float = 1e-5):
         self.slave, self.master = slave, master
-        self.delta = float(smoothing_um)
-        self.bodies = (slave, master)
+        self.bodies = (slave,) + tuple(master.bodies)
         self.penalty = float(penalty_kPa_per_um)
-        self.sign = float(master_normal_sign)
-        s_edges = slave.mesh.boundaries[slave_boundary].edges
+        self.delta = float(smoothing_um)
+        self.slave_edges = slave.mesh.boundaries[slave_boundary].edges
         self.slave_nodes = slave.mesh.boundaries[slave_boundary].nodes
-        self.areas_um2 = tributary_areas(slave.mesh.points_rz, s_edges)[self.slave_nodes]
-        self.master_edges = master.mesh.boundaries[master_boundary].edges  # quadratic (start, mid, end)
+        self.areas_um2 = tributary_areas(slave.mesh.points_rz, self.slave_edges)[self.slave_nodes]
+        # augmented-Lagrangian multipliers (kPa): the pressure carried at zero gap
+        self.multipliers_kPa = np.zeros(len(self.slave_nodes))
 
     # ---------------------------------------------------------------- geometry
-    def _positions(self, u_slave, u_master):
-        p = self.slave.mesh.points_rz[self.slave_nodes] + BodyMesh.to_rz(u_slave)[self.slave_nodes]
-        xm = self.master.mesh.points_rz + BodyMesh.to_rz(u_master)
-        return p, xm[self.master_edges]  # (s, 2), (m, 3, 2)
+    def slave_points(self, u_slave: np.ndarray) -> np.ndarray:
+        return self.slave.mesh.points_rz[self.slave_nodes] + BodyMesh.to_rz(u_slave)[self.slave_nodes]
 
-    def state(self, u_slave: np.ndarray, u_master: np.ndarray) -> ContactState:
-        """Closest points on the quadratic master edges (Newton on xi, clamped to [-1, 1])."""
-        p, xe = self._positions(u_slave, u_master)
-        # start from the projection on the chord
-        a, b = xe[:, 0], xe[:, 2]
-        chord = b - a
-        xi = 2 * np.einsum("smk,mk->sm", p[:, None] - a[None], chord) / np.einsum("mk,mk->m", chord, chord) - 1
-        xi = np.clip(xi, -1.0, 1.0)
-        for _ in range(8):
-            N, dN, ddN = _shape(xi)
-            x = np.einsum("sma,mak->smk", N, xe)
-            dx = np.einsum("sma,mak->smk", dN, xe)
-            ddx = np.einsum("sma,mak->smk", ddN, xe)
-            rho = p[:, None] - x
-            f = np.einsum("smk,smk->sm", rho, dx)
-            df = -np.einsum("smk,smk->sm", dx, dx) + np.einsum("smk,smk->sm", rho, ddx)
-            step = np.where(df < 0, -f / np.where(df < 0, df, -1.0), 0.0)
-            xi = np.clip(xi + step, -1.0, 1.0)
-        N, dN, _ = _shape(xi)
-        x = np.einsum("sma,mak->smk", N, xe)
-        dist = np.linalg.norm(p[:, None] - x, axis=-1)
-        k = np.argmin(dist, axis=1)
-        rows = np.arange(len(p))
-        xi_k = xi[rows, k]
-        N, dN, _ = _shape(xi_k[:, None])
-        x_k = np.einsum("sa,sak->sk", N[:, 0], xe[k])
-        dx_k = np.einsum("sa,sak->sk", dN[:, 0], xe[k])
-        n_k = self.sign * (dx_k @ _ROT.T) / np.linalg.norm(dx_k, axis=1)[:, None]
-        gap_line = np.einsum("sk,sk->s", n_k, p - x_k)
-        vertex_region = np.abs(xi_k) >= 1.0
-        gap = np.where(vertex_region, np.sign(gap_line) * dist[rows, k], gap_line)
-        return ContactState(gap, k, xi_k, vertex_region)
+    def state(self, u_slave: np.ndarray, *u_master: np.ndarray) -> Projection:
+        """Closest points and gaps (um) of the slave nodes."""
+        return self.master.project(self.slave_points(u_slave), *u_master)
 
     # ---------------------------------------------------------------- penalty ramp
     def ramp(self, g: np.ndarray, order: int) -> np.ndarray:
@@ -161,96 +349,66 @@ class PenaltyContact:
             out[soft] = eps * (delta - g[soft]) / (2 * delta)
         return out
 
-    def pressure_kPa(self, u_slave, u_master) -> np.ndarray:
-        """Contact pressure at the slave nodes, -e'(g) (kPa)."""
-        return -self.ramp(self.state(u_slave, u_master).gap, 1)
+    def shifted_gap(self, gap: np.ndarray) -> np.ndarray:
+        """g - lambda / eps: the gap the penalty ramp sees (augmented Lagrangian)."""
+        return gap - self.multipliers_kPa / self.penalty
+
+    def pressure_kPa(self, u_slave, *u_master) -> np.ndarray:
+        """Contact pressure at the slave nodes, -e'(g - lambda/eps) (kPa), per reference area."""
+        return -self.ramp(self.shifted_gap(self.state(u_slave, *u_master).gap), 1)
+
+    def penetration_um(self, u_slave, *u_master) -> float:
+        """The largest overlap, max(0, -min g) (um)."""
+        return float(max(0.0, -self.state(u_slave, *u_master).gap.min()))
+
+    def augment(self, u_slave, *u_master) -> None:
+        """One Uzawa update of the multipliers, lambda <- p = -e'(g - lambda/eps)."""
+        self.multipliers_kPa = self.pressure_kPa(u_slave, *u_master)
 
     # ---------------------------------------------------------------- energy
-    def energy(self, u_slave, u_master) -> float:
-        g = self.state(u_slave, u_master).gap
+    def energy(self, u_slave, *u_master) -> float:
+        g = self.shifted_gap(self.state(u_slave, *u_master).gap)
         return float(np.sum(self.areas_um2 * self.ramp(g, 0)))
 
-    def _active_derivatives(self, u_slave, u_master):
-        """For active slaves: gap, dg/dX and d2g/dX2 with X = (p, x_0, x_1, x_2) in (r, z), dofs.
-
-        On an edge interior (closest point at xi), with x_xi, x_xixi the curve's
-        derivatives, L = |x_xi|, kappa = n . x_xixi, m = L^2 - g kappa,
-        T = [x_xi; -N_a x_xi], Nd = [0; N_a' n]:
-
-            dg/dX = [n; -N_a n],
-            d2g/dX2 = -(T Nd^T + Nd T^T)/m - kappa/(m L^2) T T^T - g/m Nd Nd^T
-
-        (implicit differentiation of the closest-point condition). At an edge
-        end the nearest point is a node v: g = +-|p - v|.
-        """
-        st = self.state(u_slave, u_master)
-        active = np.flatnonzero(st.gap < self.delta)
-        p, xe_all = self._positions(u_slave, u_master)
-        edge = st.segment[active]
-        xe = xe_all[edge]  # (s, 3, 2)
-        pa, g, xi = p[active], st.gap[active], st.xi[active]
-        n_act = len(active)
-        G = np.zeros((n_act, 8))
-        H = np.zeros((n_act, 8, 8))
-        line = ~st.vertex_region[active]
-        if np.any(line):
-            i = np.flatnonzero(line)
-            N, dN, ddN = (v[:, 0] for v in _shape(xi[i][:, None]))
-            dx = np.einsum("sa,sak->sk", dN, xe[i])
-            ddx = np.einsum("sa,sak->sk", ddN, xe[i])
-            L = np.linalg.norm(dx, axis=1)
-            n = self.sign * (dx @ _ROT.T) / L[:, None]
-            kappa = np.einsum("sk,sk->s", n, ddx)
-            gi = g[i]
-            m = L**2 - gi * kappa
-            T = np.concatenate([dx, -(N[:, :, None] * dx[:, None, :]).reshape(-1, 6)], axis=1)
-            Nd = np.concatenate([np.zeros((len(i), 2)), (dN[:, :, None] * n[:, None, :]).reshape(-1, 6)], axis=1)
-            G[i] = np.concatenate([n, -(N[:, :, None] * n[:, None, :]).reshape(-1, 6)], axis=1)
-            outer = lambda u, v: u[:, :, None] * v[:, None, :]
-            H[i] = (-(outer(T, Nd) + outer(Nd, T)) / m[:, None, None]
-                    - (kappa / (m * L**2))[:, None, None] * outer(T, T)
-                    - (gi / m)[:, None, None] * outer(Nd, Nd))
-        if np.any(~line):
-            i = np.flatnonzero(~line)
-            which = np.where(xi[i] > 0, 2, 0)  # local node of the edge end
-            v = xe[i, which]
-            e = pa[i] - v
-            dist = np.linalg.norm(e, axis=1)
-            s = np.sign(g[i])
-            unit = e / dist[:, None]
-            block = s[:, None, None] * (np.eye(2)[None] - unit[:, :, None] * unit[:, None, :]) / dist[:, None, None]
-            for k, (row, w) in enumerate(zip(i, which)):
-                cols = slice(2 + 2 * w, 4 + 2 * w)
-                G[row, 0:2] = s[k] * unit[k]
-                G[row, cols] = -s[k] * unit[k]
-                H[row, 0:2, 0:2] = block[k]
-                H[row, cols, cols] = block[k]
-                H[row, 0:2, cols] = -block[k]
-                H[row, cols, 0:2] = -block[k]
+    def _active(self, u_slave, u_master):
+        """Active slaves: shifted gap, dg/dX, d2g/dX2 and the global dofs of X."""
+        p = self.slave_points(u_slave)
+        pr = self.master.project(p, *u_master)
+        shifted = self.shifted_gap(pr.gap)
+        active = np.flatnonzero(shifted < self.delta)
+        sub = Projection(*(getattr(pr, f)[active] for f in Projection.__dataclass_fields__))
+        G, H = _gap_derivatives(p[active], sub)
+        nodes_s = self.slave_nodes[active]
         ns = self.slave.ndof
-        node_s = self.slave_nodes[active]
-        node_m = self.master_edges[edge]
-        dofs = np.stack([2 * node_s + 1, 2 * node_s,
-                         ns + 2 * node_m[:, 0] + 1, ns + 2 * node_m[:, 0],
-                         ns + 2 * node_m[:, 1] + 1, ns + 2 * node_m[:, 1],
-                         ns + 2 * node_m[:, 2] + 1, ns + 2 * node_m[:, 2]], axis=1)
-        return active, g, G, H, dofs
+        # X in (r, z) order; FElupe dofs of node k: 2k (z), 2k + 1 (r)
+        columns = [2 * nodes_s + 1, 2 * nodes_s]
+        for j in range(sub.nodes.shape[1]):
+            columns += [ns + 2 * sub.nodes[:, j] + 1, ns + 2 * sub.nodes[:, j]]
+        return active, shifted[active], G, H, np.stack(columns, axis=1)
 
-    def gradient(self, u_slave, u_master) -> list[np.ndarray]:
-        active, g, G, _, dofs = self._active_derivatives(u_slave, u_master)
+    def _ndof(self) -> int:
+        return sum(b.ndof for b in self.bodies)
+
+    def _split(self, vector):
+        offsets = np.cumsum([0] + [b.ndof for b in self.bodies])
+        return [vector[offsets[i]:offsets[i + 1]] for i in range(len(self.bodies))]
+
+    def gradient(self, u_slave, *u_master) -> list[np.ndarray]:
+        active, g, G, _, dofs = self._active(u_slave, u_master)
         coeff = self.areas_um2[active] * self.ramp(g, 1)
-        out = np.zeros(self.slave.ndof + self.master.ndof)
+        out = np.zeros(self._ndof())
         np.add.at(out, dofs.ravel(), (coeff[:, None] * G).ravel())
-        return [out[: self.slave.ndof], out[self.slave.ndof:]]
+        return self._split(out)
 
-    def hessian(self, u_slave, u_master) -> list[list[sp.spmatrix]]:
-        active, g, G, H, dofs = self._active_derivatives(u_slave, u_master)
+    def hessian(self, u_slave, *u_master) -> list[list[sp.spmatrix]]:
+        active, g, G, H, dofs = self._active(u_slave, u_master)
         A = self.areas_um2[active]
         K = (A * self.ramp(g, 2))[:, None, None] * G[:, :, None] * G[:, None, :] \
             + (A * self.ramp(g, 1))[:, None, None] * H
-        n = self.slave.ndof + self.master.ndof
+        n = self._ndof()
         rows = np.broadcast_to(dofs[:, :, None], K.shape).ravel()
         cols = np.broadcast_to(dofs[:, None, :], K.shape).ravel()
         full = sp.coo_matrix((K.ravel(), (rows, cols)), shape=(n, n)).tocsr()
-        ns = self.slave.ndof
-        return [[full[:ns, :ns], full[:ns, ns:]], [full[ns:, :ns], full[ns:, ns:]]]
+        offsets = np.cumsum([0] + [b.ndof for b in self.bodies])
+        blocks = range(len(self.bodies))
+        return [[full[offsets[i]:offsets[i + 1], offsets[j]:offsets[j + 1]] for j in blocks] for i in blocks]

@@ -238,10 +238,14 @@ class SolverSettings:
 
 @dataclass(frozen=True)
 class ContactSettings:
-    """Frictionless penalty contact (see :mod:`nucdeform.contact`).
+    """Frictionless contact by an augmented-Lagrangian penalty (see :mod:`nucdeform.contact`).
 
-    ``penalty_kPa_per_um``: contact pressure per unit penetration; the
-    penetration is pressure / penalty (at 1e4 kPa/um, 1 nm per 10 kPa).
+    ``penalty_kPa_per_um``: contact pressure per unit penetration while the
+    load path is followed (a soft penalty keeps Newton's method fast; at
+    100 kPa/um a pressure of 1 kPa penetrates 10 nm).
+    ``penetration_tolerance_nm``: at the end of the path the multipliers are
+    updated (Uzawa) until no point penetrates by more than this.
+    ``max_augmentations``: the most multiplier updates before giving up.
     ``smoothing_um``: the width over which the penalty ramp is rounded (C2)
     around zero gap.
     ``growth_clearance_um``: the radial gap between the nucleus and the tube's
@@ -249,15 +253,20 @@ class ContactSettings:
     growth to the true radius (the "shrink-fit" path).
     """
 
-    penalty_kPa_per_um: float = 1.0e4
+    penalty_kPa_per_um: float = 100.0
+    penetration_tolerance_nm: float = 0.1
+    max_augmentations: int = 30
     smoothing_um: float = 1.0e-5
     growth_clearance_um: float = 0.05
 
     def __post_init__(self) -> None:
         p = "contact."
-        _set(self, "penalty_kPa_per_um", _positive(p + "penalty_kPa_per_um", self.penalty_kPa_per_um))
-        _set(self, "smoothing_um", _positive(p + "smoothing_um", self.smoothing_um))
-        _set(self, "growth_clearance_um", _positive(p + "growth_clearance_um", self.growth_clearance_um))
+        for name in ("penalty_kPa_per_um", "penetration_tolerance_nm", "smoothing_um", "growth_clearance_um"):
+            _set(self, name, _positive(p + name, getattr(self, name)))
+        value = _integer(p + "max_augmentations", self.max_augmentations)
+        if value < 0:
+            raise ParameterError(f"contact.max_augmentations = {value!r} is not allowed: it must be >= 0")
+        _set(self, "max_augmentations", value)
 
 
 # --------------------------------------------------------------------------- all

@@ -33,11 +33,11 @@ from typing import Callable
 import numpy as np
 
 from .bodies import ElasticBody
-from .contact import PenaltyContact
+from .contact import PenaltyContact, SplineSurface
 from .geometry import shell_mesh, tube_mesh
 from .materials import NeoHookean
 from .parameters import Parameters
-from .solver import Assembly, LinearConstraint, Problem, SolveResult, solve
+from .solver import Assembly, Augmentation, LinearConstraint, Problem, SolveResult, solve
 
 __all__ = ["EngulfmentModel", "build_full_engulfment", "solve_full_engulfment", "ConvergenceError"]
 
@@ -84,10 +84,10 @@ def build_full_engulfment(parameters: Parameters) -> EngulfmentModel:
     tube = tube_mesh(act, mesh, fine_zone_um=(centre - half, centre + half), inner_radius_um=mesh_inner)
     nucleus = ElasticBody(nucleus_mesh, NeoHookean(nuc.youngs_modulus_kPa, nuc.poisson_ratio))
     actin = ElasticBody(tube, NeoHookean(act.youngs_modulus_kPa, act.poisson_ratio))
-    # slave: the tube's inner nodes; master: the nucleus's outer surface, convex as
-    # seen from the tube, so that the nearest-point choice gives a C1 gap
-    contact = PenaltyContact(actin, "inner", nucleus, "outer", parameters.contact.penalty_kPa_per_um,
-                             parameters.contact.smoothing_um)
+    # slave: the tube's inner nodes; master: the spline through the nucleus's outer
+    # nodes, convex as seen from the tube, so that the closest point is unique
+    contact = PenaltyContact(actin, "inner", SplineSurface(nucleus, "outer"),
+                             parameters.contact.penalty_kPa_per_um, parameters.contact.smoothing_um)
     assembly = Assembly([nucleus, actin], [contact])
     offset = assembly.offsets[1]
 
@@ -105,7 +105,14 @@ def build_full_engulfment(parameters: Parameters) -> EngulfmentModel:
     n_nodes = nucleus_mesh.npoints
     holding = LinearConstraint("nucleus_mean_axial_displacement", 2 * np.arange(n_nodes),
                                np.full(n_nodes, 1.0 / n_nodes), lambda t: 0.0)
-    problem = Problem(assembly, fixed, prescribed, set_load, [holding])
+    split = lambda x: (x[assembly.slice(actin)], x[assembly.slice(nucleus)])
+    augmentation = Augmentation(
+        penetration=lambda x: contact.penetration_um(*split(x)),
+        update=lambda x: contact.augment(*split(x)),
+        tolerance_um=1e-3 * parameters.contact.penetration_tolerance_nm,
+        max_updates=parameters.contact.max_augmentations,
+    )
+    problem = Problem(assembly, fixed, prescribed, set_load, [holding], augmentation)
     return EngulfmentModel(parameters, nucleus, actin, contact, problem, centre, shift)
 
 

@@ -43,7 +43,7 @@ import scipy.sparse.linalg as spla
 from .bodies import ElasticBody
 from .parameters import SolverSettings
 
-__all__ = ["Assembly", "Problem", "LinearConstraint", "SolveResult", "solve", "newton"]
+__all__ = ["Assembly", "Augmentation", "Problem", "LinearConstraint", "SolveResult", "solve", "newton"]
 
 log = logging.getLogger(__name__)
 
@@ -140,6 +140,22 @@ class LinearConstraint:
 
 
 @dataclass
+class Augmentation:
+    """Augmented-Lagrangian updates of a penalty term at the end of a load path.
+
+    ``penetration(x)`` is the largest constraint violation (um) of state x;
+    ``update(x)`` moves the term's multipliers to the forces it carries at x.
+    After each update the state is re-solved at the same load, until the
+    penetration is at most ``tolerance_um``.
+    """
+
+    penetration: Callable[[np.ndarray], float]
+    update: Callable[[np.ndarray], None]
+    tolerance_um: float
+    max_updates: int
+
+
+@dataclass
 class Problem:
     """What to minimise and under which conditions, as functions of the load factor t.
 
@@ -152,6 +168,7 @@ class Problem:
     prescribed: Callable[[float], np.ndarray]
     set_load: Callable[[float], None] = lambda t: None
     constraints: list[LinearConstraint] = field(default_factory=list)
+    augmentation: Augmentation | None = None
 
     def __post_init__(self) -> None:
         self.fixed_dofs = np.asarray(self.fixed_dofs, dtype=int)
@@ -189,6 +206,11 @@ class SolveResult:
     wall_time_s: float = 0.0
     dofs: int = 0
     multipliers_nN: dict[str, float] = field(default_factory=dict)
+    penetration_history_um: list[float] = field(default_factory=list)
+
+    @property
+    def augmentations(self) -> int:
+        return max(0, len(self.penetration_history_um) - 1)
 
     @property
     def steps(self) -> int:
@@ -206,6 +228,8 @@ class SolveResult:
             "step_cuts": self.step_cuts,
             "newton_iterations": self.total_newton_iterations,
             "newton_iterations_per_step": list(self.newton_iterations),
+            "augmentations": self.augmentations,
+            "penetration_history_nm": [1e3 * p for p in self.penetration_history_um],
             "wall_time_s": round(self.wall_time_s, 3),
             "dofs": self.dofs,
         }
@@ -250,7 +274,9 @@ def _descent_direction(K, g_free, C, t, iteration):
                 continue
             raise StepFailure(f"t = {t:.6g}, iteration {iteration}: singular tangent ({error})") from None
         slope = float(g_free @ dx)
-        if slope < 0 and float(dx @ (K @ dx)) > 0:
+        # the unshifted Newton step must see positive curvature (else it heads
+        # for a saddle); a shifted one only needs to go downhill
+        if slope < 0 and (mu > 0 or float(dx @ (K @ dx)) > 0):
             if mu > 0:
                 log.debug("t = %.6g, iteration %d: tangent shifted by mu = %.0e", t, iteration, mu)
             return dx, slope
@@ -340,6 +366,13 @@ def solve(problem: Problem, settings: SolverSettings, x0: np.ndarray | None = No
     x[problem.fixed_dofs] = problem.prescribed(0.0)
     result = SolveResult(False, "", x.copy(), 0.0, dofs=asm.ndof)
 
+    def record(step: _Newton, t: float) -> None:
+        result.x, result.load_factor = step.x.copy(), t
+        result.load_factors.append(t)
+        result.newton_iterations.append(step.iterations)
+        result.residual_history.append(step.residuals)
+        result.multipliers_nN = {c.name: float(m) for c, m in zip(problem.constraints, step.multipliers)}
+
     def finish(converged: bool, message: str) -> SolveResult:
         result.converged, result.message = converged, message
         result.wall_time_s = time.perf_counter() - start
@@ -368,13 +401,28 @@ def solve(problem: Problem, settings: SolverSettings, x0: np.ndarray | None = No
                                      f"step below solver.min_step_fraction = {settings.min_step_fraction}")
             continue
         x, t = step.x, t_new
-        result.x, result.load_factor = x.copy(), t
-        result.load_factors.append(t)
-        result.newton_iterations.append(step.iterations)
-        result.residual_history.append(step.residuals)
-        result.multipliers_nN = {c.name: float(m) for c, m in zip(problem.constraints, step.multipliers)}
+        record(step, t)
         log.debug("t = %.6g converged in %d iterations", t, step.iterations)
         if on_step is not None:
             on_step(t, x)
         dt = min(1.5 * dt, settings.max_step_fraction)
-    return finish(True, f"converged in {result.steps} steps, {result.total_newton_iterations} Newton iterations")
+    message = f"converged in {result.steps} steps, {result.total_newton_iterations} Newton iterations"
+    if problem.augmentation is None:
+        return finish(True, message)
+    aug = problem.augmentation
+    for update in range(aug.max_updates + 1):
+        penetration = aug.penetration(x)
+        result.penetration_history_um.append(penetration)
+        if penetration <= aug.tolerance_um:
+            return finish(True, message + f", {update} augmentations (penetration {1e3 * penetration:.3g} nm)")
+        if update == aug.max_updates:
+            break
+        aug.update(x)
+        try:
+            step = newton(problem, x, settings, 1.0)
+        except StepFailure as failure:
+            return finish(False, f"augmentation {update + 1} at load factor 1: {failure}")
+        x = step.x
+        record(step, 1.0)
+    return finish(False, f"the penetration is still {1e3 * penetration:.3g} nm after "
+                         f"{aug.max_updates} augmentations (tolerance {1e3 * aug.tolerance_um:.3g} nm)")
