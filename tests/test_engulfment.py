@@ -50,7 +50,7 @@ def test_converged_residual_history_ends_below_tolerance(coarse):
 
 
 def test_penalty_four_times_larger_moves_shape_and_thickness_by_less_than_half_a_percent(coarse):
-    stiff = run_full_engulfment(Parameters().with_values({**COARSE, "contact.penalty_kPa_per_um": 4e4}))
+    stiff = run_full_engulfment(Parameters().with_values({**COARSE, "contact.penalty_kPa_per_um": 4 * Parameters().contact.penalty_kPa_per_um}))
     assert stiff.converged, stiff.solve.message
     for key in ("aspect_ratio", "actin_thickness_at_contact_nm"):
         assert stiff.quantities[key] == pytest.approx(coarse.quantities[key], rel=5e-3)

@@ -361,6 +361,10 @@ class PenaltyContact:
         """The largest overlap, max(0, -min g) (um)."""
         return float(max(0.0, -self.state(u_slave, *u_master).gap.min()))
 
+    def stiffen(self, factor: float = 2.0) -> None:
+        """Raise the penalty eps by ``factor``; the multipliers keep the pressures they carry."""
+        self.penalty *= float(factor)
+
     def augment(self, u_slave, *u_master) -> None:
         """One Uzawa update of the multipliers, lambda <- p = -e'(g - lambda/eps)."""
         self.multipliers_kPa = self.pressure_kPa(u_slave, *u_master)

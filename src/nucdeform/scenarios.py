@@ -111,6 +111,7 @@ def build_full_engulfment(parameters: Parameters) -> EngulfmentModel:
         update=lambda x: contact.augment(*split(x)),
         tolerance_um=1e-3 * parameters.contact.penetration_tolerance_nm,
         max_updates=parameters.contact.max_augmentations,
+        stiffen=contact.stiffen,
     )
     problem = Problem(assembly, fixed, prescribed, set_load, [holding], augmentation)
     return EngulfmentModel(parameters, nucleus, actin, contact, problem, centre, shift)

@@ -146,13 +146,16 @@ class Augmentation:
     ``penetration(x)`` is the largest constraint violation (um) of state x;
     ``update(x)`` moves the term's multipliers to the forces it carries at x.
     After each update the state is re-solved at the same load, until the
-    penetration is at most ``tolerance_um``.
+    penetration is at most ``tolerance_um``. Where an update does not cut the
+    penetration to a quarter (the penalty is soft against the bodies, so the
+    Uzawa iteration contracts slowly), ``stiffen()`` first raises the penalty.
     """
 
     penetration: Callable[[np.ndarray], float]
     update: Callable[[np.ndarray], None]
     tolerance_um: float
     max_updates: int
+    stiffen: Callable[[], None] = lambda: None
 
 
 @dataclass
@@ -417,6 +420,8 @@ def solve(problem: Problem, settings: SolverSettings, x0: np.ndarray | None = No
             return finish(True, message + f", {update} augmentations (penetration {1e3 * penetration:.3g} nm)")
         if update == aug.max_updates:
             break
+        if update > 0 and penetration > 0.25 * result.penetration_history_um[-2]:
+            aug.stiffen()
         aug.update(x)
         try:
             step = newton(problem, x, settings, 1.0)
