@@ -59,3 +59,31 @@ def test_felupe_takes_the_second_coordinate_as_radius():
     assert np.allclose(F[2, 2], 1.1) and np.allclose(F[1, 1], 1.1) and np.allclose(F[0, 0], 1.0)
     assert np.allclose(body.quadrature_radius_um.min() >= 1.0, True)
     assert np.allclose(mesh.to_rz(u)[:, 0], 0.1 * mesh.points_rz[:, 0])
+
+
+@pytest.mark.parametrize("radius", [0.2, 0.375])
+def test_rounded_free_edge_follows_its_arcs_and_keeps_the_area(radius):
+    actin = Actin(free_edge_radius_um=radius)
+    mesh = tube_mesh(actin, MeshSettings(size_um=0.3, actin_wall_elements=4), fine_zone_um=(3.0, 9.0))
+    r, z = mesh.points_rz[mesh.boundary_nodes("free_edge")].T
+    inner, outer = actin.inner_radius_um, actin.outer_radius_um
+    on_inner_arc = r < inner + radius - 1e-12
+    on_outer_arc = r > outer - radius + 1e-12
+    assert np.allclose(np.hypot(r - inner - radius, z - radius)[on_inner_arc], radius)
+    assert np.allclose(np.hypot(r - outer + radius, z - radius)[on_outer_arc], radius)
+    assert np.allclose(z[~on_inner_arc & ~on_outer_arc], 0.0)
+    # the inner and outer surfaces stay straight and start where the arcs end
+    for name, value in (("inner", inner), ("outer", outer)):
+        rz = mesh.points_rz[mesh.boundary_nodes(name)]
+        assert np.allclose(rz[:, 0], value) and rz[:, 1].min() == pytest.approx(radius)
+    body = ElasticBody(mesh, NeoHookean(10.0, 0.4))
+    assert np.all(body.region.dV > 0)
+    # plane area: the rectangle less two corners of radius^2 (1 - pi/4) each
+    exact = actin.thickness_um * actin.length_um - 2 * radius**2 * (1 - np.pi / 4)
+    assert body.region.dV.sum() == pytest.approx(exact, rel=1e-4)
+
+
+def test_free_edge_radius_above_half_the_thickness_is_refused():
+    from nucdeform.parameters import ParameterError
+    with pytest.raises(ParameterError, match="actin.free_edge_radius_um"):
+        Actin(free_edge_radius_um=0.5)

@@ -181,9 +181,39 @@ def shell_mesh(nucleus: Nucleus, settings: MeshSettings, centre_z_um: float = 0.
     return BodyMesh("nucleus", points, cells, boundaries)
 
 
+def _free_edge_curve(s: np.ndarray, inner: float, thickness: float, radius: float) -> np.ndarray:
+    """The rounded free edge at wall coordinate s in [0, 1], uniform in arc length:
+    a quarter circle of ``radius`` at each corner, flat (z = 0) between them."""
+    quarter = 0.5 * np.pi * radius
+    flat = thickness - 2 * radius
+    arc = s * (2 * quarter + flat)
+    phi = np.clip(arc / radius, 0.0, 0.5 * np.pi)  # inner fillet, centre (inner + radius, radius)
+    inner_fillet = np.stack([inner + radius * (1 - np.cos(phi)), radius * (1 - np.sin(phi))], axis=-1)
+    psi = np.clip((arc - quarter - flat) / radius, 0.0, 0.5 * np.pi)  # outer fillet
+    outer_fillet = np.stack([inner + thickness - radius * (1 - np.sin(psi)), radius * (1 - np.cos(psi))], axis=-1)
+    straight = np.stack([inner + radius + (arc - quarter), np.zeros_like(arc)], axis=-1)
+    where = lambda mask: mask[..., None]
+    return np.where(where(arc <= quarter), inner_fillet,
+                    np.where(where(arc >= quarter + flat), outer_fillet, straight))
+
+
+def _round_free_edge(rr, zz, inner, thickness, radius, z_edges):
+    """Map the rectangle's nodes below the first element edge at z >= 2 radius so that
+    the free edge follows :func:`_free_edge_curve` (a linear blend towards that edge)."""
+    z_blend = float(z_edges[np.searchsorted(z_edges, 2 * radius - 1e-12)])
+    s = (rr - inner) / thickness
+    edge = _free_edge_curve(s, inner, thickness, radius)
+    eta = zz / z_blend
+    below = zz < z_blend
+    r_new = np.where(below, (1 - eta) * edge[..., 0] + eta * rr, rr)
+    z_new = np.where(below, (1 - eta) * edge[..., 1] + eta * z_blend, zz)
+    return r_new, z_new
+
+
 def tube_mesh(actin: Actin, settings: MeshSettings, fine_zone_um: tuple[float, float] | None = None,
               inner_radius_um: float | None = None, thickness_um: float | None = None) -> BodyMesh:
-    """The actin tube as a rectangle R_i <= r <= R_o, 0 <= z <= L.
+    """The actin tube as a rectangle R_i <= r <= R_o, 0 <= z <= L, its free edge
+    optionally rounded (``actin.free_edge_radius_um``).
 
     z = 0 is the free edge, z = L the base on the bead. Elements of size
     ``size_um`` along z inside ``fine_zone_um`` (default: the whole tube),
@@ -201,6 +231,8 @@ def tube_mesh(actin: Actin, settings: MeshSettings, fine_zone_um: tuple[float, f
     r_nodes = np.linspace(inner, inner + thickness, 2 * n_wall + 1)
     z_nodes = _quadratic_nodes(z_edges)
     rr, zz = np.meshgrid(r_nodes, z_nodes, indexing="ij")
+    if actin.free_edge_radius_um > 0:
+        rr, zz = _round_free_edge(rr, zz, inner, thickness, actin.free_edge_radius_um, z_edges)
     points = np.stack([rr.ravel(), zz.ravel()], axis=1)
     cells, ids = _structured_quad9(n_wall, len(z_edges) - 1)
     cells = _orient(cells, points[:, ::-1])

@@ -146,6 +146,8 @@ class Actin:
 
     The tube runs along z from its free edge (z = 0) to its base on the bead
     (z = length_um), as in the paper's supplement (base at z = 12 um).
+    ``free_edge_radius_um`` rounds both corners of the free edge with arcs of
+    that radius (0: a square edge; thickness / 2: a semicircular edge).
     """
 
     inner_radius_um: float = 1.0
@@ -153,6 +155,7 @@ class Actin:
     length_um: float = 12.0
     youngs_modulus_kPa: float = 10.0
     poisson_ratio: float = 0.4
+    free_edge_radius_um: float = 0.0
 
     def __post_init__(self) -> None:
         p = "actin."
@@ -161,6 +164,8 @@ class Actin:
         _set(self, "length_um", _positive(p + "length_um", self.length_um))
         _set(self, "youngs_modulus_kPa", _positive(p + "youngs_modulus_kPa", self.youngs_modulus_kPa))
         _set(self, "poisson_ratio", _poisson(p + "poisson_ratio", self.poisson_ratio))
+        radius = _number(p + "free_edge_radius_um", self.free_edge_radius_um)
+        _set(self, "free_edge_radius_um", _in_range(p + "free_edge_radius_um", radius, 0.0, self.thickness_um / 2))
 
     @property
     def outer_radius_um(self) -> float:
