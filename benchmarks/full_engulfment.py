@@ -1,5 +1,7 @@
-"""Benchmark: the default full-engulfment case, next to one sparse factorisation
-of the same system (the floor of any Newton iteration). Prints JSON lines.
+"""Benchmark: the default full-engulfment case, next to the same case with a stiff
+plain penalty (no augmentation: the formulation this package used first), and next
+to one sparse factorisation of the same system (the floor of any Newton
+iteration). Prints JSON lines.
 
     python benchmarks/full_engulfment.py [--set name=value ...]
 """
@@ -7,29 +9,40 @@ import argparse
 import json
 import time
 
-import numpy as np
 import scipy.sparse.linalg as spla
 
 from nucdeform.parameters import Parameters
 from nucdeform.results import run_full_engulfment
+
+STIFF_PLAIN_PENALTY = {"contact.penalty_kPa_per_um": 1e4, "contact.max_augmentations": 0,
+                       "contact.penetration_tolerance_nm": 1e3}
+
+
+def run(label, params):
+    start = time.perf_counter()
+    result = run_full_engulfment(params)
+    wall = time.perf_counter() - start
+    s, q = result.solve, result.quantities
+    print(json.dumps({"benchmark": "full_engulfment", "contact": label, "converged": s.converged,
+                      "mesh_size_um": params.mesh.size_um, "dofs": s.dofs, "steps": s.steps,
+                      "step_cuts": s.step_cuts, "newton_iterations": s.total_newton_iterations,
+                      "augmentations": s.augmentations, "wall_time_s": round(wall, 2),
+                      "aspect_ratio": q.get("aspect_ratio"),
+                      "actin_thickness_at_contact_nm": q.get("actin_thickness_at_contact_nm"),
+                      "max_penetration_nm": q.get("max_penetration_nm")}), flush=True)
+    return result, wall
 
 
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--set", action="append", default=[])
     args = parser.parse_args()
-    params = Parameters().with_values(dict(s.split("=", 1) for s in args.set))
-    start = time.perf_counter()
-    result = run_full_engulfment(params)
-    wall = time.perf_counter() - start
-    s = result.solve
-    print(json.dumps({"benchmark": "full_engulfment", "converged": s.converged,
-                      "mesh_size_um": params.mesh.size_um, "dofs": s.dofs, "steps": s.steps,
-                      "step_cuts": s.step_cuts, "newton_iterations": s.total_newton_iterations,
-                      "wall_time_s": round(wall, 2),
-                      "aspect_ratio": result.quantities.get("aspect_ratio")}))
+    overrides = dict(s.split("=", 1) for s in args.set)
+    params = Parameters().with_values(overrides)
+    result, wall = run("augmented_lagrangian", params)
+    run("plain_penalty_1e4", Parameters().with_values({**overrides, **STIFF_PLAIN_PENALTY}))
     # one factorisation and one assembly of the converged system, the same matrix Newton solves
-    problem, x = result.model.problem, s.x
+    problem, x = result.model.problem, result.solve.x
     t0 = time.perf_counter()
     K = problem.assembly.hessian(x)
     t_assembly = time.perf_counter() - t0
@@ -42,7 +55,7 @@ def main():
     print(json.dumps({"benchmark": "one_iteration_parts", "dofs_free": int(K_ff.shape[0]),
                       "tangent_assembly_s": round(t_assembly, 4), "splu_factorisation_s": round(t_factor, 4),
                       "wall_time_over_factorisation": round(wall / t_factor, 1),
-                      "newton_iterations": s.total_newton_iterations}))
+                      "newton_iterations": result.solve.total_newton_iterations}))
 
 
 if __name__ == "__main__":

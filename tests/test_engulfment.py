@@ -80,3 +80,22 @@ def test_mesh_convergence_of_aspect_ratio_and_thickness():
         values[size] = result.quantities
     for key in ("aspect_ratio", "actin_thickness_at_contact_nm"):
         assert values[0.15][key] == pytest.approx(values[0.2][key], rel=5e-3)
+
+
+def test_symmetric_set_up_gives_a_symmetric_answer():
+    # both ends of the tube clamped: the problem is symmetric about the mid-length
+    from nucdeform.scenarios import build_full_engulfment
+    from nucdeform.solver import solve
+    params = Parameters().with_values(COARSE)
+    model = build_full_engulfment(params, supports=("base", "free_edge"))
+    tube_z = model.actin.mesh.points_rz[:, 1]
+    assert np.allclose(np.sort(tube_z), np.sort(params.actin.length_um - tube_z))  # a symmetric mesh
+    result = solve(model.problem, params.solver)
+    assert result.converged, result.message
+    u_nucleus, _ = model.assembly.split(result.x)
+    outer = model.nucleus.deformed_points_rz(u_nucleus)[model.nucleus.mesh.boundary_nodes("outer")]
+    mirrored = outer[::-1] * [1.0, -1.0] + [0.0, 2 * model.centre_z_um]  # the chain runs pole to pole
+    assert np.ptp(outer[:, 1]) > 2 * 1.2 * params.nucleus.outer_radius_um  # elongated
+    assert np.abs(outer - mirrored).max() < 1e-6  # um
+    scale = np.abs(model.contact.gradient(*model.assembly.split(result.x)[::-1])[0]).sum()
+    assert abs(result.multipliers_nN["nucleus_mean_axial_displacement"]) < 1e-8 * scale

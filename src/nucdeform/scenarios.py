@@ -39,13 +39,9 @@ from .materials import NeoHookean
 from .parameters import Parameters
 from .solver import Assembly, Augmentation, LinearConstraint, Problem, SolveResult, solve
 
-__all__ = ["EngulfmentModel", "build_full_engulfment", "solve_full_engulfment", "ConvergenceError"]
+__all__ = ["EngulfmentModel", "build_full_engulfment", "solve_full_engulfment"]
 
 log = logging.getLogger(__name__)
-
-
-class ConvergenceError(RuntimeError):
-    """A load path that could not be completed; the message says where and why."""
 
 
 @dataclass
@@ -71,8 +67,13 @@ def _tube_growth(body: ElasticBody, shift_um: float, s: float) -> np.ndarray:
     return np.stack([ones, ones, (R - s * shift_um) / R])
 
 
-def build_full_engulfment(parameters: Parameters) -> EngulfmentModel:
-    """Meshes, bodies, contact and boundary conditions of the growth path."""
+def build_full_engulfment(parameters: Parameters, supports: tuple[str, ...] = ("base",)) -> EngulfmentModel:
+    """Meshes, bodies, contact and boundary conditions of the growth path.
+
+    ``supports``: the tube's boundaries clamped at their physical radius, the
+    base on the bead by default; ``("base", "free_edge")`` clamps both ends (a
+    set-up symmetric about the mid-length, used to test the solve).
+    """
     nuc, act, mesh = parameters.nucleus, parameters.actin, parameters.mesh
     centre = 0.5 * act.length_um
     clearance = parameters.contact.growth_clearance_um
@@ -92,7 +93,10 @@ def build_full_engulfment(parameters: Parameters) -> EngulfmentModel:
     offset = assembly.offsets[1]
 
     axis = nucleus_mesh.boundary_nodes("axis")
-    base = tube.boundary_nodes("base")
+    unknown = set(supports) - {"base", "free_edge"}
+    if unknown or not supports:
+        raise ValueError(f"supports must be a non-empty choice of 'base' and 'free_edge', got {supports!r}")
+    base = np.concatenate([tube.boundary_nodes(name) for name in supports])
     fixed = np.concatenate([2 * axis + 1, offset + 2 * base + 1, offset + 2 * base])
     n_axis, n_base = len(axis), len(base)
 
