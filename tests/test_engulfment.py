@@ -73,13 +73,16 @@ def test_result_json_has_the_documented_schema(coarse, tmp_path):
 
 @pytest.mark.slow
 def test_mesh_convergence_of_aspect_ratio_and_thickness():
+    default = Parameters().mesh.size_um
     values = {}
-    for size in (0.3, 0.2, 0.15):
+    for size in (default, 0.15, 0.1):
         result = run_full_engulfment(Parameters().with_values({"mesh.size_um": size}))
         assert result.converged, result.solve.message
         values[size] = result.quantities
     for key in ("aspect_ratio", "actin_thickness_at_contact_nm"):
-        assert values[0.15][key] == pytest.approx(values[0.2][key], rel=5e-3)
+        # the two finest meshes agree, and the default resolution is as close to the finest
+        assert values[0.1][key] == pytest.approx(values[0.15][key], rel=5e-3)
+        assert values[default][key] == pytest.approx(values[0.1][key], rel=5e-3)
 
 
 def test_symmetric_set_up_gives_a_symmetric_answer():

@@ -22,7 +22,8 @@ Definitions
 - ``base_reaction_nN``: the axial reaction of the bead on the tube's base,
   the sum of the internal nodal forces there (= int sigma_zz dA by virtual
   work), +z. Global equilibrium: base_reaction + holding_force = 0.
-- ``max_penetration_nm``: the largest overlap allowed by the penalty.
+- ``max_penetration_nm``: the largest overlap of the surfaces left by the
+  augmented-Lagrangian contact (below ``contact.penetration_tolerance_nm``).
 """
 
 from __future__ import annotations

@@ -40,7 +40,7 @@ ROWS = [
     ("max_contact_pressure_kPa", "max contact pressure", "kPa"),
     ("nucleus_holding_force_nN", "axial force holding the nucleus", "nN"),
     ("base_reaction_nN", "axial reaction at the base", "nN"),
-    ("max_penetration_nm", "max penetration (penalty)", "nm"),
+    ("max_penetration_nm", "max penetration", "nm"),
 ]
 
 
@@ -97,8 +97,8 @@ def cmd_solve(args) -> int:
     for key, label, unit in ROWS:
         print(f"{label:38s} {q[key]:12.4g}  {unit:5s}  {PAPER.get(key, '')}")
     s = result.solve
-    print(f"solver: {s.steps} steps, {s.total_newton_iterations} Newton iterations, {s.step_cuts} step cuts, "
-          f"{s.dofs} dofs, {s.wall_time_s:.1f} s")
+    print(f"solver: {s.steps - s.augmentations} load steps ({s.step_cuts} cut), {s.augmentations} contact "
+          f"augmentations, {s.total_newton_iterations} Newton iterations, {s.dofs} dofs, {s.wall_time_s:.1f} s")
     print(f"written: {out / 'result.json'}, {out / 'nucleus.vtu'}, {out / 'actin.vtu'}, {out / 'cross_section.png'}")
     return 0
 

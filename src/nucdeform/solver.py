@@ -27,6 +27,11 @@ Newton iterations run out is cut in half and retried, down to
 (at most ``max_step_fraction``). A path that cannot be completed returns a
 :class:`SolveResult` with ``converged = False`` and a message saying at which
 load factor, iteration and residual it stopped.
+
+At the end of the path an optional :class:`Augmentation` (the contact's
+augmented Lagrangian) updates its multipliers and re-solves at t = 1 until
+the penetration is below its tolerance; these re-solves are recorded as
+further entries (t = 1) in ``load_factors`` and ``newton_iterations``.
 """
 
 from __future__ import annotations
