@@ -102,3 +102,16 @@ def test_symmetric_set_up_gives_a_symmetric_answer():
     assert np.abs(outer - mirrored).max() < 1e-6  # um
     scale = np.abs(model.contact.gradient(*model.assembly.split(result.x)[::-1])[0]).sum()
     assert abs(result.multipliers_nN["nucleus_mean_axial_displacement"]) < 1e-8 * scale
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("modulus_kPa", [10.0, 200.0])
+@pytest.mark.parametrize("poisson_ratio", [0.05, 0.49])
+def test_full_engulfment_converges_over_the_modulus_and_poisson_range(modulus_kPa, poisson_ratio):
+    result = run_full_engulfment(Parameters().with_values(
+        {"nucleus.youngs_modulus_kPa": modulus_kPa, "nucleus.poisson_ratio": poisson_ratio}))
+    assert result.converged, result.solve.message
+    q = result.quantities
+    assert q["max_penetration_nm"] <= Parameters().contact.penetration_tolerance_nm
+    assert 1.0 < q["aspect_ratio"] < 4.0
+    assert abs(q["base_reaction_nN"] + q["nucleus_holding_force_nN"]) < 1e-6 * max(1.0, abs(q["base_reaction_nN"]))
