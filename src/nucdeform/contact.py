@@ -60,8 +60,8 @@ Newton's method does not cycle when a point enters or leaves contact):
 
 i.e. p = lambda - eps g in contact. The load path is followed with a soft
 penalty eps (fast Newton convergence); at its end the Uzawa update
-lambda <- p, each followed by a new equilibrium, drives the penetration to
-zero (to a tolerance) at fixed eps: the answer does not depend on eps.
+lambda <- p, each followed by a new equilibrium, drives the penetration, and
+the gap wherever a pressure is carried, to zero (to a tolerance) at fixed eps: the answer does not depend on eps.
 Residual and tangent are the exact first and second derivatives of Pi_c for
 a fixed choice of nearest span. Action equals reaction by construction:
 Pi_c depends only on differences of positions, so its forces on the two
@@ -360,6 +360,14 @@ class PenaltyContact:
     def penetration_um(self, u_slave, *u_master) -> float:
         """The largest overlap, max(0, -min g) (um)."""
         return float(max(0.0, -self.state(u_slave, *u_master).gap.min()))
+
+    def violation_um(self, u_slave, *u_master) -> float:
+        """The largest violation of the contact conditions (um): an overlap, or a
+        gap at a point that carries pressure (p > 0 needs g = 0)."""
+        gap = self.state(u_slave, *u_master).gap
+        pressure = -self.ramp(self.shifted_gap(gap), 1)
+        loaded_gap = float(gap[pressure > 0].max(initial=0.0))
+        return max(0.0, -float(gap.min()), loaded_gap)
 
     def stiffen(self, factor: float = 2.0) -> None:
         """Raise the penalty eps by ``factor``; the multipliers keep the pressures they carry."""

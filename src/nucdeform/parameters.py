@@ -34,6 +34,7 @@ __all__ = [
     "MeshSettings",
     "ContactSettings",
     "SolverSettings",
+    "SegregatedSettings",
     "Parameters",
     "load_parameters",
     "lame_parameters",
@@ -274,8 +275,53 @@ class ContactSettings:
         _set(self, "max_augmentations", value)
 
 
+COINCIDENCE = ("contact_extent", "contact_force")
+
+
+@dataclass(frozen=True)
+class SegregatedSettings:
+    """The paper's segregated contact-ellipsoid method (see :mod:`nucdeform.segregated`).
+
+    The total energy E_tot(a) is computed on ``grid_points`` equatorial
+    semiaxes a from ``equatorial_semiaxis_min_um`` to
+    ``equatorial_semiaxis_max_um``, its minimum refined by a bracketing
+    minimiser to ``equatorial_semiaxis_tolerance_um``. For each a the contact
+    ellipsoid's polar semiaxis c is found to ``polar_semiaxis_tolerance_um``
+    by the ``coincidence`` condition: ``"contact_extent"`` (the default: the
+    axial extents of contact on the shell and on the tube are equal) or
+    ``"contact_force"`` (the total normal forces the two bodies exert on the
+    ellipsoid are equal).
+    """
+
+    equatorial_semiaxis_min_um: float = 1.4
+    equatorial_semiaxis_max_um: float = 2.6
+    grid_points: int = 7
+    equatorial_semiaxis_tolerance_um: float = 5e-3
+    polar_semiaxis_tolerance_um: float = 2e-3
+    coincidence: str = "contact_extent"
+
+    def __post_init__(self) -> None:
+        p = "segregated."
+        for name in ("equatorial_semiaxis_min_um", "equatorial_semiaxis_max_um",
+                     "equatorial_semiaxis_tolerance_um", "polar_semiaxis_tolerance_um"):
+            _set(self, name, _positive(p + name, getattr(self, name)))
+        if not self.equatorial_semiaxis_min_um < self.equatorial_semiaxis_max_um:
+            raise ParameterError(
+                f"segregated.equatorial_semiaxis_min_um = {self.equatorial_semiaxis_min_um!r} must be smaller "
+                f"than segregated.equatorial_semiaxis_max_um = {self.equatorial_semiaxis_max_um!r}"
+            )
+        points = _integer(p + "grid_points", self.grid_points)
+        if points < 3:
+            raise ParameterError(f"segregated.grid_points = {points!r} is not allowed: it must be >= 3")
+        _set(self, "grid_points", points)
+        if not isinstance(self.coincidence, str) or self.coincidence not in COINCIDENCE:
+            raise ParameterError(
+                f"segregated.coincidence = {self.coincidence!r} is not allowed: it must be one of {COINCIDENCE}"
+            )
+
+
 # --------------------------------------------------------------------------- all
-_SECTIONS = ("nucleus", "actin", "mesh", "contact", "solver")
+_SECTIONS = ("nucleus", "actin", "mesh", "contact", "solver", "segregated")
 _TOP_LEVEL = ("method",)
 
 
@@ -292,6 +338,7 @@ class Parameters:
     mesh: MeshSettings = field(default_factory=MeshSettings)
     contact: ContactSettings = field(default_factory=ContactSettings)
     solver: SolverSettings = field(default_factory=SolverSettings)
+    segregated: SegregatedSettings = field(default_factory=SegregatedSettings)
     method: str = "coupled"
 
     def __post_init__(self) -> None:
@@ -310,6 +357,14 @@ class Parameters:
                 f"actin.inner_radius_um = {self.actin.inner_radius_um!r} must be smaller than "
                 f"nucleus.outer_radius_um = {self.nucleus.outer_radius_um!r}: otherwise the tube "
                 "does not touch the nucleus and there is nothing to compute"
+            )
+        seg = self.segregated
+        if not (self.actin.inner_radius_um < seg.equatorial_semiaxis_min_um
+                and seg.equatorial_semiaxis_max_um < self.nucleus.outer_radius_um):
+            raise ParameterError(
+                f"the segregated method's range of a, [{seg.equatorial_semiaxis_min_um!r}, "
+                f"{seg.equatorial_semiaxis_max_um!r}] um, must lie between actin.inner_radius_um = "
+                f"{self.actin.inner_radius_um!r} and nucleus.outer_radius_um = {self.nucleus.outer_radius_um!r}"
             )
 
     # ------------------------------------------------------------ dict / dotted names
@@ -376,7 +431,7 @@ class Parameters:
 
 
 _SECTION_TYPES = {"nucleus": Nucleus, "actin": Actin, "mesh": MeshSettings, "contact": ContactSettings,
-                  "solver": SolverSettings}
+                  "solver": SolverSettings, "segregated": SegregatedSettings}
 
 
 def _check_name(name: str) -> None:

@@ -111,7 +111,7 @@ def build_full_engulfment(parameters: Parameters, supports: tuple[str, ...] = ("
                                np.full(n_nodes, 1.0 / n_nodes), lambda t: 0.0)
     split = lambda x: (x[assembly.slice(actin)], x[assembly.slice(nucleus)])
     augmentation = Augmentation(
-        penetration=lambda x: contact.penetration_um(*split(x)),
+        violation=lambda x: contact.violation_um(*split(x)),
         update=lambda x: contact.augment(*split(x)),
         tolerance_um=1e-3 * parameters.contact.penetration_tolerance_nm,
         max_updates=parameters.contact.max_augmentations,

@@ -30,7 +30,7 @@ load factor, iteration and residual it stopped.
 
 At the end of the path an optional :class:`Augmentation` (the contact's
 augmented Lagrangian) updates its multipliers and re-solves at t = 1 until
-the penetration is below its tolerance; these re-solves are recorded as
+the contact's constraint violation is below its tolerance; these re-solves are recorded as
 further entries (t = 1) in ``load_factors`` and ``newton_iterations``.
 """
 
@@ -148,15 +148,16 @@ class LinearConstraint:
 class Augmentation:
     """Augmented-Lagrangian updates of a penalty term at the end of a load path.
 
-    ``penetration(x)`` is the largest constraint violation (um) of state x;
+    ``violation(x)`` is the largest constraint violation (um) of state x
+    (for contact: a penetration, or a gap where a pressure is carried);
     ``update(x)`` moves the term's multipliers to the forces it carries at x.
     After each update the state is re-solved at the same load, until the
-    penetration is at most ``tolerance_um``. Where an update does not cut the
-    penetration to a quarter (the penalty is soft against the bodies, so the
+    violation is at most ``tolerance_um``. Where an update does not cut the
+    violation to a quarter (the penalty is soft against the bodies, so the
     Uzawa iteration contracts slowly), ``stiffen()`` first raises the penalty.
     """
 
-    penetration: Callable[[np.ndarray], float]
+    violation: Callable[[np.ndarray], float]
     update: Callable[[np.ndarray], None]
     tolerance_um: float
     max_updates: int
@@ -214,11 +215,11 @@ class SolveResult:
     wall_time_s: float = 0.0
     dofs: int = 0
     multipliers_nN: dict[str, float] = field(default_factory=dict)
-    penetration_history_um: list[float] = field(default_factory=list)
+    violation_history_um: list[float] = field(default_factory=list)
 
     @property
     def augmentations(self) -> int:
-        return max(0, len(self.penetration_history_um) - 1)
+        return max(0, len(self.violation_history_um) - 1)
 
     @property
     def steps(self) -> int:
@@ -237,7 +238,7 @@ class SolveResult:
             "newton_iterations": self.total_newton_iterations,
             "newton_iterations_per_step": list(self.newton_iterations),
             "augmentations": self.augmentations,
-            "penetration_history_nm": [1e3 * p for p in self.penetration_history_um],
+            "contact_violation_history_nm": [1e3 * p for p in self.violation_history_um],
             "wall_time_s": round(self.wall_time_s, 3),
             "dofs": self.dofs,
         }
@@ -419,13 +420,13 @@ def solve(problem: Problem, settings: SolverSettings, x0: np.ndarray | None = No
         return finish(True, message)
     aug = problem.augmentation
     for update in range(aug.max_updates + 1):
-        penetration = aug.penetration(x)
-        result.penetration_history_um.append(penetration)
-        if penetration <= aug.tolerance_um:
-            return finish(True, message + f", {update} augmentations (penetration {1e3 * penetration:.3g} nm)")
+        violation = aug.violation(x)
+        result.violation_history_um.append(violation)
+        if violation <= aug.tolerance_um:
+            return finish(True, message + f", {update} augmentations (contact violation {1e3 * violation:.3g} nm)")
         if update == aug.max_updates:
             break
-        if update > 0 and penetration > 0.25 * result.penetration_history_um[-2]:
+        if update > 0 and violation > 0.25 * result.violation_history_um[-2]:
             aug.stiffen()
         aug.update(x)
         try:
@@ -434,5 +435,5 @@ def solve(problem: Problem, settings: SolverSettings, x0: np.ndarray | None = No
             return finish(False, f"augmentation {update + 1} at load factor 1: {failure}")
         x = step.x
         record(step, 1.0)
-    return finish(False, f"the penetration is still {1e3 * penetration:.3g} nm after "
+    return finish(False, f"the contact violation is still {1e3 * violation:.3g} nm after "
                          f"{aug.max_updates} augmentations (tolerance {1e3 * aug.tolerance_um:.3g} nm)")
