@@ -33,7 +33,7 @@ import numpy as np
 from .contact import tributary_areas
 from .scenarios import EngulfmentModel
 
-__all__ = ["analyse_full_engulfment", "ellipse_fit", "wall_thickness", "contact_profile"]
+__all__ = ["analyse_full_engulfment", "ellipse_fit", "wall_thickness", "contact_profile", "shell_shape", "tube_wall"]
 
 
 def ellipse_fit(points_rz: np.ndarray) -> tuple[float, float, float]:
@@ -98,38 +98,16 @@ def contact_profile(model: EngulfmentModel, x: np.ndarray) -> dict[str, np.ndarr
             "force_nN": pressure_ref * contact.areas_um2}
 
 
-def analyse_full_engulfment(model: EngulfmentModel, x: np.ndarray, holding_force_nN: float) -> dict[str, float]:
-    """The reported quantities of a converged state (see the module docstring)."""
-    asm = model.assembly
-    u_nucleus, u_actin = asm.split(x)
-    nucleus_mesh, actin_mesh = model.nucleus.mesh, model.actin.mesh
-    outer_nodes = nucleus_mesh.boundary_nodes("outer")
-    nucleus_deformed = model.nucleus.deformed_points_rz(u_nucleus)
-    outer = nucleus_deformed[outer_nodes]
+def shell_shape(body, u: np.ndarray) -> dict[str, float]:
+    """Semiaxes (extents and ellipse fit), aspect ratios and area ratio of a deformed shell."""
+    mesh = body.mesh
+    deformed = body.deformed_points_rz(u)
+    outer = deformed[mesh.boundary_nodes("outer")]
     a = float(outer[:, 0].max())
     c = float(0.5 * (outer[:, 1].max() - outer[:, 1].min()))
-    a_fit, c_fit, z0_fit = ellipse_fit(outer)
-
-    actin_deformed = model.actin.deformed_points_rz(u_actin)
-    inner = actin_deformed[actin_mesh.boundary_nodes("inner")]
-    outer_tube = actin_deformed[actin_mesh.boundary_nodes("outer")]
-    thickness = wall_thickness(inner, outer_tube)
-    profile = contact_profile(model, x)
-    in_contact = profile["pressure_kPa"] > 0
-    if not np.any(in_contact):
-        raise ValueError("no contact between nucleus and tube in this state")
-    # contact slave nodes are the inner chain's nodes in the same order
-    thickness_contact = float(np.nanmin(thickness[in_contact]))
-
-    energy_nucleus, energy_actin = asm.body_energies(x)
-    edges = nucleus_mesh.boundaries["outer"].edges
-    area_ratio = float(tributary_areas(nucleus_deformed, edges).sum()
-                       / tributary_areas(nucleus_mesh.points_rz, edges).sum())
-    base = actin_mesh.boundary_nodes("base")
-    internal = model.actin.gradient(u_actin)
-    base_reaction = float(internal[2 * base].sum())
-    gap = model.contact.state(u_actin, u_nucleus).gap
-    z_contact = profile["z_um"][in_contact]
+    a_fit, c_fit, _ = ellipse_fit(outer)
+    edges = mesh.boundaries["outer"].edges
+    area_ratio = float(tributary_areas(deformed, edges).sum() / tributary_areas(mesh.points_rz, edges).sum())
     return {
         "equatorial_semiaxis_um": a,
         "polar_semiaxis_um": c,
@@ -137,18 +115,54 @@ def analyse_full_engulfment(model: EngulfmentModel, x: np.ndarray, holding_force
         "equatorial_semiaxis_fit_um": a_fit,
         "polar_semiaxis_fit_um": c_fit,
         "aspect_ratio_fit": c_fit / a_fit,
-        "actin_thickness_at_contact_nm": 1e3 * thickness_contact,
+        "nucleus_area_ratio": area_ratio,
+        "nucleus_centre_z_um": float(0.5 * (outer[:, 1].max() + outer[:, 1].min())),
+    }
+
+
+def tube_wall(body, u: np.ndarray, in_contact: np.ndarray) -> dict[str, float]:
+    """The tube's wall thickness (nm): its minimum over the inner nodes ``in_contact``
+    (a mask over the inner chain) and at the base; the base's axial reaction (nN)."""
+    mesh = body.mesh
+    deformed = body.deformed_points_rz(u)
+    thickness = wall_thickness(deformed[mesh.boundary_nodes("inner")], deformed[mesh.boundary_nodes("outer")])
+    if not np.any(in_contact):
+        raise ValueError("the tube has no contact in this state")
+    base = mesh.boundary_nodes("base")
+    return {
+        "actin_thickness_at_contact_nm": 1e3 * float(np.nanmin(thickness[in_contact])),
         "actin_thickness_at_base_nm": 1e3 * float(thickness[-1]),
+        "base_reaction_nN": float(body.gradient(u)[2 * base].sum()),
+    }
+
+
+def analyse_full_engulfment(model: EngulfmentModel, x: np.ndarray, holding_force_nN: float) -> dict[str, float]:
+    """The reported quantities of a converged state (see the module docstring)."""
+    asm = model.assembly
+    u_nucleus, u_actin = asm.split(x)
+    shape = shell_shape(model.nucleus, u_nucleus)
+    profile = contact_profile(model, x)
+    in_contact = profile["pressure_kPa"] > 0
+    # the contact's slave nodes are the tube's inner chain, in the same order
+    wall = tube_wall(model.actin, u_actin, in_contact)
+    energy_nucleus, energy_actin = asm.body_energies(x)
+    gap = model.contact.state(u_actin, u_nucleus).gap
+    z_contact = profile["z_um"][in_contact]
+    return {
+        **{k: shape[k] for k in ("equatorial_semiaxis_um", "polar_semiaxis_um", "aspect_ratio",
+                                 "equatorial_semiaxis_fit_um", "polar_semiaxis_fit_um", "aspect_ratio_fit")},
+        "actin_thickness_at_contact_nm": wall["actin_thickness_at_contact_nm"],
+        "actin_thickness_at_base_nm": wall["actin_thickness_at_base_nm"],
         "energy_nucleus_fJ": float(energy_nucleus),
         "energy_actin_fJ": float(energy_actin),
         "energy_total_fJ": float(energy_nucleus + energy_actin),
         "energy_contact_penalty_fJ": float(model.contact.energy(u_actin, u_nucleus)),
-        "nucleus_area_ratio": area_ratio,
+        "nucleus_area_ratio": shape["nucleus_area_ratio"],
         "nucleus_holding_force_nN": float(holding_force_nN),
-        "base_reaction_nN": base_reaction,
+        "base_reaction_nN": wall["base_reaction_nN"],
         "max_penetration_nm": 1e3 * float(max(0.0, -gap.min())),
         "max_contact_pressure_kPa": float(profile["pressure_kPa"].max()),
         "contact_extent_z_min_um": float(z_contact.min()),
         "contact_extent_z_max_um": float(z_contact.max()),
-        "nucleus_centre_z_um": float(0.5 * (outer[:, 1].max() + outer[:, 1].min())),
+        "nucleus_centre_z_um": shape["nucleus_centre_z_um"],
     }

@@ -1,6 +1,7 @@
 """Command line: a thin layer over the package's functions.
 
     nucdeform solve [--config FILE] [--set name=value ...] [--out DIR]
+    nucdeform contact-ellipsoid --a A --c C [--set name=value ...] [--out DIR]
     nucdeform validate-config FILE
     nucdeform show-config [--set name=value ...]
 
@@ -43,6 +44,23 @@ ROWS = [
     ("max_penetration_nm", "max penetration", "nm"),
 ]
 
+SEGREGATED_ROWS = [
+    ("contact_ellipsoid_equatorial_semiaxis_um", "contact ellipsoid a", "um"),
+    ("contact_ellipsoid_polar_semiaxis_um", "contact ellipsoid c", "um"),
+    ("contact_ellipsoid_aspect_ratio", "contact ellipsoid c/a", ""),
+    ("max_contact_pressure_nucleus_kPa", "max contact pressure, nucleus side", "kPa"),
+    ("max_contact_pressure_actin_kPa", "max contact pressure, actin side", "kPa"),
+]
+
+PAPER_SEGREGATED = {"contact_ellipsoid_equatorial_semiaxis_um": "1.72 at E_s = 50 kPa, nu_s = 0.1 (Fig S7)"}
+
+
+def _print_table(q: dict, rows, paper: dict) -> None:
+    print(f"{'quantity':38s} {'value':>12s}  unit   paper")
+    for key, label, unit in rows:
+        if key in q:
+            print(f"{label:38s} {q[key]:12.4g}  {unit:5s}  {paper.get(key, '')}")
+
 
 def _overrides(pairs: list[str] | None) -> dict[str, str]:
     out = {}
@@ -70,9 +88,8 @@ def _add_parameter_options(p: argparse.ArgumentParser) -> None:
 
 def cmd_solve(args) -> int:
     params = _parameters(args)
-    if params.method != "coupled":
-        print("error: method = 'segregated' is not implemented yet; use method = coupled", file=sys.stderr)
-        return 2
+    if params.method == "segregated":
+        return _solve_segregated(params, Path(args.out))
     from .results import run_full_engulfment
 
     start = time.perf_counter()
@@ -92,15 +109,87 @@ def cmd_solve(args) -> int:
         print(f"NOT CONVERGED: {result.solve.message}", file=sys.stderr)
         print(f"(parameters and solver history written to {out / 'result.json'}; no quantities)", file=sys.stderr)
         return 1
-    q = result.quantities
-    print(f"{'quantity':38s} {'value':>12s}  unit   paper")
-    for key, label, unit in ROWS:
-        print(f"{label:38s} {q[key]:12.4g}  {unit:5s}  {PAPER.get(key, '')}")
+    _print_table(result.quantities, ROWS, PAPER)
     s = result.solve
     print(f"solver: {s.steps - s.augmentations} load steps ({s.step_cuts} cut), {s.augmentations} contact "
           f"augmentations, {s.total_newton_iterations} Newton iterations, {s.dofs} dofs, {s.wall_time_s:.1f} s")
     print(f"written: {out / 'result.json'}, {out / 'nucleus.vtu'}, {out / 'actin.vtu'}, {out / 'cross_section.png'}")
     return 0
+
+
+def _solve_segregated(params: Parameters, out: Path) -> int:
+    from .results import run_segregated
+
+    start = time.perf_counter()
+    n, seg = params.nucleus, params.segregated
+    print(f"segregated method: E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, mesh size "
+          f"{params.mesh.size_um:g} um; energy curve on a = {seg.equatorial_semiaxis_min_um:g}.."
+          f"{seg.equatorial_semiaxis_max_um:g} um ({seg.grid_points} points, then refined)", file=sys.stderr)
+
+    def progress(point):
+        state = (f"c = {point.polar_semiaxis_um:.4f} um, E_tot = {point.energy_total_fJ:.3f} fJ"
+                 if point.converged else f"failed: {point.message}")
+        print(f"  a = {point.equatorial_semiaxis_um:.4f} um: {state}  ({time.perf_counter() - start:6.1f} s)",
+              file=sys.stderr, flush=True)
+
+    result = run_segregated(params, on_point=progress)
+    result.save(out)
+    if not result.converged:
+        print(f"NOT CONVERGED: {result.equilibrium.message}", file=sys.stderr)
+        print(f"(parameters and the energy curve written to {out / 'result.json'}; no quantities)", file=sys.stderr)
+        return 1
+    _print_table(result.quantities, ROWS + SEGREGATED_ROWS, {**PAPER, **PAPER_SEGREGATED})
+    s = result.solver_summary()
+    print(f"solver: {s['steps']} points of the energy curve, {s['subproblem_solves']} subproblem solves, "
+          f"{s['newton_iterations']} Newton iterations, {s['wall_time_s']:.1f} s")
+    print(f"written: {out / 'result.json'}, {out / 'energy_curve.png'}, {out / 'nucleus.vtu'}, "
+          f"{out / 'actin.vtu'}, {out / 'cross_section.png'}")
+    return 0
+
+
+def cmd_contact_ellipsoid(args) -> int:
+    import json as _json
+
+    import numpy as np
+
+    from .segregated import SegregatedModel
+
+    params = _parameters(args)
+    a, c = args.a, args.c
+    if not params.actin.inner_radius_um < a < params.nucleus.outer_radius_um:
+        raise ParameterError(f"--a = {a!r} um must lie between actin.inner_radius_um = "
+                             f"{params.actin.inner_radius_um!r} and nucleus.outer_radius_um = "
+                             f"{params.nucleus.outer_radius_um!r}")
+    if not a <= c < 0.5 * params.actin.length_um:
+        raise ParameterError(f"--c = {c!r} um must lie between --a = {a!r} and half the tube's length "
+                             f"{0.5 * params.actin.length_um!r} um (a prolate ellipsoid inside the tube)")
+    model = SegregatedModel(params)
+    n, t = model.subproblems(a, c)
+    finite = lambda v: None if v is None or not np.isfinite(v) else float(v)
+    data = {
+        "converged": bool(n.converged and t.converged),
+        "message": "; ".join(r.message for r in (n, t)),
+        "equatorial_semiaxis_um": a,
+        "polar_semiaxis_um": c,
+        "energy_nucleus_fJ": finite(n.energy_fJ),
+        "energy_actin_fJ": finite(t.energy_fJ),
+        "energy_total_fJ": finite(n.energy_fJ + t.energy_fJ),
+        "actin_thickness_min_nm": finite(t.actin_thickness_min_nm),
+        "contact_extent_nucleus_z_min_um": finite(n.contact_z_min_um),
+        "contact_extent_nucleus_z_max_um": finite(n.contact_z_max_um),
+        "contact_extent_actin_z_min_um": finite(t.contact_z_min_um),
+        "contact_extent_actin_z_max_um": finite(t.contact_z_max_um),
+        "contact_force_nucleus_nN": finite(n.contact_force_nN),
+        "contact_force_actin_nN": finite(t.contact_force_nN),
+        "parameters": params.to_dict(),
+    }
+    text = _json.dumps(data, indent=2)
+    print(text)
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "contact_ellipsoid.json").write_text(text + "\n")
+    return 0 if data["converged"] else 1
 
 
 def cmd_validate(args) -> int:
@@ -122,11 +211,19 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", action="store_true", help="log solver steps")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("solve", help="full-engulfment equilibrium (default: the paper's best fit, "
-                                     "E_s = 60 kPa, nu_s = 0.3)")
+                                     "E_s = 60 kPa, nu_s = 0.3; --set method=segregated for the paper's "
+                                     "contact-ellipsoid method)")
     _add_parameter_options(p)
     p.add_argument("--out", default="nucdeform-out", metavar="DIR",
                    help="output folder (default: nucdeform-out)")
     p.set_defaults(func=cmd_solve)
+    p = sub.add_parser("contact-ellipsoid", help="the segregated method's two subproblems at one rigid "
+                                                 "ellipsoid (a, c): energies, wall thickness, contact extents")
+    _add_parameter_options(p)
+    p.add_argument("--a", type=float, required=True, metavar="A", help="equatorial semiaxis (um)")
+    p.add_argument("--c", type=float, required=True, metavar="C", help="polar semiaxis (um)")
+    p.add_argument("--out", metavar="DIR", help="also write DIR/contact_ellipsoid.json")
+    p.set_defaults(func=cmd_contact_ellipsoid)
     p = sub.add_parser("validate-config", help="check a TOML configuration file")
     p.add_argument("file")
     p.set_defaults(func=cmd_validate)

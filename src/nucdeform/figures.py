@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.tri as mtri  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["cross_section_figure", "quad9_triangles"]
+__all__ = ["cross_section_figure", "energy_curves_figure", "quad9_triangles"]
 
 # each 9-node quad (VTK order) as 8 triangles around its centre node 8
 _SPLIT = np.array([[0, 4, 8], [4, 1, 8], [1, 5, 8], [5, 2, 8], [2, 6, 8], [6, 3, 8], [3, 7, 8], [7, 0, 8]])
@@ -26,10 +26,11 @@ def quad9_triangles(cells: np.ndarray) -> np.ndarray:
     return cells[:, _SPLIT].reshape(-1, 3)
 
 
-def cross_section_figure(model, x, path: str | Path, title: str = "") -> Path:
+def cross_section_figure(body_states, path: str | Path, title: str = "") -> Path:
+    """``body_states``: (body, displacement) pairs, drawn deformed and mirrored about the axis."""
     fig, ax = plt.subplots(figsize=(4.5, 8))
     values, triangulations = [], []
-    for body, u in zip(model.assembly.bodies, model.assembly.split(x)):
+    for body, u in body_states:
         xy = body.deformed_points_rz(u)
         psi = body.project_to_nodes(body.energy_density(u)).ravel()
         tri = quad9_triangles(body.mesh.cells)
@@ -45,6 +46,33 @@ def cross_section_figure(model, x, path: str | Path, title: str = "") -> Path:
     ax.set_ylabel("z (um)   (free edge at 0, base on the bead at the top)")
     if title:
         ax.set_title(title, fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def energy_curves_figure(curves: dict[float, list], path: str | Path, title: str = "",
+                         minima: dict[float, float] | None = None) -> Path:
+    """E_tot against a (the paper's Fig S6): ``curves`` maps E_s (kPa) to curve points
+    (objects with ``equatorial_semiaxis_um`` and ``energy_total_fJ``); ``minima``
+    maps E_s to the equilibrium a (um), marked on its curve."""
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for modulus, curve in sorted(curves.items()):
+        points = sorted((p.equatorial_semiaxis_um, p.energy_total_fJ) for p in curve if p.converged)
+        if not points:
+            continue
+        a, energy = np.array(points).T
+        (line,) = ax.plot(a, energy, "o-", ms=3, label=f"E_s = {modulus:g} kPa")
+        if minima and modulus in minima:
+            best = int(np.argmin(np.abs(a - minima[modulus])))
+            ax.plot(a[best], energy[best], "*", ms=12, color=line.get_color())
+    ax.set_xlabel("equatorial semiaxis a of the contact ellipsoid (um)")
+    ax.set_ylabel("total elastic energy E_N + E_T (fJ)")
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=9)
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=150)

@@ -373,10 +373,18 @@ class SegregatedModel:
     def subproblem_solves(self) -> int:
         return self.nucleus.solves + self.actin.solves
 
+    def subproblems(self, a: float, c: float) -> tuple[SubproblemResult, SubproblemResult]:
+        """Both subproblems at (a, c), converged or not. The tube reaches a new a on
+        the longest ellipsoid first (see Branches)."""
+        if self.actin.x is None or abs(self.actin.ellipse.equatorial_semiaxis_um - a) > 1e-12:
+            start = self.actin.restart(a, self.polar_semiaxis_cap_um)
+            if not start.converged:
+                return self.nucleus.solve(a, c), start
+        return self.nucleus.solve(a, c), self.actin.solve(a, c)
+
     def pair(self, a: float, c: float) -> tuple[SubproblemResult, SubproblemResult]:
         """Both subproblems at (a, c); raises SegregatedError if either fails."""
-        n = self.nucleus.solve(a, c)
-        t = self.actin.solve(a, c)
+        n, t = self.subproblems(a, c)
         for r in (n, t):
             if not r.converged:
                 raise SegregatedError(r.message)
@@ -400,11 +408,6 @@ class SegregatedModel:
         f = lambda c: self.mismatch(a, c, E)
         step = 0.04 * c0
         c_start = min(c0, self.polar_semiaxis_cap_um)
-        # the tube from a long ellipsoid: reached from below, a short one folds
-        # the tube's wall near its base (a higher-energy branch, see above)
-        start = self.actin.restart(a, self.polar_semiaxis_cap_um)
-        if not start.converged:
-            raise SegregatedError(start.message)
         previous_c, previous_m = c_start, f(c_start)
         direction = -1.0 if previous_m < 0 else 1.0
         for _ in range(40):
