@@ -44,6 +44,12 @@ class ElasticBody:
         self.solid = fem.SolidBody(self.umat, self.field)
         # 2 pi R dA at each quadrature point (um^3)
         self.volume_weights = 2.0 * np.pi * self.displacement.radius * self.region.dV
+        # shape-function derivatives at the element's own nodes (9, 9, 2), for the
+        # inversion check at the nodes (quadratic elements can fold at an edge while
+        # det F stays positive at every Gauss point)
+        element = fem.BiQuadraticQuad()
+        self._node_gradients = np.array([element.gradient(point) for point in element.points])
+        self._reference_node_jacobians = self._node_jacobians(mesh.felupe_points)
 
     # ------------------------------------------------------------------ sizes
     @property
@@ -67,9 +73,19 @@ class ElasticBody:
         self._load(u)
         return self.field.extract()[0]
 
+    def _node_jacobians(self, points_zr: np.ndarray) -> np.ndarray:
+        """det d(z, r)/d(xi, eta) at the 9 nodes of every element, shape (cells, 9)."""
+        x = points_zr[self.mesh.cells]  # (c, 9 nodes, 2)
+        J = np.einsum("pak,caj->cpjk", self._node_gradients, x)  # (c, 9 points, 2, 2)
+        return J[..., 0, 0] * J[..., 1, 1] - J[..., 0, 1] * J[..., 1, 0]
+
     def min_jacobian(self, u: np.ndarray) -> float:
-        """Smallest det F over the quadrature points (elastic part; growth has det > 0)."""
-        return float(deformation_determinant(self.deformation_gradient(u)).min())
+        """Smallest det F over the quadrature points and, in the r-z plane, over the
+        elements' nodes (elastic part; growth has det > 0)."""
+        at_gauss = float(deformation_determinant(self.deformation_gradient(u)).min())
+        deformed = self.mesh.felupe_points + np.asarray(u, dtype=float).reshape(-1, 2)
+        at_nodes = float((self._node_jacobians(deformed) / self._reference_node_jacobians).min())
+        return min(at_gauss, at_nodes)
 
     # ------------------------------------------------------------------ energy
     def energy_density(self, u: np.ndarray) -> np.ndarray:
@@ -78,9 +94,13 @@ class ElasticBody:
         return self.umat.material.strain_energy_density(self.umat.elastic_deformation(F))
 
     def energy(self, u: np.ndarray) -> float:
-        """Internal energy W(u) in fJ; +inf if any det F <= 0."""
+        """Internal energy W(u) in fJ; +inf if any det F <= 0 (at a Gauss point or an
+        element's node), so that a line search never accepts a folded element."""
         F = self.deformation_gradient(u)
         psi = self.umat.strain_energy_density(F)
+        deformed = self.mesh.felupe_points + np.asarray(u, dtype=float).reshape(-1, 2)
+        if np.any(self._node_jacobians(deformed) <= 0.0):
+            return np.inf
         return float(np.sum(psi * self.volume_weights))
 
     def gradient(self, u: np.ndarray) -> np.ndarray:

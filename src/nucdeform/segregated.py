@@ -46,14 +46,13 @@ condition is already passed there) and refined by Brent's method to
 ellipsoid's tips are kept 1.5 um inside the tube's ends (c <= L/2 - 1.5 um):
 for a < 1.62 um the area-preserving c0 is longer than the tube itself.
 
-Branches. The tube's subproblem has more than one equilibrium: widened from
-a thin ellipsoid straight to a short one (c/a ~ 2), the tube is pushed
-axially towards its clamped base and its wall creases there, a state 1-2 fJ
-above the uncreased one that persists once formed (measured at a = 1.8 um,
-c = 4.0 um: 32.36 against 30.87 fJ). For every a the tube is therefore first
-widened on the longest ellipsoid allowed (c = L/2 - 1 um) and only then
-shortened to the c being tried; the minimum-energy (uncreased) branch is
-the one kept.
+Folded elements. While building this, the tube's subproblem reached
+states 1-7 fJ above the others depending on the path: quadratic elements
+next to the contact had folded over at an edge (the inner surface's nodes out
+of order) while det F stayed positive at every Gauss point. Every body now
+also requires det d(z, r)/d(xi, eta) > 0 at the elements' nodes (its energy
+is +inf otherwise, see :mod:`nucdeform.bodies`); since then all paths to a
+given (a, c) give the same energies to 1e-3 fJ (tested).
 
 The energy curve and the equilibrium
 ------------------------------------
@@ -266,20 +265,6 @@ class EllipsoidSubproblem:
         self.cache[key] = result
         return result
 
-    def restart(self, a: float, c: float) -> SubproblemResult:
-        """Solve (a, c) from the contact-free start (or take it from the cache) and
-        continue from there."""
-        key = (round(float(a), 10), round(float(c), 10))
-        result = self.cache.get(key)
-        if result is None:
-            self.x = None
-            result = self.solve(a, c)
-        if result.converged:
-            self.x = result.x.copy()
-            self.contact.multipliers_kPa = result.multipliers_kPa.copy()
-            self._set_ellipse(a, c)
-        return result
-
     def _min_thickness_nm(self, x, pressure) -> float:
         thickness = self.thickness(x)
         in_contact = pressure > 0
@@ -374,12 +359,7 @@ class SegregatedModel:
         return self.nucleus.solves + self.actin.solves
 
     def subproblems(self, a: float, c: float) -> tuple[SubproblemResult, SubproblemResult]:
-        """Both subproblems at (a, c), converged or not. The tube reaches a new a on
-        the longest ellipsoid first (see Branches)."""
-        if self.actin.x is None or abs(self.actin.ellipse.equatorial_semiaxis_um - a) > 1e-12:
-            start = self.actin.restart(a, self.polar_semiaxis_cap_um)
-            if not start.converged:
-                return self.nucleus.solve(a, c), start
+        """Both subproblems at (a, c), converged or not."""
         return self.nucleus.solve(a, c), self.actin.solve(a, c)
 
     def pair(self, a: float, c: float) -> tuple[SubproblemResult, SubproblemResult]:
