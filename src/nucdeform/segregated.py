@@ -109,10 +109,11 @@ def spheroid_area_um2(equatorial_semiaxis_um: float, polar_semiaxis_um: float) -
     a, c = float(equatorial_semiaxis_um), float(polar_semiaxis_um)
     if c < a:
         raise ValueError(f"a prolate spheroid needs c >= a, got a = {a!r} um, c = {c!r} um")
-    ratio = a / c
-    if 1.0 - ratio < 1e-12:
-        return 4.0 * math.pi * a * a
-    return 2.0 * math.pi * a * a * (1.0 + math.acos(ratio) / (ratio * math.sqrt(1.0 - ratio * ratio)))
+    # arccos(a/c) / ((a/c) sqrt(1 - (a/c)^2)) = (c/a) arcsin(e) / e, e the eccentricity
+    e = math.sqrt((c - a) * (c + a)) / c
+    ratio = e * e
+    arcsin_over_e = math.asin(e) / e if e > 1e-4 else 1.0 + ratio / 6.0 + 3.0 * ratio * ratio / 40.0
+    return 2.0 * math.pi * a * a * (1.0 + (c / a) * arcsin_over_e)
 
 
 def area_preserving_polar_semiaxis_um(equatorial_semiaxis_um: float, radius_um: float) -> float:
