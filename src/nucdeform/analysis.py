@@ -22,6 +22,9 @@ Definitions
 - ``base_reaction_nN``: the axial reaction of the bead on the tube's base,
   the sum of the internal nodal forces there (= int sigma_zz dA by virtual
   work), +z. Global equilibrium: base_reaction + holding_force = 0.
+- ``indirect_force_nN``: the paper's indirect estimate of the polymerisation
+  force, the axial component of the contact force on the tube summed over the
+  base-side half of the nucleus (points beyond its centre), nN.
 - ``max_penetration_nm``: the largest overlap of the surfaces left by the
   augmented-Lagrangian contact (below ``contact.penetration_tolerance_nm``).
 """
@@ -33,7 +36,7 @@ import numpy as np
 from .contact import tributary_areas
 from .scenarios import EngulfmentModel
 
-__all__ = ["analyse_full_engulfment", "ellipse_fit", "wall_thickness", "contact_profile", "shell_shape", "tube_wall"]
+__all__ = ["analyse_full_engulfment", "ellipse_fit", "wall_thickness", "contact_profile", "shell_shape", "tube_wall", "indirect_force_nN"]
 
 
 def ellipse_fit(points_rz: np.ndarray) -> tuple[float, float, float]:
@@ -89,7 +92,7 @@ def contact_profile(model: EngulfmentModel, x: np.ndarray) -> dict[str, np.ndarr
     contact = model.contact
     u_nucleus, u_actin = model.assembly.split(x)
     pressure_ref = contact.pressure_kPa(u_actin, u_nucleus)
-    edges = model.actin.mesh.boundaries["inner"].edges
+    edges = contact.slave_edges
     deformed = model.actin.deformed_points_rz(u_actin)
     area_def = tributary_areas(deformed, edges)[contact.slave_nodes]
     pressure = pressure_ref * contact.areas_um2 / area_def
@@ -120,6 +123,25 @@ def shell_shape(body, u: np.ndarray) -> dict[str, float]:
     }
 
 
+def indirect_force_nN(contact, z_centre_um: float, u_tube: np.ndarray, *u_master: np.ndarray) -> float:
+    """The paper's indirect estimate of the polymerisation force: the axial component
+    of the contact force on the tube (the contact's slave), summed over its points
+    beyond the nucleus's centre z_centre_um (the base-side half), nN, +z."""
+    grad_tube = contact.gradient(u_tube, *u_master)[0]
+    nodes = contact.slave_nodes
+    z = contact.slave_points(u_tube)[:, 1]
+    force_z = -grad_tube[2 * nodes]  # FElupe order: 2n is u_z
+    return float(force_z[z > z_centre_um].sum())
+
+
+def inner_mask(body, slave_nodes: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """A mask over the contact's slave nodes carried over to the tube's inner chain."""
+    inner = body.mesh.boundary_nodes("inner")
+    by_node = np.zeros(body.mesh.npoints, dtype=bool)
+    by_node[slave_nodes] = values
+    return by_node[inner]
+
+
 def tube_wall(body, u: np.ndarray, in_contact: np.ndarray) -> dict[str, float]:
     """The tube's wall thickness (nm): its minimum over the inner nodes ``in_contact``
     (a mask over the inner chain) and at the base; the base's axial reaction (nN)."""
@@ -143,8 +165,7 @@ def analyse_full_engulfment(model: EngulfmentModel, x: np.ndarray, holding_force
     shape = shell_shape(model.nucleus, u_nucleus)
     profile = contact_profile(model, x)
     in_contact = profile["pressure_kPa"] > 0
-    # the contact's slave nodes are the tube's inner chain, in the same order
-    wall = tube_wall(model.actin, u_actin, in_contact)
+    wall = tube_wall(model.actin, u_actin, inner_mask(model.actin, model.contact.slave_nodes, in_contact))
     energy_nucleus, energy_actin = asm.body_energies(x)
     gap = model.contact.state(u_actin, u_nucleus).gap
     z_contact = profile["z_um"][in_contact]
@@ -162,6 +183,7 @@ def analyse_full_engulfment(model: EngulfmentModel, x: np.ndarray, holding_force
         "base_reaction_nN": wall["base_reaction_nN"],
         "max_penetration_nm": 1e3 * float(max(0.0, -gap.min())),
         "max_contact_pressure_kPa": float(profile["pressure_kPa"].max()),
+        "indirect_force_nN": indirect_force_nN(model.contact, shape["nucleus_centre_z_um"], u_actin, u_nucleus),
         "contact_extent_z_min_um": float(z_contact.min()),
         "contact_extent_z_max_um": float(z_contact.max()),
         "nucleus_centre_z_um": shape["nucleus_centre_z_um"],

@@ -60,6 +60,16 @@ class ElasticBody:
     def quadrature_radius_um(self) -> np.ndarray:
         return self.displacement.radius
 
+    @property
+    def nodal_volumes_um3(self) -> np.ndarray:
+        """int N_a 2 pi R dA per node (um^3): the volume each node stands for (all > 0
+        for these elements), summing to the body's volume."""
+        h = self.region.h[..., 0]  # (9 nodes, q)
+        local = np.einsum("aq,qc->ca", h, self.volume_weights)
+        volumes = np.zeros(self.mesh.npoints)
+        np.add.at(volumes, self.mesh.cells.ravel(), local.ravel())
+        return volumes
+
     def set_growth(self, growth: np.ndarray) -> None:
         """Diagonal growth (g_zz, g_rr, g_tt) of shape (3, q, c)."""
         self.umat.growth = np.asarray(growth, dtype=float)

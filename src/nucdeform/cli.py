@@ -25,6 +25,7 @@ PAPER = {
     "aspect_ratio": "~2 at E_s ~ 60 kPa, nu_s > 0.3",
     "actin_thickness_at_contact_nm": "500 at E_s = 50 kPa, 400 at 150 kPa (measured 410 +/- 92)",
     "actin_thickness_at_base_nm": "750",
+    "indirect_force_nN": "~7.6 at the best fit; ~10 for E_s = 60-100 kPa",
 }
 
 ROWS = [
@@ -42,6 +43,7 @@ ROWS = [
     ("nucleus_holding_force_nN", "axial force holding the nucleus", "nN"),
     ("base_reaction_nN", "axial reaction at the base", "nN"),
     ("max_penetration_nm", "max penetration", "nm"),
+    ("indirect_force_nN", "indirect force estimate (paper's)", "nN"),
 ]
 
 SEGREGATED_ROWS = [

@@ -17,8 +17,9 @@ their Jacobian is positive in FElupe's (z, r) coordinates.
 Named boundaries are ordered chains of 3-node edges (start, middle, end):
 
 - nucleus: ``outer``, ``inner``, ``axis`` (both polar cuts, r = 0);
-- tube: ``inner`` (r = R_i), ``outer``, ``base`` (z = L, on the bead) and
-  ``free_edge`` (z = 0).
+- tube: ``inner`` (r = R_i), ``outer``, ``base`` (z = L, on the bead),
+  ``free_edge`` (z = 0), and ``lumen``, the free edge from the outer corner
+  inwards followed by the inner surface (the contact surface of a path).
 """
 
 from __future__ import annotations
@@ -241,5 +242,8 @@ def tube_mesh(actin: Actin, settings: MeshSettings, fine_zone_um: tuple[float, f
         "outer": Boundary("outer", _chain(ids[-1, :])),
         "free_edge": Boundary("free_edge", _chain(ids[:, 0])),
         "base": Boundary("base", _chain(ids[:, -1])),
+        # the free edge from the outer corner to the inner one, then the inner surface:
+        # what a nucleus leaving or entering the tube can touch
+        "lumen": Boundary("lumen", np.concatenate([_chain(ids[::-1, 0]), _chain(ids[0, :])])),
     }
     return BodyMesh("actin", points, cells, boundaries)

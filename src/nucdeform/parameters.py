@@ -35,6 +35,7 @@ __all__ = [
     "ContactSettings",
     "SolverSettings",
     "SegregatedSettings",
+    "PathSettings",
     "Parameters",
     "load_parameters",
     "lame_parameters",
@@ -293,9 +294,9 @@ class SegregatedSettings:
     ellipsoid are equal).
     """
 
-    equatorial_semiaxis_min_um: float = 1.4
+    equatorial_semiaxis_min_um: float = 1.2
     equatorial_semiaxis_max_um: float = 2.6
-    grid_points: int = 7
+    grid_points: int = 8
     equatorial_semiaxis_tolerance_um: float = 5e-3
     polar_semiaxis_tolerance_um: float = 2e-3
     coincidence: str = "contact_extent"
@@ -320,8 +321,44 @@ class SegregatedSettings:
             )
 
 
+DIRECTIONS = ("pull_out", "push_in")
+HOLDS = ("far_pole", "mean_position")
+
+
+@dataclass(frozen=True)
+class PathSettings:
+    """The engulfment path (see :mod:`nucdeform.path`).
+
+    ``direction``: ``"pull_out"`` (from full engulfment towards the free edge
+    until the nucleus has left the tube, the direction of the paper's Fig S7)
+    or ``"push_in"`` (from outside the free edge into the tube).
+    ``step_um``: the move of the nucleus between recorded positions.
+    ``filament_force_pN``: the force one actin filament end supplies.
+    ``hold``: how the plasma membrane holds the nucleus: ``"far_pole"`` (the
+    default: the cap of its outer surface within ``hold_cap_angle_deg`` of
+    the pole away from the bead is moved as one) or ``"mean_position"`` (its
+    volume-weighted mean axial position, i.e. a uniform body force).
+    """
+
+    direction: str = "pull_out"
+    step_um: float = 0.2
+    filament_force_pN: float = 1.0
+    hold: str = "far_pole"
+    hold_cap_angle_deg: float = 30.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.direction, str) or self.direction not in DIRECTIONS:
+            raise ParameterError(f"path.direction = {self.direction!r} is not allowed: it must be one of {DIRECTIONS}")
+        if not isinstance(self.hold, str) or self.hold not in HOLDS:
+            raise ParameterError(f"path.hold = {self.hold!r} is not allowed: it must be one of {HOLDS}")
+        angle = _positive("path.hold_cap_angle_deg", self.hold_cap_angle_deg)
+        _set(self, "hold_cap_angle_deg", _in_range("path.hold_cap_angle_deg", angle, 0.0, 90.0))
+        _set(self, "step_um", _positive("path.step_um", self.step_um))
+        _set(self, "filament_force_pN", _positive("path.filament_force_pN", self.filament_force_pN))
+
+
 # --------------------------------------------------------------------------- all
-_SECTIONS = ("nucleus", "actin", "mesh", "contact", "solver", "segregated")
+_SECTIONS = ("nucleus", "actin", "mesh", "contact", "solver", "segregated", "path")
 _TOP_LEVEL = ("method",)
 
 
@@ -339,6 +376,7 @@ class Parameters:
     contact: ContactSettings = field(default_factory=ContactSettings)
     solver: SolverSettings = field(default_factory=SolverSettings)
     segregated: SegregatedSettings = field(default_factory=SegregatedSettings)
+    path: PathSettings = field(default_factory=PathSettings)
     method: str = "coupled"
 
     def __post_init__(self) -> None:
@@ -431,7 +469,7 @@ class Parameters:
 
 
 _SECTION_TYPES = {"nucleus": Nucleus, "actin": Actin, "mesh": MeshSettings, "contact": ContactSettings,
-                  "solver": SolverSettings, "segregated": SegregatedSettings}
+                  "solver": SolverSettings, "segregated": SegregatedSettings, "path": PathSettings}
 
 
 def _check_name(name: str) -> None:

@@ -209,9 +209,12 @@ class SegregatedResult:
 
 def segregated_quantities(model, equilibrium) -> dict[str, float]:
     """The full-engulfment quantities from the segregated method's two subproblems."""
-    from .analysis import shell_shape, tube_wall
+    from .analysis import indirect_force_nN, shell_shape, tube_wall
 
     n, t, point = equilibrium.nucleus, equilibrium.actin, equilibrium.point
+    # the contacts' multipliers belong to the states analysed, not to the last solve
+    model.nucleus.contact.multipliers_kPa = n.multipliers_kPa.copy()
+    model.actin.contact.multipliers_kPa = t.multipliers_kPa.copy()
     shape = shell_shape(model.nucleus.body, n.x)
     in_contact = model.actin.contact.pressure_kPa(t.x) > 0
     wall = tube_wall(model.actin.body, t.x, in_contact)
@@ -234,6 +237,7 @@ def segregated_quantities(model, equilibrium) -> dict[str, float]:
         "nucleus_holding_force_nN": -scale * float(model.nucleus.contact.gradient(n.x)[0][0::2].sum()),
         "base_reaction_nN": wall["base_reaction_nN"],
         "max_penetration_nm": max(n.max_penetration_nm, t.max_penetration_nm),
+        "indirect_force_nN": indirect_force_nN(model.actin.contact, model.centre_z_um, t.x),
         "max_contact_pressure_nucleus_kPa": float(pressure_n.max()),
         "max_contact_pressure_actin_kPa": float(model.actin.contact.pressure_kPa(t.x).max()),
         "contact_extent_nucleus_z_min_um": n.contact_z_min_um,

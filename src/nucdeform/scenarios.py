@@ -16,8 +16,9 @@ stress-free tube at s = 1.
 
 Boundary conditions (physical configuration):
 - nucleus: u_r = 0 on the axis; held axially at the tube's mid-length by one
-  linear constraint, the mean axial displacement of its nodes = 0 (a Lagrange
-  multiplier: its value is the holding force, nN, the membrane's reaction);
+  linear constraint, its volume-weighted mean axial displacement = 0 (a
+  Lagrange multiplier: its value is the holding force, nN, the membrane's
+  reaction, spread over the nucleus as a uniform body force);
 - tube: base (z = L, on the bead) clamped at its physical radius at every
   step, u_z = 0 and r = rho_s(R); free edge and outer surface free;
 - contact between the nucleus's outer and the tube's inner surface
@@ -39,7 +40,7 @@ from .materials import NeoHookean
 from .parameters import Parameters
 from .solver import Assembly, Augmentation, LinearConstraint, Problem, SolveResult, solve
 
-__all__ = ["EngulfmentModel", "build_full_engulfment", "solve_full_engulfment"]
+__all__ = ["EngulfmentModel", "build_full_engulfment", "solve_full_engulfment", "volume_mean_axial_displacement"]
 
 log = logging.getLogger(__name__)
 
@@ -67,27 +68,51 @@ def _tube_growth(body: ElasticBody, shift_um: float, s: float) -> np.ndarray:
     return np.stack([ones, ones, (R - s * shift_um) / R])
 
 
-def build_full_engulfment(parameters: Parameters, supports: tuple[str, ...] = ("base",)) -> EngulfmentModel:
+def volume_mean_axial_displacement(body: ElasticBody, value: Callable[[float], float] = lambda t: 0.0
+                                   ) -> LinearConstraint:
+    """The body's volume-weighted mean axial displacement, sum_a V_a u_z,a / V = value(t).
+
+    Its multiplier is the axial force that holds the body, spread over it as a
+    uniform body force (weighting each node by its volume; equal node weights
+    would load the small polar nodes as much as the equatorial ones and dent
+    the poles)."""
+    volumes = body.nodal_volumes_um3
+    return LinearConstraint("nucleus_mean_axial_displacement", 2 * np.arange(body.mesh.npoints),
+                            volumes / volumes.sum(), value)
+
+
+def build_full_engulfment(parameters: Parameters, supports: tuple[str, ...] = ("base",),
+                          contact_boundary: str = "inner",
+                          fine_zone_um: tuple[float, float] | None = None,
+                          nucleus_centre_z_um: float | None = None) -> EngulfmentModel:
     """Meshes, bodies, contact and boundary conditions of the growth path.
 
     ``supports``: the tube's boundaries clamped at their physical radius, the
     base on the bead by default; ``("base", "free_edge")`` clamps both ends (a
     set-up symmetric about the mid-length, used to test the solve).
+    ``contact_boundary``: the tube's surface that touches the nucleus,
+    ``"inner"``, or ``"lumen"`` (the free edge too, for a nucleus leaving the
+    tube). ``fine_zone_um``: the axial range meshed at ``mesh.size_um``
+    (default: 1.6 nuclear radii either side of the mid-length).
+    ``nucleus_centre_z_um``: where the nucleus sits (default: the mid-length;
+    a path into the tube starts with it outside the free edge).
     """
     nuc, act, mesh = parameters.nucleus, parameters.actin, parameters.mesh
-    centre = 0.5 * act.length_um
+    middle = 0.5 * act.length_um
+    centre = middle if nucleus_centre_z_um is None else float(nucleus_centre_z_um)
     clearance = parameters.contact.growth_clearance_um
     mesh_inner = nuc.outer_radius_um + clearance
     shift = mesh_inner - act.inner_radius_um
     nucleus_mesh = shell_mesh(nuc, mesh, centre_z_um=centre)
     # fine elements where the elongated nucleus can reach (1.6 x its radius either side)
     half = 1.6 * nuc.outer_radius_um
-    tube = tube_mesh(act, mesh, fine_zone_um=(centre - half, centre + half), inner_radius_um=mesh_inner)
+    zone = (middle - half, middle + half) if fine_zone_um is None else fine_zone_um
+    tube = tube_mesh(act, mesh, fine_zone_um=zone, inner_radius_um=mesh_inner)
     nucleus = ElasticBody(nucleus_mesh, NeoHookean(nuc.youngs_modulus_kPa, nuc.poisson_ratio))
     actin = ElasticBody(tube, NeoHookean(act.youngs_modulus_kPa, act.poisson_ratio))
     # slave: the tube's inner nodes; master: the spline through the nucleus's outer
     # nodes, convex as seen from the tube, so that the closest point is unique
-    contact = PenaltyContact(actin, "inner", SplineSurface(nucleus, "outer"),
+    contact = PenaltyContact(actin, contact_boundary, SplineSurface(nucleus, "outer"),
                              parameters.contact.penalty_kPa_per_um, parameters.contact.smoothing_um)
     assembly = Assembly([nucleus, actin], [contact])
     offset = assembly.offsets[1]
@@ -106,9 +131,7 @@ def build_full_engulfment(parameters: Parameters, supports: tuple[str, ...] = ("
     def set_load(t: float) -> None:
         actin.set_growth(_tube_growth(actin, shift, t))
 
-    n_nodes = nucleus_mesh.npoints
-    holding = LinearConstraint("nucleus_mean_axial_displacement", 2 * np.arange(n_nodes),
-                               np.full(n_nodes, 1.0 / n_nodes), lambda t: 0.0)
+    holding = volume_mean_axial_displacement(nucleus)
     split = lambda x: (x[assembly.slice(actin)], x[assembly.slice(nucleus)])
     augmentation = Augmentation(
         violation=lambda x: contact.violation_um(*split(x)),

@@ -43,7 +43,7 @@ gap crosses that threshold, so that the length moves continuously with c.
 c* is bracketed by steps of 4 % of c0 downward from the start (upward if the
 condition is already passed there) and refined by Brent's method to
 ``segregated.polar_semiaxis_tolerance_um``. The start is c0, except that the
-ellipsoid's tips are kept 1.5 um inside the tube's ends (c <= L/2 - 1.5 um):
+ellipsoid's tips are kept 0.5 um inside the tube's ends (c <= L/2 - 0.5 um):
 for a < 1.62 um the area-preserving c0 is longer than the tube itself.
 
 Folded elements. While building this, the tube's subproblem reached
@@ -90,6 +90,7 @@ from .contact import PenaltyContact, RigidEllipse, tributary_areas
 from .geometry import shell_mesh, tube_mesh
 from .materials import NeoHookean
 from .parameters import Parameters
+from .scenarios import volume_mean_axial_displacement
 from .solver import Assembly, Augmentation, LinearConstraint, Problem, solve
 
 __all__ = ["spheroid_area_um2", "area_preserving_polar_semiaxis_um", "SubproblemResult",
@@ -277,8 +278,7 @@ def _nucleus_subproblem(parameters: Parameters, centre: float) -> EllipsoidSubpr
     mesh = shell_mesh(nuc, parameters.mesh, centre_z_um=centre)
     body = ElasticBody(mesh, NeoHookean(nuc.youngs_modulus_kPa, nuc.poisson_ratio))
     fixed = 2 * mesh.boundary_nodes("axis") + 1
-    n = mesh.npoints
-    holding = LinearConstraint("nucleus_mean_axial_displacement", 2 * np.arange(n), np.full(n, 1.0 / n))
+    holding = volume_mean_axial_displacement(body)
     radius = nuc.outer_radius_um + parameters.contact.growth_clearance_um
     return EllipsoidSubproblem("N", body, "outer", "inside", fixed, [holding], parameters,
                                (radius, radius), centre)
@@ -352,8 +352,8 @@ class SegregatedModel:
         self.nucleus = _nucleus_subproblem(parameters, self.centre_z_um)
         self.actin = _tube_subproblem(parameters, self.centre_z_um)
         self.reference_modulus_kPa = parameters.nucleus.youngs_modulus_kPa
-        # the ellipsoid's tips stay 1 um inside the tube's ends
-        self.polar_semiaxis_cap_um = self.centre_z_um - 1.0
+        # the ellipsoid's tips stay 0.5 um inside the tube's ends
+        self.polar_semiaxis_cap_um = self.centre_z_um - 0.5
 
     @property
     def subproblem_solves(self) -> int:

@@ -12,7 +12,9 @@ multipliers; their multipliers are the constraint forces, nN).
 One load step (load factor t -> t + dt):
 
 1. *Predictor.* Prescribed values and loads move to t + dt; the free dofs
-   follow the tangent: K_ff dx_f = -(g_f + K_fp dx_p).
+   follow the tangent: K_ff dx_f = -(g_f + K_fp dx_p). Where that folds an
+   element, the last state is used, with the prescribed values and the
+   constraints met by the smallest change.
 2. *Newton.* K_ff dx_f = -g_f, then a backtracking line search on E along
    dx: the first alpha in 1, 1/2, 1/4, ... with det F > 0 everywhere and
    E(x + alpha dx) <= E(x) + 1e-4 alpha g.dx (Armijo). A trial point with
@@ -365,6 +367,20 @@ def _predict(problem: Problem, x: np.ndarray, t_new: float) -> np.ndarray:
     return x + dx
 
 
+def _zero_order_predictor(problem: Problem, x: np.ndarray, t_new: float) -> np.ndarray:
+    """Prescribed values at t_new and the constraints met by the smallest change,
+    dx = C^T (C C^T)^-1 (value - C x); the rest of the state unchanged."""
+    trial = x.copy()
+    trial[problem.fixed_dofs] = problem.prescribed(t_new)
+    if problem.constraints:
+        C = problem.constraint_matrix()
+        free = problem.free_dofs
+        residual = np.array([c.value(t_new) - float(c.weights @ trial[c.dofs]) for c in problem.constraints])
+        CC = (C @ C.T).toarray()
+        trial[free] += C.T @ np.linalg.solve(CC, residual)
+    return trial
+
+
 def solve(problem: Problem, settings: SolverSettings, x0: np.ndarray | None = None,
           on_step: Callable[[float, np.ndarray], None] | None = None) -> SolveResult:
     """Follow the load factor t from 0 to 1 with adaptive steps."""
@@ -398,7 +414,11 @@ def solve(problem: Problem, settings: SolverSettings, x0: np.ndarray | None = No
         try:
             trial = _predict(problem, x, t_new)
             if not asm.admissible(trial):
-                raise StepFailure(f"t = {t_new:.6g}: predictor inverts an element (det F <= 0)")
+                # the tangent's extrapolation folds an element (a soft mode near a
+                # limit point): start Newton from the last state instead
+                trial = _zero_order_predictor(problem, x, t_new)
+            if not asm.admissible(trial):
+                raise StepFailure(f"t = {t_new:.6g}: both predictors invert an element (det F <= 0)")
             step = newton(problem, trial, settings, t_new)
         except (StepFailure, RuntimeError) as failure:
             result.step_cuts += 1

@@ -1,0 +1,318 @@
+"""The engulfment path: the nucleus moved along the tube, and the polymerisation force.
+
+Set-up
+------
+The full-engulfment model of :mod:`nucdeform.scenarios`, with the tube's
+whole free-edge side meshed fine and the contact on the tube's ``lumen``
+(its free edge as well as its inner surface: outside the tube the nucleus
+bulges wider than the tube and presses on its end face).
+
+The nucleus is held as the plasma membrane would hold it by prescribing its
+mean axial position: its volume-weighted mean axial displacement equals d,
+an exact linear constraint whose multiplier is the holding force, spread
+over the nucleus as a uniform body force. Its position
+z_nuc = z_0 + d is measured from the free edge (z = 0; the base is at
+z = L). The tube is not moved: relative to the tube, moving the nucleus by
+-dz is the tube advancing by dz over the nucleus.
+
+- ``pull_out`` (default): from the full-engulfment equilibrium (z_nuc =
+  L/2) towards the free edge in steps of ``path.step_um``, until no point of
+  the tube touches the nucleus (it has left the tube). This is the direction
+  of the paper's Fig S7; a partly engulfed state is the same state whichever
+  way it is reached, as long as the path stays elastic (tested: moving back
+  reproduces it).
+- ``push_in``: the nucleus starts outside the free edge (its centre R_o +
+  0.05 um before it) and is pushed in until it reaches the mid-length. The
+  hollow shell's front cap can invert on the way: that is detected and
+  reported, and the path stops there.
+
+Forces (nN, +z towards the base)
+--------------------------------
+- direct force f = -(axial reaction of the bead on the base) = -sum of the
+  base's internal nodal forces (= -int sigma_zz dA over the base ring by
+  virtual work): the force polymerisation must supply against the bead;
+- holding force: the constraint's multiplier, the force of the membrane on
+  the nucleus; global equilibrium makes it equal to f.
+- f_max: the largest f along the path and its z_nuc;
+- indirect estimate (the paper's): the axial component of the contact force
+  on the tube, summed over the contact on the base-side half of the nucleus
+  (points beyond its centre), in the fully engulfed state.
+
+Filaments: n = f_max / f_filament, area per filament end A_base / n (nm^2),
+density n / A_base (nm^-2), with A_base = pi (R_o^2 - R_i^2) the base ring of
+the tube. The shell's 2D modulus is E_s h (kPa um = mN/m).
+
+Instabilities
+-------------
+Each move is one continuation (adaptive sub-steps, predictor, Newton with
+line search, contact augmentation). The path stops, with the reason and the
+position, when
+
+- a move cannot be completed even with sub-steps of ``solver.min_step_fraction``
+  (a limit point or a bifurcation: no nearby equilibrium),
+- a move makes some node of the nucleus jump by more than
+  ``SNAP_FACTOR`` times the move (a snap-through to another branch),
+- the leading pole of the shell is pushed in behind its neighbours by more
+  than the shell's thickness (the cap has inverted; a squeezed cap flattens
+  and dimples by a few nm without inverting),
+- the nucleus has left the tube (pull-out: the normal end) or reached the
+  mid-length (push-in: the normal end).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .analysis import analyse_full_engulfment, contact_profile
+from .contact import tributary_areas
+from .parameters import Parameters
+from .scenarios import EngulfmentModel, build_full_engulfment
+from .solver import LinearConstraint, Problem, SolveResult, solve
+
+__all__ = ["PathPoint", "EngulfmentPath", "run_engulfment_path", "filaments", "SNAP_FACTOR"]
+
+log = logging.getLogger(__name__)
+
+SNAP_FACTOR = 5.0
+
+
+@dataclass
+class PathPoint:
+    """One converged position of the path."""
+
+    z_nuc_um: float
+    direct_force_nN: float
+    holding_force_nN: float
+    quantities: dict[str, float]
+    profile: dict[str, np.ndarray]
+    newton_iterations: int
+    x: np.ndarray = field(repr=False)
+
+    def row(self) -> dict[str, float]:
+        q = self.quantities
+        return {
+            "z_nuc_um": self.z_nuc_um,
+            "direct_force_nN": self.direct_force_nN,
+            "holding_force_nN": self.holding_force_nN,
+            "equatorial_semiaxis_um": q["equatorial_semiaxis_um"],
+            "polar_semiaxis_um": q["polar_semiaxis_um"],
+            "aspect_ratio": q["aspect_ratio"],
+            "actin_thickness_at_contact_nm": q["actin_thickness_at_contact_nm"],
+            "energy_nucleus_fJ": q["energy_nucleus_fJ"],
+            "energy_actin_fJ": q["energy_actin_fJ"],
+            "energy_total_fJ": q["energy_total_fJ"],
+            "contact_z_min_um": q["contact_extent_z_min_um"],
+            "contact_z_max_um": q["contact_extent_z_max_um"],
+            "max_contact_pressure_kPa": q["max_contact_pressure_kPa"],
+            "newton_iterations": self.newton_iterations,
+        }
+
+
+def filaments(f_max_nN: float, filament_force_pN: float, base_area_um2: float) -> dict[str, float]:
+    """n = f_max / f_filament, the area per filament end (nm^2) and the density (nm^-2)."""
+    count = 1e3 * f_max_nN / filament_force_pN
+    area_nm2 = 1e6 * base_area_um2
+    return {"filament_count": count, "area_per_filament_nm2": area_nm2 / count,
+            "filament_density_per_nm2": count / area_nm2}
+
+
+@dataclass
+class EngulfmentPath:
+    """The path's positions, why it stopped, and its summary (f_max, filaments...)."""
+
+    parameters: Parameters
+    model: EngulfmentModel
+    direction: str
+    points: list[PathPoint] = field(default_factory=list)
+    completed: bool = False
+    stop_reason: str = ""
+    summary: dict[str, float] = field(default_factory=dict)
+    wall_time_s: float = 0.0
+    newton_iterations: int = 0
+    initial: SolveResult | None = None
+
+    @property
+    def converged(self) -> bool:
+        """The path reached its end, or stopped at a detected instability, with converged positions."""
+        return bool(self.points) and bool(self.summary)
+
+    def rows(self) -> list[dict[str, float]]:
+        return [p.row() for p in self.points]
+
+
+def _z_nuc(model: EngulfmentModel, x: np.ndarray) -> float:
+    """The nucleus's centre: its volume-weighted mean axial position (um)."""
+    holding = model.problem.constraints[0]
+    return model.centre_z_um + float(holding.weights @ x[model.assembly.slice(model.nucleus)][0::2])
+
+
+def _holding_constraint(model: EngulfmentModel, x: np.ndarray) -> LinearConstraint:
+    """The path's hold (``path.hold``): the far-pole cap's area-weighted mean axial
+    displacement, or the whole nucleus's volume-weighted one."""
+    settings = model.parameters.path
+    if settings.hold == "mean_position":
+        return model.problem.constraints[0]
+    mesh = model.nucleus.mesh
+    outer = mesh.boundaries["outer"]
+    nodes = outer.nodes
+    rz = mesh.points_rz[nodes]
+    # the far pole is the -z pole (away from the bead at z = L)
+    angle = np.degrees(np.arctan2(rz[:, 0], model.centre_z_um - rz[:, 1]))
+    cap = angle <= settings.hold_cap_angle_deg + 1e-9
+    areas = tributary_areas(mesh.points_rz, outer.edges)[nodes]
+    weights = areas[cap] / areas[cap].sum()
+    return LinearConstraint("nucleus_mean_axial_displacement", 2 * nodes[cap], weights)
+
+
+def _point(model: EngulfmentModel, x: np.ndarray, holding: float, iterations: int) -> PathPoint | None:
+    """Quantities at a converged position; None when the nucleus touches the tube nowhere."""
+    profile = contact_profile(model, x)
+    if not np.any(profile["pressure_kPa"] > 0):
+        return None
+    q = analyse_full_engulfment(model, x, holding)  # with this state's contact multipliers
+    return PathPoint(_z_nuc(model, x), -q["base_reaction_nN"], holding, q, profile, iterations, x.copy())
+
+
+def _leading_pole_inverted(model: EngulfmentModel, x: np.ndarray, moving_up: bool) -> bool:
+    u_nucleus = x[model.assembly.slice(model.nucleus)]
+    outer = model.nucleus.deformed_points_rz(u_nucleus)[model.nucleus.mesh.boundary_nodes("outer")]
+    z = outer[:, 1]
+    # the outer chain runs from the +z pole (first node) to the -z pole (last)
+    pole, extreme = (z[0], z.max()) if moving_up else (z[-1], z.min())
+    # a squeezed cap flattens and may dimple by a few nm; an inverted one is pushed
+    # in by more than the shell's thickness
+    tolerance = model.parameters.nucleus.shell_thickness_um
+    return (extreme - pole > tolerance) if moving_up else (pole - extreme > tolerance)
+
+
+def run_engulfment_path(parameters: Parameters,
+                        on_point: Callable[[PathPoint], None] | None = None) -> EngulfmentPath:
+    """Follow the engulfment path (``parameters.path``); see the module docstring."""
+    start = time.perf_counter()
+    settings = parameters.path
+    nuc, act = parameters.nucleus, parameters.actin
+    middle = 0.5 * act.length_um
+    push_in = settings.direction == "push_in"
+    z_start = -(nuc.outer_radius_um + 0.05) if push_in else middle
+    model = build_full_engulfment(parameters, contact_boundary="lumen",
+                                  fine_zone_um=(0.0, middle + 1.6 * nuc.outer_radius_um),
+                                  nucleus_centre_z_um=z_start)
+    path = EngulfmentPath(parameters, model, settings.direction)
+    initial = solve(model.problem, parameters.solver)
+    path.initial = initial
+    path.newton_iterations += initial.total_newton_iterations
+    if not initial.converged:
+        path.stop_reason = f"the starting state (growth of the tube) did not converge: {initial.message}"
+        path.wall_time_s = time.perf_counter() - start
+        return path
+    x = initial.x
+    holding_name = "nucleus_mean_axial_displacement"
+    first = _point(model, x, initial.multipliers_nN[holding_name], initial.total_newton_iterations)
+    if first is not None:
+        path.points.append(first)
+        if on_point is not None:
+            on_point(first)
+
+    asm = model.assembly
+    base_problem = model.problem
+    fixed_values = base_problem.prescribed(1.0)
+    holding = _holding_constraint(model, x)
+    if settings.hold == "far_pole":
+        # re-balance the starting state under the new hold, at its current position
+        start_value = float(holding.weights @ x[holding.dofs])
+        held = LinearConstraint(holding.name, holding.dofs, holding.weights, lambda t: start_value)
+        rebalanced = solve(Problem(asm, base_problem.fixed_dofs, lambda t: fixed_values, lambda t: None, [held],
+                                   base_problem.augmentation), parameters.solver, x0=x)
+        path.newton_iterations += rebalanced.total_newton_iterations
+        if not rebalanced.converged:
+            path.stop_reason = f"the starting state under the far-pole hold did not converge: {rebalanced.message}"
+            path.wall_time_s = time.perf_counter() - start
+            return path
+        x = rebalanced.x
+        path.points = []
+        first = _point(model, x, rebalanced.multipliers_nN[holding_name], rebalanced.total_newton_iterations)
+        if first is not None:
+            path.points.append(first)
+    displacement = float(holding.weights @ x[holding.dofs])
+    step_settings = dataclasses.replace(parameters.solver, initial_steps=1, max_step_fraction=1.0,
+                                        min_step_fraction=max(parameters.solver.min_step_fraction, 1e-3))
+    direction = 1.0 if push_in else -1.0
+    # the whole move: into the mid-length, or out until the nucleus is 2 um past the free edge
+    travel = (middle - z_start) if push_in else (middle + nuc.outer_radius_um + 2.0)
+    moved_so_far = 0.0
+    nucleus_slice = asm.slice(model.nucleus)
+    while True:
+        z_here = _z_nuc(model, x)
+        if moved_so_far >= travel - 1e-9:
+            if push_in:
+                path.completed, path.stop_reason = True, f"reached the tube's mid-length (z_nuc = {z_here:.3f} um)"
+            else:
+                path.stop_reason = f"moved to z_nuc = {z_here:.3f} um and the nucleus still touches the tube"
+            break
+        move = min(settings.step_um, travel - moved_so_far)
+        d0, d1 = displacement, displacement + direction * move
+        z_next = z_here + direction * move
+        constraint = LinearConstraint(holding.name, holding.dofs, holding.weights,
+                                      lambda t, d0=d0, d1=d1: d0 + t * (d1 - d0))
+        problem = Problem(asm, base_problem.fixed_dofs, lambda t: fixed_values, lambda t: None, [constraint],
+                          base_problem.augmentation)
+        moved = solve(problem, step_settings, x0=x)
+        path.newton_iterations += moved.total_newton_iterations
+        if not moved.converged:
+            path.stop_reason = (f"no equilibrium beyond z_nuc = {z_here:.3f} um (towards {z_next:.3f} um): "
+                                f"a limit point or a bifurcation; the solver: {moved.message}")
+            break
+        jump = float(np.abs(moved.x[nucleus_slice] - x[nucleus_slice]).max())
+        if jump > SNAP_FACTOR * move + 0.05:
+            path.stop_reason = (f"snap-through between z_nuc = {z_here:.3f} and {z_next:.3f} um: a node "
+                                f"of the nucleus jumped {jump:.3f} um for a move of {move:.3f} um")
+            break
+        if _leading_pole_inverted(model, moved.x, moving_up=push_in):
+            path.stop_reason = (f"the shell's leading cap inverted between z_nuc = {z_here:.3f} and "
+                                f"{z_next:.3f} um (its pole pushed in behind its neighbours)")
+            break
+        x, displacement, moved_so_far = moved.x, d1, moved_so_far + move
+        point = _point(model, x, moved.multipliers_nN[holding_name], moved.total_newton_iterations)
+        if point is None:
+            if not push_in:
+                path.completed = True
+                path.stop_reason = f"the nucleus has left the tube (no contact at z_nuc = {_z_nuc(model, x):.3f} um)"
+                break
+            continue  # not yet in the tube
+        path.points.append(point)
+        if on_point is not None:
+            on_point(point)
+    path.wall_time_s = time.perf_counter() - start
+    if path.points:
+        path.summary = _summary(parameters, model, path)
+    return path
+
+
+def _summary(parameters: Parameters, model: EngulfmentModel, path: EngulfmentPath) -> dict[str, float]:
+    forces = np.array([p.direct_force_nN for p in path.points])
+    k = int(np.argmax(forces))
+    f_max = float(forces[k])
+    # the fully engulfed state: where a pull-out starts, where a completed push-in ends
+    full = path.points[0] if path.direction == "pull_out" else path.points[-1]
+    fully_engulfed = path.direction == "pull_out" or path.completed
+    indirect = full.quantities["indirect_force_nN"] if fully_engulfed else math.nan
+    out = {
+        "f_max_nN": f_max,
+        "z_at_f_max_um": path.points[k].z_nuc_um,
+        "indirect_force_nN": indirect,
+        "indirect_force_error": (indirect - f_max) / f_max if fully_engulfed and f_max > 0 else math.nan,
+        "force_at_full_engulfment_nN": full.direct_force_nN if fully_engulfed else math.nan,
+        "base_area_um2": parameters.actin.base_area_um2,
+        "shell_2d_modulus_mN_per_m": parameters.nucleus.youngs_modulus_kPa * parameters.nucleus.shell_thickness_um,
+        "positions": len(path.points),
+    }
+    if f_max > 0:
+        out.update(filaments(f_max, parameters.path.filament_force_pN, parameters.actin.base_area_um2))
+    return out
