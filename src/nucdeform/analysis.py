@@ -148,11 +148,10 @@ def tube_wall(body, u: np.ndarray, in_contact: np.ndarray) -> dict[str, float]:
     mesh = body.mesh
     deformed = body.deformed_points_rz(u)
     thickness = wall_thickness(deformed[mesh.boundary_nodes("inner")], deformed[mesh.boundary_nodes("outer")])
-    if not np.any(in_contact):
-        raise ValueError("the tube has no contact in this state")
     base = mesh.boundary_nodes("base")
+    at_contact = float(np.nanmin(thickness[in_contact])) if np.any(in_contact) else np.nan
     return {
-        "actin_thickness_at_contact_nm": 1e3 * float(np.nanmin(thickness[in_contact])),
+        "actin_thickness_at_contact_nm": 1e3 * at_contact,  # nan where the inner surface touches nothing
         "actin_thickness_at_base_nm": 1e3 * float(thickness[-1]),
         "base_reaction_nN": float(body.gradient(u)[2 * base].sum()),
     }

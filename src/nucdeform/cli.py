@@ -2,6 +2,7 @@
 
     nucdeform solve [--config FILE] [--set name=value ...] [--out DIR]
     nucdeform contact-ellipsoid --a A --c C [--set name=value ...] [--out DIR]
+    nucdeform path [--config FILE] [--set name=value ...] [--out DIR]
     nucdeform validate-config FILE
     nucdeform show-config [--set name=value ...]
 
@@ -194,6 +195,48 @@ def cmd_contact_ellipsoid(args) -> int:
     return 0 if data["converged"] else 1
 
 
+def cmd_path(args) -> int:
+    from .path import run_engulfment_path, save_path
+
+    params = _parameters(args)
+    start = time.perf_counter()
+    n, p = params.nucleus, params.path
+    print(f"engulfment path ({p.direction}, hold: {p.hold}): E_s = {n.youngs_modulus_kPa:g} kPa, "
+          f"nu_s = {n.poisson_ratio:g}, steps of {p.step_um:g} um", file=sys.stderr)
+
+    def progress(point):
+        print(f"  z_nuc = {point.z_nuc_um:7.3f} um: force {point.direct_force_nN:8.4f} nN, "
+              f"c/a {point.quantities['aspect_ratio']:.3f}  ({time.perf_counter() - start:6.1f} s)",
+              file=sys.stderr, flush=True)
+
+    path = run_engulfment_path(params, on_point=progress)
+    out = Path(args.out)
+    save_path(path, out, fields=not args.no_fields)
+    print(f"path: {path.stop_reason}", file=sys.stderr)
+    if not path.converged:
+        print(f"NOT CONVERGED: no position of the path converged ({path.stop_reason})", file=sys.stderr)
+        return 1
+    s = path.summary
+    rows = [("f_max_nN", "f_max (largest direct force)", "nN", "~7.6 at the best fit; ~10 for E_s = 60-100 kPa"),
+            ("z_at_f_max_um", "z_nuc at f_max", "um", "~1 (mid-penetration)"),
+            ("indirect_force_nN", "indirect estimate (full engulfment)", "nN", "the paper's method"),
+            ("filament_count", "filaments n = f_max / f_filament", "", ""),
+            ("area_per_filament_nm2", "area per filament end", "nm^2", ""),
+            ("filament_density_per_nm2", "filament density", "nm^-2", "~0.0012"),
+            ("shell_2d_modulus_mN_per_m", "2D shell modulus E_s h", "mN/m", "~6")]
+    print(f"{'quantity':38s} {'value':>12s}  unit   paper")
+    for key, label, unit, paper in rows:
+        if key in s:
+            print(f"{label:38s} {s[key]:12.4g}  {unit:5s}  {paper}")
+    if not path.completed:
+        print("note: the path stopped before its end (see above); f_max is the largest force before that")
+    print(f"solver: {len(path.points)} positions, {path.newton_iterations} Newton iterations, "
+          f"{path.wall_time_s:.1f} s")
+    print(f"written: {out / 'path.csv'}, {out / 'result.json'}, {out / 'force_vs_position.png'}, "
+          f"{out / 'pressure_profiles.png'}" + ("" if args.no_fields else f", {out / 'path.pvd'}"))
+    return 0
+
+
 def cmd_validate(args) -> int:
     params = load_parameters(args.file)
     print(f"{args.file}: valid")
@@ -226,6 +269,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--c", type=float, required=True, metavar="C", help="polar semiaxis (um)")
     p.add_argument("--out", metavar="DIR", help="also write DIR/contact_ellipsoid.json")
     p.set_defaults(func=cmd_contact_ellipsoid)
+    p = sub.add_parser("path", help="the engulfment path: the nucleus moved along the tube, the force on the "
+                                    "bead (nN) against its position (um), f_max and the filament density")
+    _add_parameter_options(p)
+    p.add_argument("--out", default="nucdeform-path", metavar="DIR", help="output folder (default: nucdeform-path)")
+    p.add_argument("--no-fields", action="store_true", help="do not write the VTU fields of every position")
+    p.set_defaults(func=cmd_path)
     p = sub.add_parser("validate-config", help="check a TOML configuration file")
     p.add_argument("file")
     p.set_defaults(func=cmd_validate)

@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.tri as mtri  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["cross_section_figure", "energy_curves_figure", "quad9_triangles"]
+__all__ = ["cross_section_figure", "energy_curves_figure", "path_figures", "quad9_triangles"]
 
 # each 9-node quad (VTK order) as 8 triangles around its centre node 8
 _SPLIT = np.array([[0, 4, 8], [4, 1, 8], [1, 5, 8], [5, 2, 8], [2, 6, 8], [6, 3, 8], [3, 7, 8], [7, 0, 8]])
@@ -78,3 +78,41 @@ def energy_curves_figure(curves: dict[float, list], path: str | Path, title: str
     fig.savefig(path, dpi=150)
     plt.close(fig)
     return path
+
+
+def path_figures(path, directory) -> list[Path]:
+    """Force against the nucleus's position (like the paper's Fig S7B, the indirect
+    estimate marked) and contact-pressure profiles at several positions (Fig S7A)."""
+    directory = Path(directory)
+    z = np.array([p.z_nuc_um for p in path.points])
+    force = np.array([p.direct_force_nN for p in path.points])
+    holding = np.array([p.holding_force_nN for p in path.points])
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    ax.plot(z, force, "o-", ms=3, label="direct: -(axial reaction of the bead on the base)")
+    ax.plot(z, holding, "x", ms=4, label="holding force on the nucleus")
+    indirect = path.summary.get("indirect_force_nN", np.nan)
+    if np.isfinite(indirect):
+        full = path.points[0] if path.direction == "pull_out" else path.points[-1]
+        ax.plot([full.z_nuc_um], [indirect], "r*", ms=12, label="indirect (paper's), full engulfment")
+    ax.set_xlabel("z_nuc, nucleus centre from the free edge (um)")
+    ax.set_ylabel("axial force (nN)")
+    ax.set_title(f"{path.direction}: {path.stop_reason[:70]}", fontsize=7)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    first = directory / "force_vs_position.png"
+    fig.savefig(first, dpi=150)
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    chosen = np.unique(np.linspace(0, len(path.points) - 1, min(6, len(path.points))).round().astype(int))
+    for k in chosen:
+        p = path.points[k]
+        order = np.argsort(p.profile["z_um"])
+        ax.plot(p.profile["z_um"][order], p.profile["pressure_kPa"][order], label=f"z_nuc = {p.z_nuc_um:.2f} um")
+    ax.set_xlabel("z along the tube (um)")
+    ax.set_ylabel("contact pressure (kPa)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    second = directory / "pressure_profiles.png"
+    fig.savefig(second, dpi=150)
+    plt.close(fig)
+    return [first, second]

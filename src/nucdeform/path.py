@@ -76,7 +76,7 @@ from .parameters import Parameters
 from .scenarios import EngulfmentModel, build_full_engulfment
 from .solver import LinearConstraint, Problem, SolveResult, solve
 
-__all__ = ["PathPoint", "EngulfmentPath", "run_engulfment_path", "filaments", "SNAP_FACTOR"]
+__all__ = ["PathPoint", "EngulfmentPath", "run_engulfment_path", "filaments", "save_path", "move_nucleus", "SNAP_FACTOR"]
 
 log = logging.getLogger(__name__)
 
@@ -137,6 +137,7 @@ class EngulfmentPath:
     wall_time_s: float = 0.0
     newton_iterations: int = 0
     initial: SolveResult | None = None
+    holding: LinearConstraint | None = None
 
     @property
     def converged(self) -> bool:
@@ -192,6 +193,18 @@ def _leading_pole_inverted(model: EngulfmentModel, x: np.ndarray, moving_up: boo
     return (extreme - pole > tolerance) if moving_up else (pole - extreme > tolerance)
 
 
+def move_nucleus(model: EngulfmentModel, holding: LinearConstraint, x: np.ndarray, d0: float, d1: float,
+                 settings) -> SolveResult:
+    """From the equilibrium x with the hold at d0, the equilibrium with it at d1 (um):
+    one continuation, the tube fully grown, the contact augmented at the end."""
+    base = model.problem
+    fixed_values = base.prescribed(1.0)
+    constraint = LinearConstraint(holding.name, holding.dofs, holding.weights, lambda t: d0 + t * (d1 - d0))
+    problem = Problem(model.assembly, base.fixed_dofs, lambda t: fixed_values, lambda t: None, [constraint],
+                      base.augmentation)
+    return solve(problem, settings, x0=x)
+
+
 def run_engulfment_path(parameters: Parameters,
                         on_point: Callable[[PathPoint], None] | None = None) -> EngulfmentPath:
     """Follow the engulfment path (``parameters.path``); see the module docstring."""
@@ -217,19 +230,14 @@ def run_engulfment_path(parameters: Parameters,
     first = _point(model, x, initial.multipliers_nN[holding_name], initial.total_newton_iterations)
     if first is not None:
         path.points.append(first)
-        if on_point is not None:
-            on_point(first)
 
     asm = model.assembly
-    base_problem = model.problem
-    fixed_values = base_problem.prescribed(1.0)
     holding = _holding_constraint(model, x)
+    path.holding = holding
     if settings.hold == "far_pole":
         # re-balance the starting state under the new hold, at its current position
         start_value = float(holding.weights @ x[holding.dofs])
-        held = LinearConstraint(holding.name, holding.dofs, holding.weights, lambda t: start_value)
-        rebalanced = solve(Problem(asm, base_problem.fixed_dofs, lambda t: fixed_values, lambda t: None, [held],
-                                   base_problem.augmentation), parameters.solver, x0=x)
+        rebalanced = move_nucleus(model, holding, x, start_value, start_value, parameters.solver)
         path.newton_iterations += rebalanced.total_newton_iterations
         if not rebalanced.converged:
             path.stop_reason = f"the starting state under the far-pole hold did not converge: {rebalanced.message}"
@@ -240,6 +248,8 @@ def run_engulfment_path(parameters: Parameters,
         first = _point(model, x, rebalanced.multipliers_nN[holding_name], rebalanced.total_newton_iterations)
         if first is not None:
             path.points.append(first)
+    if path.points and on_point is not None:
+        on_point(path.points[0])
     displacement = float(holding.weights @ x[holding.dofs])
     step_settings = dataclasses.replace(parameters.solver, initial_steps=1, max_step_fraction=1.0,
                                         min_step_fraction=max(parameters.solver.min_step_fraction, 1e-3))
@@ -259,11 +269,7 @@ def run_engulfment_path(parameters: Parameters,
         move = min(settings.step_um, travel - moved_so_far)
         d0, d1 = displacement, displacement + direction * move
         z_next = z_here + direction * move
-        constraint = LinearConstraint(holding.name, holding.dofs, holding.weights,
-                                      lambda t, d0=d0, d1=d1: d0 + t * (d1 - d0))
-        problem = Problem(asm, base_problem.fixed_dofs, lambda t: fixed_values, lambda t: None, [constraint],
-                          base_problem.augmentation)
-        moved = solve(problem, step_settings, x0=x)
+        moved = move_nucleus(model, holding, x, d0, d1, step_settings)
         path.newton_iterations += moved.total_newton_iterations
         if not moved.converged:
             path.stop_reason = (f"no equilibrium beyond z_nuc = {z_here:.3f} um (towards {z_next:.3f} um): "
@@ -316,3 +322,63 @@ def _summary(parameters: Parameters, model: EngulfmentModel, path: EngulfmentPat
     if f_max > 0:
         out.update(filaments(f_max, parameters.path.filament_force_pN, parameters.actin.base_area_um2))
     return out
+
+
+# --------------------------------------------------------------------------- output
+CSV_COLUMNS = ("z_nuc_um", "direct_force_nN", "holding_force_nN", "equatorial_semiaxis_um", "polar_semiaxis_um",
+               "aspect_ratio", "actin_thickness_at_contact_nm", "energy_nucleus_fJ", "energy_actin_fJ",
+               "energy_total_fJ", "contact_z_min_um", "contact_z_max_um", "max_contact_pressure_kPa",
+               "newton_iterations")
+
+
+def save_path(path: EngulfmentPath, directory, fields: bool = True) -> "Path":
+    """path.csv, result.json, force_vs_position.png, pressure_profiles.png and, with
+    ``fields``, fields/step_NNN_{nucleus,actin}.vtu with path.pvd (ParaView)."""
+    import csv
+    import json
+    from pathlib import Path
+
+    from .figures import path_figures
+    from .results import versions, write_body_fields
+
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    with open(directory / "path.csv", "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=CSV_COLUMNS)
+        writer.writeheader()
+        for row in path.rows():
+            writer.writerow({k: f"{row[k]:.10g}" for k in CSV_COLUMNS})
+    finite = lambda v: None if isinstance(v, float) and not math.isfinite(v) else v
+    data = {
+        "converged": path.converged,
+        "completed": path.completed,
+        "stop_reason": path.stop_reason,
+        "scenario": "engulfment_path",
+        "direction": path.direction,
+        "parameters": path.parameters.to_dict(),
+        "versions": versions(),
+        "solver": {"positions": len(path.points), "newton_iterations": path.newton_iterations,
+                   "wall_time_s": round(path.wall_time_s, 3), "dofs": path.model.assembly.ndof},
+        **{k: finite(v) for k, v in path.summary.items()},
+        "path": path.rows(),
+    }
+    (directory / "result.json").write_text(json.dumps(data, indent=2) + "\n")
+    (directory / "parameters.toml").write_text(path.parameters.to_toml())
+    if path.points:
+        path_figures(path, directory)
+    if fields and path.points:
+        folder = directory / "fields"
+        folder.mkdir(exist_ok=True)
+        entries = []
+        bodies = path.model.assembly.bodies
+        for k, point in enumerate(path.points):
+            step = folder / f"step_{k:03d}"
+            step.mkdir(exist_ok=True)
+            for part, pair in enumerate(zip(bodies, path.model.assembly.split(point.x))):
+                (file,) = write_body_fields(step, [pair])
+                entries.append((point.z_nuc_um, file.relative_to(directory), part))
+        lines = ['<?xml version="1.0"?>', '<VTKFile type="Collection" version="0.1">', "<Collection>"]
+        lines += [f'<DataSet timestep="{z:.6f}" part="{part}" file="{name.as_posix()}"/>' for z, name, part in entries]
+        lines += ["</Collection>", "</VTKFile>"]
+        (directory / "path.pvd").write_text("\n".join(lines) + "\n")
+    return directory

@@ -455,8 +455,27 @@ class SegregatedModel:
         if i in (0, len(curve) - 1):
             return finish(False, f"the energy curve's minimum lies at the end of the grid (a = "
                                  f"{curve[i].equatorial_semiaxis_um:.3f} um): widen segregated.equatorial_semiaxis_*")
-        if not (curve[i - 1].converged and curve[i + 1].converged):
-            return finish(False, "a neighbour of the energy curve's minimum did not converge")
+        low, high = grid[i - 1], grid[i + 1]
+        # a neighbour that failed (e.g. its contact ellipsoid is longer than the tube):
+        # move it halfway towards the minimum, twice at most
+        for side in ("low", "high"):
+            neighbour = curve[i - 1] if side == "low" else curve[i + 1]
+            edge = low if side == "low" else high
+            for _ in range(2):
+                if neighbour.converged:
+                    break
+                edge = 0.5 * (edge + grid[i])
+                neighbour = self._point(edge, E)
+                curve.append(neighbour)
+                if on_point is not None:
+                    on_point(neighbour)
+            if not neighbour.converged:
+                return finish(False, f"the energy curve's minimum at a = {grid[i]:.3f} um cannot be bracketed: "
+                                     f"{neighbour.message}")
+            if neighbour.energy_total_fJ <= curve[i].energy_total_fJ:
+                return finish(False, f"the energy curve's minimum lies below a = {edge:.3f} um, where the "
+                                     "contact ellipsoid cannot be computed")
+            low, high = (edge, high) if side == "low" else (low, edge)
         refined: dict[float, CurvePoint] = {}
 
         def total(a):
@@ -466,7 +485,7 @@ class SegregatedModel:
                 on_point(point)
             return point.energy_total_fJ if point.converged else math.inf
 
-        best = minimize_scalar(total, bounds=(grid[i - 1], grid[i + 1]), method="bounded",
+        best = minimize_scalar(total, bounds=(low, high), method="bounded",
                                options={"xatol": seg.equatorial_semiaxis_tolerance_um})
         curve += list(refined.values())
         point = refined.get(float(best.x))
