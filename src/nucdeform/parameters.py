@@ -291,7 +291,8 @@ class SegregatedSettings:
     by the ``coincidence`` condition: ``"contact_extent"`` (the default: the
     axial extents of contact on the shell and on the tube are equal) or
     ``"contact_force"`` (the total normal forces the two bodies exert on the
-    ellipsoid are equal).
+    ellipsoid are equal). ``tip_clearance_um``: the ellipsoid's tips stay
+    this far inside the tube's ends (c <= L/2 - clearance).
     """
 
     equatorial_semiaxis_min_um: float = 1.2
@@ -300,11 +301,12 @@ class SegregatedSettings:
     equatorial_semiaxis_tolerance_um: float = 5e-3
     polar_semiaxis_tolerance_um: float = 2e-3
     coincidence: str = "contact_extent"
+    tip_clearance_um: float = 0.5
 
     def __post_init__(self) -> None:
         p = "segregated."
         for name in ("equatorial_semiaxis_min_um", "equatorial_semiaxis_max_um",
-                     "equatorial_semiaxis_tolerance_um", "polar_semiaxis_tolerance_um"):
+                     "equatorial_semiaxis_tolerance_um", "polar_semiaxis_tolerance_um", "tip_clearance_um"):
             _set(self, name, _positive(p + name, getattr(self, name)))
         if not self.equatorial_semiaxis_min_um < self.equatorial_semiaxis_max_um:
             raise ParameterError(
@@ -397,6 +399,12 @@ class Parameters:
                 "does not touch the nucleus and there is nothing to compute"
             )
         seg = self.segregated
+        if 0.5 * self.actin.length_um - seg.tip_clearance_um <= seg.equatorial_semiaxis_max_um:
+            raise ParameterError(
+                f"segregated.tip_clearance_um = {seg.tip_clearance_um!r} leaves no room for a prolate contact "
+                f"ellipsoid: L/2 - clearance must exceed segregated.equatorial_semiaxis_max_um = "
+                f"{seg.equatorial_semiaxis_max_um!r} um"
+            )
         if not (self.actin.inner_radius_um < seg.equatorial_semiaxis_min_um
                 and seg.equatorial_semiaxis_max_um < self.nucleus.outer_radius_um):
             raise ParameterError(

@@ -43,7 +43,8 @@ gap crosses that threshold, so that the length moves continuously with c.
 c* is bracketed by steps of 4 % of c0 downward from the start (upward if the
 condition is already passed there) and refined by Brent's method to
 ``segregated.polar_semiaxis_tolerance_um``. The start is c0, except that the
-ellipsoid's tips are kept 0.5 um inside the tube's ends (c <= L/2 - 0.5 um):
+ellipsoid's tips are kept ``segregated.tip_clearance_um`` (0.5 um) inside
+the tube's ends:
 for a < 1.62 um the area-preserving c0 is longer than the tube itself.
 
 Folded elements. While building this, the tube's subproblem reached
@@ -352,8 +353,8 @@ class SegregatedModel:
         self.nucleus = _nucleus_subproblem(parameters, self.centre_z_um)
         self.actin = _tube_subproblem(parameters, self.centre_z_um)
         self.reference_modulus_kPa = parameters.nucleus.youngs_modulus_kPa
-        # the ellipsoid's tips stay 0.5 um inside the tube's ends
-        self.polar_semiaxis_cap_um = self.centre_z_um - 0.5
+        # the ellipsoid's tips stay inside the tube's ends
+        self.polar_semiaxis_cap_um = self.centre_z_um - parameters.segregated.tip_clearance_um
 
     @property
     def subproblem_solves(self) -> int:
