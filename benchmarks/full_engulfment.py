@@ -1,5 +1,5 @@
 """Benchmark: the default full-engulfment case, next to the same case with a stiff
-plain penalty (no augmentation: the formulation this package used first), and next
+plain penalty (no augmentation, as this package's first version had), and next
 to one sparse factorisation of the same system (the floor of any Newton
 iteration). Prints JSON lines.
 
