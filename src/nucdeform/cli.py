@@ -3,6 +3,7 @@
     nucdeform solve [--config FILE] [--set name=value ...] [--out DIR]
     nucdeform contact-ellipsoid --a A --c C [--set name=value ...] [--out DIR]
     nucdeform path [--config FILE] [--set name=value ...] [--out DIR]
+    nucdeform sweep --grid name=start:stop:count [--grid ...] [--set ...] [--workers N | --scheduler ADDR]
     nucdeform validate-config FILE
     nucdeform show-config [--set name=value ...]
 
@@ -16,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import sys
 import time
 from pathlib import Path
@@ -237,6 +239,35 @@ def cmd_path(args) -> int:
     return 0
 
 
+def cmd_sweep(args) -> int:
+    from .sweeps import parse_grid, run_sweep, sweep_points
+
+    overrides = _overrides(args.set)
+    if args.method:
+        overrides["method"] = args.method
+    base = load_parameters(args.config, overrides) if args.config else Parameters().with_values(overrides)
+    if not args.grid:
+        raise ParameterError("nucdeform sweep needs at least one --grid name=start:stop:count or name=v1,v2,...")
+    grids = [parse_grid(spec) for spec in args.grid]
+    total = len(sweep_points(base, grids))  # every point validated before anything runs
+    where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{args.workers or os.cpu_count()} worker(s)"
+    print(f"sweep: {total} points on {where}, method {base.method}"
+          + (", with the engulfment path" if args.path else "") + f"; results in {args.out}", file=sys.stderr)
+    start = time.perf_counter()
+
+    def progress(record, done, todo):
+        elapsed = time.perf_counter() - start
+        eta = elapsed / done * (todo - done)
+        grid = ", ".join(f"{k} = {v}" for k, v in record["grid"].items())
+        state = record["status"] + (f" ({record['reason'][:80]})" if record["reason"] else "")
+        print(f"  [{done}/{todo}] {grid}: {state}; {elapsed:6.1f} s, ETA {eta:6.1f} s", file=sys.stderr, flush=True)
+
+    summary = run_sweep(base, grids, args.out, workers=args.workers, scheduler=args.scheduler,
+                        follow_path=args.path, retry_failed=args.retry_failed, on_point=progress)
+    print(f"sweep: {summary.line()}; table {summary.table}")
+    return 0 if summary.failed == 0 else 1
+
+
 def cmd_validate(args) -> int:
     params = load_parameters(args.file)
     print(f"{args.file}: valid")
@@ -275,6 +306,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="nucdeform-path", metavar="DIR", help="output folder (default: nucdeform-path)")
     p.add_argument("--no-fields", action="store_true", help="do not write the VTU fields of every position")
     p.set_defaults(func=cmd_path)
+    p = sub.add_parser("sweep", help="solve a grid of parameters (resumable; process pool or Dask cluster); "
+                                     "one folder per point and sweep.csv")
+    _add_parameter_options(p)
+    p.add_argument("--grid", action="append", metavar="NAME=SPEC",
+                   help="name=start:stop:count (linear) or name=v1,v2,... (repeatable: the cartesian product)")
+    p.add_argument("--method", choices=["coupled", "segregated"], help="override the method")
+    p.add_argument("--path", action="store_true", help="also follow the engulfment path at each point")
+    p.add_argument("--out", default="nucdeform-sweep", metavar="DIR", help="output folder (default: nucdeform-sweep)")
+    p.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: all cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask distributed cluster, e.g. tcp://host:8786")
+    p.add_argument("--retry-failed", action="store_true", help="rerun the points that failed before")
+    p.set_defaults(func=cmd_sweep)
     p = sub.add_parser("validate-config", help="check a TOML configuration file")
     p.add_argument("file")
     p.set_defaults(func=cmd_validate)
