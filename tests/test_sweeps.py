@@ -140,3 +140,15 @@ def test_a_failed_point_is_recorded_and_the_others_survive(tmp_path):
     record = json.loads(next(p for p in (tmp_path / "points").glob("*/point.json")
                              if json.loads(p.read_text())["status"] == "failed").read_text())
     assert record["grid"]["solver.max_newton_iterations"] == "1"
+
+
+def test_warm_started_sweep_gives_the_cold_answer_to_the_contact_tolerance(serial, tmp_path):
+    summary = run_sweep(BASE, GRID, tmp_path, workers=1, warm_start=True)
+    assert summary.failed == 0 and summary.done == 4
+    records = [json.loads(p.read_text()) for p in (tmp_path / "points").glob("*/point.json")]
+    assert sum(r["warm_started"] for r in records) == 2  # one chain per nu_s, E_s 40 -> 70
+    a, b = _table(serial), _table(tmp_path)
+    for key in a:
+        assert float(b[key]["aspect_ratio"]) == pytest.approx(float(a[key]["aspect_ratio"]), rel=1e-3)
+        assert float(b[key]["actin_thickness_at_contact_nm"]) == pytest.approx(
+            float(a[key]["actin_thickness_at_contact_nm"]), abs=0.5)

@@ -70,6 +70,12 @@ class ElasticBody:
         np.add.at(volumes, self.mesh.cells.ravel(), local.ravel())
         return volumes
 
+    def set_material(self, material: NeoHookean) -> None:
+        """Replace the material (a continuation in the moduli)."""
+        self.material = material
+        self.umat.material = material
+        self.umat.elastic = material.felupe()
+
     def set_growth(self, growth: np.ndarray) -> None:
         """Diagonal growth (g_zz, g_rr, g_tt) of shape (3, q, c)."""
         self.umat.growth = np.asarray(growth, dtype=float)

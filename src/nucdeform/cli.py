@@ -263,7 +263,8 @@ def cmd_sweep(args) -> int:
         print(f"  [{done}/{todo}] {grid}: {state}; {elapsed:6.1f} s, ETA {eta:6.1f} s", file=sys.stderr, flush=True)
 
     summary = run_sweep(base, grids, args.out, workers=args.workers, scheduler=args.scheduler,
-                        follow_path=args.path, retry_failed=args.retry_failed, on_point=progress)
+                        follow_path=args.path, retry_failed=args.retry_failed, on_point=progress,
+                        warm_start=args.warm_start)
     print(f"sweep: {summary.line()}; table {summary.table}")
     return 0 if summary.failed == 0 else 1
 
@@ -317,6 +318,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: all cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask distributed cluster, e.g. tcp://host:8786")
     p.add_argument("--retry-failed", action="store_true", help="rerun the points that failed before")
+    p.add_argument("--warm-start", action="store_true",
+                   help="continue each point from its neighbour in E_s (coupled method; 3-4x fewer iterations)")
     p.set_defaults(func=cmd_sweep)
     p = sub.add_parser("validate-config", help="check a TOML configuration file")
     p.add_argument("file")

@@ -40,7 +40,8 @@ from .materials import NeoHookean
 from .parameters import Parameters
 from .solver import Assembly, Augmentation, LinearConstraint, Problem, SolveResult, solve
 
-__all__ = ["EngulfmentModel", "build_full_engulfment", "solve_full_engulfment", "volume_mean_axial_displacement"]
+__all__ = ["EngulfmentModel", "build_full_engulfment", "solve_full_engulfment", "volume_mean_axial_displacement",
+           "continue_full_engulfment"]
 
 log = logging.getLogger(__name__)
 
@@ -157,3 +158,31 @@ def solve_full_engulfment(parameters: Parameters,
     if not result.converged:
         log.warning("full engulfment did not converge: %s", result.message)
     return model, result
+
+
+def continue_full_engulfment(model: EngulfmentModel, x: np.ndarray, parameters: Parameters,
+                             settings=None) -> SolveResult:
+    """From the converged full engulfment ``x`` of ``model``, the one for ``parameters``,
+    which may differ from the model's only in the nucleus's moduli: E_s and nu_s are
+    moved linearly along the load factor (the tube fully grown, the nucleus held),
+    with the contact's multipliers carried over. ``model`` is updated in place."""
+    old, new = model.parameters, parameters
+    if old.with_values({"nucleus.youngs_modulus_kPa": new.nucleus.youngs_modulus_kPa,
+                        "nucleus.poisson_ratio": new.nucleus.poisson_ratio}) != new:
+        raise ValueError("a continuation changes only nucleus.youngs_modulus_kPa and nucleus.poisson_ratio")
+    (E0, nu0), (E1, nu1) = ((p.nucleus.youngs_modulus_kPa, p.nucleus.poisson_ratio) for p in (old, new))
+    base = model.problem
+    fixed_values = base.prescribed(1.0)
+    base.set_load(1.0)
+
+    def set_load(t: float) -> None:
+        model.nucleus.set_material(NeoHookean(E0 + t * (E1 - E0), nu0 + t * (nu1 - nu0)))
+
+    problem = Problem(model.assembly, base.fixed_dofs, lambda t: fixed_values, set_load, base.constraints,
+                      base.augmentation)
+    result = solve(problem, settings or new.solver, x0=x)
+    if result.converged:
+        model.parameters = new
+    else:
+        set_load(0.0)
+    return result

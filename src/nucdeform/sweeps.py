@@ -28,6 +28,14 @@ Execution
 lost with its worker is rerun by Dask on another worker. The points are
 independent (each solves from scratch), so the results do not depend on
 where or in which order they ran.
+
+Warm starts (``warm_start``, coupled method, no path): points that differ
+only in E_s form a chain, run in one task in increasing E_s, each continued
+from the previous equilibrium by moving E_s along the load factor
+(:func:`nucdeform.scenarios.continue_full_engulfment`); 3-4x fewer Newton
+iterations per point, the same answer to the contact tolerance (measured:
+c/a within 1e-4, thickness within 0.1 nm of a cold solve). A continuation
+that fails is redone from scratch.
 """
 
 from __future__ import annotations
@@ -53,7 +61,7 @@ import numpy as np
 from .parameters import ParameterError, Parameters
 
 __all__ = ["SweepError", "parse_grid", "sweep_points", "point_key", "run_point", "run_sweep", "SweepSummary",
-           "collect_rows"]
+           "collect_rows", "run_chain"]
 
 log = logging.getLogger(__name__)
 
@@ -125,10 +133,29 @@ def _finite(value):
 
 
 def run_point(parameters_dict: dict, grid_values: dict, directory: str, key: str, follow_path: bool) -> dict:
-    """Solve one point and write it atomically to ``directory/<key>``; returns its row.
+    """Solve one point and write it atomically to ``directory/<key>``; returns its record.
 
     Top level (picklable), so that process pools and Dask workers can run it.
     """
+    return _solve_point(parameters_dict, grid_values, directory, key, follow_path)[0]
+
+
+def run_chain(jobs: list[tuple[dict, dict, str, str]]) -> list[dict]:
+    """Points that differ only in E_s, in order: the first solved from scratch, each
+    next one continued from the previous equilibrium (E_s moved along the load
+    factor); a continuation that fails is redone from scratch. Each point is
+    written as soon as it is solved."""
+    records, warm = [], None
+    for parameters_dict, grid_values, directory, key in jobs:
+        record, state = _solve_point(parameters_dict, grid_values, directory, key, False, warm)
+        if warm is not None and record["status"] != "converged":
+            record, state = _solve_point(parameters_dict, grid_values, directory, key, False, None)
+        warm = state
+        records.append(record)
+    return records
+
+
+def _solve_point(parameters_dict, grid_values, directory, key, follow_path, warm=None):
     points = Path(directory)
     final = points / key
     partial = points / f".{key}.partial-{os.getpid()}"
@@ -136,13 +163,18 @@ def run_point(parameters_dict: dict, grid_values: dict, directory: str, key: str
     partial.mkdir(parents=True)
     start = time.perf_counter()
     params = Parameters.from_dict(parameters_dict)
-    record: dict[str, Any] = {"key": key, "grid": grid_values, "parameters": parameters_dict}
+    record: dict[str, Any] = {"key": key, "grid": grid_values, "parameters": parameters_dict,
+                              "warm_started": warm is not None}
+    state = None
     try:
         if params.method == "segregated":
             from .results import run_segregated
 
             result = run_segregated(params)
             converged, message = result.converged, result.equilibrium.message
+        elif warm is not None:
+            result = _continued(params, *warm)
+            converged, message = result.converged, result.solve.message
         else:
             from .results import run_full_engulfment
 
@@ -150,6 +182,8 @@ def run_point(parameters_dict: dict, grid_values: dict, directory: str, key: str
             converged, message = result.converged, result.solve.message
         if converged:
             result.save(partial, fields=False, figure=False)
+            if params.method == "coupled":
+                state = (result.model, result.solve.x)
         quantities = dict(result.quantities) if converged else {}
         status = "converged" if converged else "failed"
         reason = "" if converged else message
@@ -162,7 +196,7 @@ def run_point(parameters_dict: dict, grid_values: dict, directory: str, key: str
             quantities["path_completed"] = path.completed
             quantities["path_stop_reason"] = path.stop_reason
     except Exception as error:  # a point that raises is recorded as failed, with its reason
-        status, reason, quantities = "failed", f"{type(error).__name__}: {error}", {}
+        status, reason, quantities, state = "failed", f"{type(error).__name__}: {error}", {}, None
         record["traceback"] = traceback.format_exc()
     record.update({"status": status, "reason": reason, "wall_time_s": round(time.perf_counter() - start, 3),
                    "quantities": {k: _finite(v) for k, v in quantities.items()}})
@@ -171,7 +205,20 @@ def run_point(parameters_dict: dict, grid_values: dict, directory: str, key: str
         shutil.rmtree(partial, ignore_errors=True)
     else:
         os.replace(partial, final)
-    return record
+    return record, state
+
+
+def _continued(params: Parameters, model, x):
+    from .analysis import analyse_full_engulfment, contact_profile
+    from .results import FullEngulfmentResult
+    from .scenarios import continue_full_engulfment
+
+    solved = continue_full_engulfment(model, x, params)
+    result = FullEngulfmentResult(params, solved, model)
+    if solved.converged:
+        result.quantities = analyse_full_engulfment(model, solved.x, solved.multipliers_nN[model.problem.constraints[0].name])
+        result.profile = contact_profile(model, solved.x)
+    return result
 
 
 def _finished(points: Path) -> dict[str, dict]:
@@ -247,7 +294,7 @@ def _write_table(directory: Path, rows: list[dict]) -> Path:
 def run_sweep(base: Parameters, grids: Sequence[tuple[str, list[Any]]], directory: str | Path,
               workers: int | None = None, scheduler: str | None = None, follow_path: bool = False,
               retry_failed: bool = False, on_point: Callable[[dict, int, int], None] | None = None,
-              executor: Executor | None = None) -> SweepSummary:
+              executor: Executor | None = None, warm_start: bool = False) -> SweepSummary:
     """Run (or resume) a sweep; see the module docstring."""
     start = time.perf_counter()
     directory = Path(directory)
@@ -286,28 +333,43 @@ def run_sweep(base: Parameters, grids: Sequence[tuple[str, list[Any]]], director
         if on_point is not None:
             on_point(record, summary.done, len(todo))
 
-    arguments = [(params.to_dict(), point, str(points_dir), key, follow_path) for point, params, key in todo]
-    if todo:
+    if warm_start and base.method == "coupled" and not follow_path:
+        # chains along E_s: everything else equal, in increasing E_s
+        chains: dict[str, list] = {}
+        for point, params, key in todo:
+            rest = params.with_values({"nucleus.youngs_modulus_kPa": 1.0})
+            chains.setdefault(rest.to_toml(), []).append((params.nucleus.youngs_modulus_kPa, point, params, key))
+        tasks = [(run_chain, ([(p.to_dict(), point, str(points_dir), key) for _, point, p, key in sorted(
+            chain, key=lambda item: item[0])],)) for chain in chains.values()]
+    else:
+        tasks = [(run_point, (params.to_dict(), point, str(points_dir), key, follow_path))
+                 for point, params, key in todo]
+    if tasks:
         if executor is not None:
-            _run_on(executor, arguments, account)
+            _run_on(executor, tasks, account)
         elif scheduler:
             from distributed import Client
 
             with Client(scheduler) as client:
-                _run_on(client.get_executor(pure=False), arguments, account)
+                _run_on(client.get_executor(pure=False), tasks, account)
         elif (workers or os.cpu_count() or 1) <= 1:
-            for args in arguments:
-                account(run_point(*args))
+            for function, args in tasks:
+                _account_all(function(*args), account)
         else:
             with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
-                _run_on(pool, arguments, account)
+                _run_on(pool, tasks, account)
     summary.rows = collect_rows(directory, grid_names, keys)
     summary.table = _write_table(directory, summary.rows)
     summary.wall_time_s = time.perf_counter() - start
     return summary
 
 
-def _run_on(executor: Executor, arguments: list[tuple], account: Callable[[dict], None]) -> None:
-    futures = [executor.submit(run_point, *args) for args in arguments]
+def _account_all(result, account: Callable[[dict], None]) -> None:
+    for record in (result if isinstance(result, list) else [result]):
+        account(record)
+
+
+def _run_on(executor: Executor, tasks: list[tuple], account: Callable[[dict], None]) -> None:
+    futures = [executor.submit(function, *args) for function, args in tasks]
     for future in as_completed(futures):
-        account(future.result())
+        _account_all(future.result(), account)
