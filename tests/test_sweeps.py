@@ -10,6 +10,7 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from nucdeform.cli import main
@@ -152,3 +153,14 @@ def test_warm_started_sweep_gives_the_cold_answer_to_the_contact_tolerance(seria
         assert float(b[key]["aspect_ratio"]) == pytest.approx(float(a[key]["aspect_ratio"]), rel=1e-3)
         assert float(b[key]["actin_thickness_at_contact_nm"]) == pytest.approx(
             float(a[key]["actin_thickness_at_contact_nm"]), abs=0.5)
+
+
+def test_sweep_with_the_path_records_its_force_summary(tmp_path):
+    base = BASE.with_values({"path.step_um": 1.0})
+    summary = run_sweep(base, [("nucleus.youngs_modulus_kPa", ["60"])], tmp_path, workers=1, follow_path=True)
+    assert summary.failed == 0
+    (row,) = _table(tmp_path).values()
+    assert np.isfinite(float(row["f_max_nN"])) and 0.0 < float(row["z_at_f_max_um"]) <= 6.0
+    assert row["path_completed"] in ("True", "False") and row["path_stop_reason"]
+    folder = next(p for p in (tmp_path / "points").iterdir())
+    assert (folder / "path" / "path.csv").exists() and (folder / "nucleus.vtu").exists()

@@ -377,6 +377,18 @@ class PenaltyContact:
         loaded_gap = float(gap[pressure > 0].max(initial=0.0))
         return max(0.0, -float(gap.min()), loaded_gap)
 
+    def augmentation(self, assembly, settings) -> "Augmentation":
+        """The solver's augmentation of this contact inside ``assembly`` (its bodies'
+        displacements taken from the stacked state), with ``settings``' tolerance
+        (:class:`nucdeform.parameters.ContactSettings`)."""
+        from .solver import Augmentation
+
+        states = lambda x: [x[assembly.slice(body)] for body in self.bodies]
+        return Augmentation(violation=lambda x: self.violation_um(*states(x)),
+                            update=lambda x: self.augment(*states(x)),
+                            tolerance_um=1e-3 * settings.penetration_tolerance_nm,
+                            max_updates=settings.max_augmentations, stiffen=self.stiffen)
+
     def stiffen(self, factor: float = 2.0) -> None:
         """Raise the penalty eps by ``factor``; the multipliers keep the pressures they carry."""
         self.penalty *= float(factor)

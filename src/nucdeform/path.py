@@ -73,8 +73,8 @@ import numpy as np
 from .analysis import analyse_full_engulfment, contact_profile
 from .contact import tributary_areas
 from .parameters import Parameters
-from .scenarios import EngulfmentModel, build_full_engulfment
-from .solver import LinearConstraint, Problem, SolveResult, solve
+from .scenarios import EngulfmentModel, build_full_engulfment, grown_problem
+from .solver import LinearConstraint, SolveResult, solve
 
 __all__ = ["PathPoint", "EngulfmentPath", "run_engulfment_path", "filaments", "save_path", "move_nucleus", "SNAP_FACTOR"]
 
@@ -197,12 +197,8 @@ def move_nucleus(model: EngulfmentModel, holding: LinearConstraint, x: np.ndarra
                  settings) -> SolveResult:
     """From the equilibrium x with the hold at d0, the equilibrium with it at d1 (um):
     one continuation, the tube fully grown, the contact augmented at the end."""
-    base = model.problem
-    fixed_values = base.prescribed(1.0)
     constraint = LinearConstraint(holding.name, holding.dofs, holding.weights, lambda t: d0 + t * (d1 - d0))
-    problem = Problem(model.assembly, base.fixed_dofs, lambda t: fixed_values, lambda t: None, [constraint],
-                      base.augmentation)
-    return solve(problem, settings, x0=x)
+    return solve(grown_problem(model, [constraint]), settings, x0=x)
 
 
 def run_engulfment_path(parameters: Parameters,

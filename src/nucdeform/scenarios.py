@@ -38,10 +38,10 @@ from .contact import PenaltyContact, SplineSurface
 from .geometry import shell_mesh, tube_mesh
 from .materials import NeoHookean
 from .parameters import Parameters
-from .solver import Assembly, Augmentation, LinearConstraint, Problem, SolveResult, solve
+from .solver import Assembly, LinearConstraint, Problem, SolveResult, solve
 
 __all__ = ["EngulfmentModel", "build_full_engulfment", "solve_full_engulfment", "volume_mean_axial_displacement",
-           "continue_full_engulfment"]
+           "continue_full_engulfment", "grown_problem"]
 
 log = logging.getLogger(__name__)
 
@@ -133,14 +133,7 @@ def build_full_engulfment(parameters: Parameters, supports: tuple[str, ...] = ("
         actin.set_growth(_tube_growth(actin, shift, t))
 
     holding = volume_mean_axial_displacement(nucleus)
-    split = lambda x: (x[assembly.slice(actin)], x[assembly.slice(nucleus)])
-    augmentation = Augmentation(
-        violation=lambda x: contact.violation_um(*split(x)),
-        update=lambda x: contact.augment(*split(x)),
-        tolerance_um=1e-3 * parameters.contact.penetration_tolerance_nm,
-        max_updates=parameters.contact.max_augmentations,
-        stiffen=contact.stiffen,
-    )
+    augmentation = contact.augmentation(assembly, parameters.contact)
     problem = Problem(assembly, fixed, prescribed, set_load, [holding], augmentation)
     return EngulfmentModel(parameters, nucleus, actin, contact, problem, centre, shift)
 
@@ -160,6 +153,16 @@ def solve_full_engulfment(parameters: Parameters,
     return model, result
 
 
+def grown_problem(model: EngulfmentModel, constraints: list[LinearConstraint] | None = None,
+                  set_load: Callable[[float], None] = lambda t: None) -> Problem:
+    """The model's problem with the tube fully grown (its supports at their final
+    values), optionally other constraints (a moving hold) and another load."""
+    base = model.problem
+    fixed_values = base.prescribed(1.0)
+    return Problem(model.assembly, base.fixed_dofs, lambda t: fixed_values, set_load,
+                   base.constraints if constraints is None else constraints, base.augmentation)
+
+
 def continue_full_engulfment(model: EngulfmentModel, x: np.ndarray, parameters: Parameters,
                              settings=None) -> SolveResult:
     """From the converged full engulfment ``x`` of ``model``, the one for ``parameters``,
@@ -171,16 +174,12 @@ def continue_full_engulfment(model: EngulfmentModel, x: np.ndarray, parameters: 
                         "nucleus.poisson_ratio": new.nucleus.poisson_ratio}) != new:
         raise ValueError("a continuation changes only nucleus.youngs_modulus_kPa and nucleus.poisson_ratio")
     (E0, nu0), (E1, nu1) = ((p.nucleus.youngs_modulus_kPa, p.nucleus.poisson_ratio) for p in (old, new))
-    base = model.problem
-    fixed_values = base.prescribed(1.0)
-    base.set_load(1.0)
+    model.problem.set_load(1.0)
 
     def set_load(t: float) -> None:
         model.nucleus.set_material(NeoHookean(E0 + t * (E1 - E0), nu0 + t * (nu1 - nu0)))
 
-    problem = Problem(model.assembly, base.fixed_dofs, lambda t: fixed_values, set_load, base.constraints,
-                      base.augmentation)
-    result = solve(problem, settings or new.solver, x0=x)
+    result = solve(grown_problem(model, set_load=set_load), settings or new.solver, x0=x)
     if result.converged:
         model.parameters = new
     else:

@@ -92,7 +92,7 @@ from .geometry import shell_mesh, tube_mesh
 from .materials import NeoHookean
 from .parameters import Parameters
 from .scenarios import volume_mean_axial_displacement
-from .solver import Assembly, Augmentation, LinearConstraint, Problem, solve
+from .solver import Assembly, LinearConstraint, Problem, solve
 
 __all__ = ["spheroid_area_um2", "area_preserving_polar_semiaxis_um", "SubproblemResult",
            "EllipsoidSubproblem", "SegregatedModel", "CurvePoint", "SegregatedEquilibrium",
@@ -236,10 +236,7 @@ class EllipsoidSubproblem:
         def set_load(t: float) -> None:
             self._set_ellipse(a0 + t * (a - a0), c0 + t * (c - c0))
 
-        aug = Augmentation(violation=lambda x: self.contact.violation_um(x),
-                           update=lambda x: self.contact.augment(x),
-                           tolerance_um=1e-3 * self.parameters.contact.penetration_tolerance_nm,
-                           max_updates=self.parameters.contact.max_augmentations, stiffen=self.contact.stiffen)
+        aug = self.contact.augmentation(self.assembly, self.parameters.contact)
         problem = Problem(self.assembly, self.fixed, lambda t: np.zeros(len(self.fixed)), set_load,
                           self.constraints, aug)
         solved = solve(problem, settings, x0=x0)

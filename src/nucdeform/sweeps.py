@@ -181,7 +181,7 @@ def _solve_point(parameters_dict, grid_values, directory, key, follow_path, warm
             result = run_full_engulfment(params)
             converged, message = result.converged, result.solve.message
         if converged:
-            result.save(partial, fields=False, figure=False)
+            result.save(partial, fields=True, figure=False)
             if params.method == "coupled":
                 state = (result.model, result.solve.x)
         quantities = dict(result.quantities) if converged else {}
