@@ -4,6 +4,7 @@
     nucdeform contact-ellipsoid --a A --c C [--set name=value ...] [--out DIR]
     nucdeform path [--config FILE] [--set name=value ...] [--out DIR]
     nucdeform sweep --grid name=start:stop:count [--grid ...] [--set ...] [--workers N | --scheduler ADDR]
+    nucdeform fit --aspect-ratio 2.0 --aspect-ratio-sd 0.2 [--thickness-nm 410 --thickness-sd-nm 92]
     nucdeform validate-config FILE
     nucdeform show-config [--set name=value ...]
 
@@ -269,6 +270,51 @@ def cmd_sweep(args) -> int:
     return 0 if summary.failed == 0 else 1
 
 
+def cmd_fit(args) -> int:
+    import json as _json
+
+    from .fitting import DirectModel, Observation, SweepTable, fit_modulus, read_observations
+
+    overrides = _overrides(args.set)
+    if args.poisson_ratio is not None:
+        overrides["nucleus.poisson_ratio"] = str(args.poisson_ratio)
+    base = load_parameters(args.config, overrides) if args.config else Parameters().with_values(overrides)
+    if args.data:
+        observation = read_observations(args.data)
+    elif args.aspect_ratio is not None:
+        observation = Observation(args.aspect_ratio, args.aspect_ratio_sd, args.thickness_nm, args.thickness_sd_nm)
+    else:
+        raise ParameterError("nucdeform fit needs --aspect-ratio (with --aspect-ratio-sd) or --data FILE.csv")
+    nu = base.nucleus.poisson_ratio
+    if args.from_sweep:
+        model = SweepTable(args.from_sweep, nu)
+        bounds, source = model.bounds, f"sweep table {args.from_sweep}"
+    else:
+        if not 0 < args.min_kPa < args.max_kPa:
+            raise ParameterError(f"--min-kPa {args.min_kPa!r} and --max-kPa {args.max_kPa!r}: need 0 < min < max")
+        model, bounds, source = DirectModel(base), (args.min_kPa, args.max_kPa), "direct solves"
+    print(f"fit: c/a = {observation.aspect_ratio:g} +- {observation.aspect_ratio_sd:g}"
+          + (f", thickness {observation.thickness_nm:g} +- {observation.thickness_sd_nm:g} nm"
+             if observation.thickness_nm is not None else "")
+          + f", nu_s = {nu:g}, E_s in {bounds[0]:g}-{bounds[1]:g} kPa, from {source}", file=sys.stderr)
+    try:
+        best, interval, message = fit_modulus(observation, model, bounds)
+    except (ValueError, RuntimeError) as error:
+        print(f"NOT FITTED: {error}", file=sys.stderr)
+        return 1
+    data = {"youngs_modulus_kPa": best, "interval_kPa": list(interval), "poisson_ratio": nu, "source": source,
+            "message": message, "observation": observation.__dict__, "method": base.method,
+            "model_points": [{"youngs_modulus_kPa": E, "aspect_ratio": q["aspect_ratio"],
+                              "actin_thickness_at_contact_nm": q["actin_thickness_at_contact_nm"]}
+                             for E, q in sorted(getattr(model, "solved", {}).items())]}
+    print(f"E_s = {best:.1f} kPa (interval {interval[0]:.1f}-{interval[1]:.1f} kPa) at nu_s = {nu:g}; {message}")
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "fit.json").write_text(_json.dumps(data, indent=2) + "\n")
+    return 0
+
+
 def cmd_validate(args) -> int:
     params = load_parameters(args.file)
     print(f"{args.file}: valid")
@@ -321,6 +367,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--warm-start", action="store_true",
                    help="continue each point from its neighbour in E_s (coupled method; 3-4x fewer iterations)")
     p.set_defaults(func=cmd_sweep)
+    p = sub.add_parser("fit", help="the shell's Young's modulus (kPa) from an observed aspect ratio "
+                                   "(and optionally the actin thickness, nm), coupled method")
+    _add_parameter_options(p)
+    p.add_argument("--aspect-ratio", type=float, help="observed c/a (mean)")
+    p.add_argument("--aspect-ratio-sd", type=float, default=0.0, help="its standard deviation (default 0)")
+    p.add_argument("--thickness-nm", type=float, help="observed actin thickness at contact (nm)")
+    p.add_argument("--thickness-sd-nm", type=float, help="its standard deviation (nm)")
+    p.add_argument("--poisson-ratio", type=float, help="the shell's Poisson ratio, fixed (default: the parameters')")
+    p.add_argument("--data", metavar="FILE.csv", help="per-cell measurements: aspect_ratio[, thickness_nm] columns")
+    p.add_argument("--from-sweep", metavar="DIR", help="interpolate a finished sweep's table instead of solving")
+    p.add_argument("--min-kPa", type=float, default=10.0, help="lowest E_s searched (default 10 kPa)")
+    p.add_argument("--max-kPa", type=float, default=200.0, help="highest E_s searched (default 200 kPa)")
+    p.add_argument("--out", metavar="DIR", help="write DIR/fit.json")
+    p.set_defaults(func=cmd_fit)
     p = sub.add_parser("validate-config", help="check a TOML configuration file")
     p.add_argument("file")
     p.set_defaults(func=cmd_validate)

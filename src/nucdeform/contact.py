@@ -385,17 +385,24 @@ class PenaltyContact:
 
         states = lambda x: [x[assembly.slice(body)] for body in self.bodies]
         return Augmentation(violation=lambda x: self.violation_um(*states(x)),
-                            update=lambda x: self.augment(*states(x)),
+                            update=lambda x, relaxation=1.0: self.augment(*states(x), relaxation=relaxation),
                             tolerance_um=1e-3 * settings.penetration_tolerance_nm,
-                            max_updates=settings.max_augmentations, stiffen=self.stiffen)
+                            max_updates=settings.max_augmentations, stiffen=self.stiffen, undo=self.undo)
 
     def stiffen(self, factor: float = 2.0) -> None:
         """Raise the penalty eps by ``factor``; the multipliers keep the pressures they carry."""
         self.penalty *= float(factor)
 
-    def augment(self, u_slave, *u_master) -> None:
-        """One Uzawa update of the multipliers, lambda <- p = -e'(g - lambda/eps)."""
-        self.multipliers_kPa = self.pressure_kPa(u_slave, *u_master)
+    def augment(self, u_slave, *u_master, relaxation: float = 1.0) -> None:
+        """One Uzawa update of the multipliers, lambda <- lambda + w (p - lambda) with
+        p = -e'(g - lambda/eps) (w = 1: the plain update); :meth:`undo` reverts it."""
+        self._previous_multipliers = self.multipliers_kPa.copy()
+        pressure = self.pressure_kPa(u_slave, *u_master)
+        self.multipliers_kPa = self.multipliers_kPa + relaxation * (pressure - self.multipliers_kPa)
+
+    def undo(self) -> None:
+        """Back to the multipliers before the last update."""
+        self.multipliers_kPa = self._previous_multipliers.copy()
 
     # ---------------------------------------------------------------- energy
     def energy(self, u_slave, *u_master) -> float:

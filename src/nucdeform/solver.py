@@ -157,13 +157,16 @@ class Augmentation:
     violation is at most ``tolerance_um``. Where an update does not cut the
     violation to a quarter (the penalty is soft against the bodies, so the
     Uzawa iteration contracts slowly), ``stiffen()`` first raises the penalty.
+    Where the re-solve after an update fails (a large jump of the contact
+    forces), the update is undone and made again relaxed, by 1/2, 1/4, 1/8.
     """
 
     violation: Callable[[np.ndarray], float]
-    update: Callable[[np.ndarray], None]
+    update: Callable[..., None]  # update(x, relaxation=1.0)
     tolerance_um: float
     max_updates: int
     stiffen: Callable[[], None] = lambda: None
+    undo: Callable[[], None] = lambda: None
 
 
 @dataclass
@@ -448,11 +451,17 @@ def solve(problem: Problem, settings: SolverSettings, x0: np.ndarray | None = No
             break
         if update > 0 and violation > 0.25 * result.violation_history_um[-2]:
             aug.stiffen()
-        aug.update(x)
-        try:
-            step = newton(problem, x, settings, 1.0)
-        except StepFailure as failure:
-            return finish(False, f"augmentation {update + 1} at load factor 1: {failure}")
+        for relaxation in (1.0, 0.5, 0.25, 0.125):
+            aug.update(x, relaxation)
+            try:
+                step = newton(problem, x, settings, 1.0)
+                break
+            except StepFailure as failure:
+                aug.undo()
+                log.info("augmentation %d with relaxation %g failed (%s)", update + 1, relaxation, failure)
+        else:
+            return finish(False, f"augmentation {update + 1} at load factor 1: {failure} "
+                                 "(also with the update relaxed down to 1/8)")
         x = step.x
         record(step, 1.0)
     return finish(False, f"the contact violation is still {1e3 * violation:.3g} nm after "

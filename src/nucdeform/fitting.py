@@ -1,0 +1,217 @@
+"""Fitting the nuclear shell's Young's modulus to observed shapes.
+
+The observation is an aspect ratio c/a (mean and standard deviation), and
+optionally the actin wall's thickness at contact (nm). At a fixed Poisson
+ratio the model's c/a(E_s) decreases monotonically with E_s (tested over
+10-200 kPa), so:
+
+- aspect ratio alone: E_s is the root of c/a(E_s) = observed, and its
+  interval the roots at observed +- one standard deviation (the model's c/a
+  is exact to solver tolerance; the spread is the observation's);
+- aspect ratio and thickness: E_s minimises
+  chi2(E_s) = ((c/a - obs)/sd)^2 + ((thickness - obs)/sd)^2, and its
+  interval is where chi2 <= min + 1 (a 68 % interval for one parameter).
+
+Model values come from direct solves (each a continuation in E_s from the
+nearest solve already made, :func:`nucdeform.scenarios.continue_full_engulfment`)
+or from a finished sweep's table (``sweep.csv``), interpolated linearly in
+log E_s. Per-cell data (a CSV with an ``aspect_ratio`` column and optionally
+``thickness_nm``, e.g. from ``nucdeform measure``) are summarised by their
+mean and standard deviation.
+"""
+
+from __future__ import annotations
+
+import csv
+import logging
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+
+from .parameters import ParameterError, Parameters
+
+__all__ = ["Observation", "FitResult", "DirectModel", "SweepTable", "fit_modulus", "read_observations"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What was measured: c/a (mean, sd) and optionally the wall thickness (nm)."""
+
+    aspect_ratio: float
+    aspect_ratio_sd: float = 0.0
+    thickness_nm: float | None = None
+    thickness_sd_nm: float | None = None
+    cells: int | None = None
+
+    def __post_init__(self) -> None:
+        if not self.aspect_ratio > 0:
+            raise ParameterError(f"the observed aspect ratio must be > 0, got {self.aspect_ratio!r}")
+        if self.aspect_ratio_sd < 0:
+            raise ParameterError(f"the aspect ratio's standard deviation must be >= 0, got {self.aspect_ratio_sd!r}")
+        if self.thickness_nm is not None:
+            if not self.thickness_nm > 0 or not (self.thickness_sd_nm or 0) > 0:
+                raise ParameterError("a thickness fit needs thickness_nm > 0 and thickness_sd_nm > 0, got "
+                                     f"{self.thickness_nm!r} +- {self.thickness_sd_nm!r}")
+            if not self.aspect_ratio_sd > 0:
+                raise ParameterError("a joint fit with the thickness needs aspect_ratio_sd > 0")
+
+
+def read_observations(path: str | Path) -> Observation:
+    """Per-cell measurements (CSV with ``aspect_ratio`` and optionally ``thickness_nm``)."""
+    path = Path(path)
+    if not path.exists():
+        raise ParameterError(f"data file {path} does not exist")
+    with open(path, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    if not rows or "aspect_ratio" not in rows[0]:
+        raise ParameterError(f"{path}: expected a CSV with an 'aspect_ratio' column (one row per cell)")
+    ratios = np.array([float(r["aspect_ratio"]) for r in rows if r.get("aspect_ratio", "").strip()])
+    thickness = np.array([float(r["thickness_nm"]) for r in rows if r.get("thickness_nm", "").strip()])
+    sd = float(ratios.std(ddof=1)) if len(ratios) > 1 else 0.0
+    if len(thickness) > 1:
+        return Observation(float(ratios.mean()), sd, float(thickness.mean()), float(thickness.std(ddof=1)), len(ratios))
+    return Observation(float(ratios.mean()), sd, cells=len(ratios))
+
+
+class DirectModel:
+    """c/a and the thickness at E_s by direct solves, each continued from the nearest one."""
+
+    def __init__(self, base: Parameters):
+        self.base = base
+        self.solved: dict[float, dict] = {}
+        self._states: dict[float, tuple] = {}
+
+    def __call__(self, modulus_kPa: float) -> dict:
+        E = float(modulus_kPa)
+        if E in self.solved:
+            return self.solved[E]
+        from .analysis import analyse_full_engulfment
+        from .scenarios import continue_full_engulfment, solve_full_engulfment
+
+        params = self.base.with_values({"nucleus.youngs_modulus_kPa": E})
+        result = None
+        if self._states:
+            nearest = min(self._states, key=lambda e: abs(math.log(e / E)))
+            model, x = self._states.pop(nearest)
+            result = continue_full_engulfment(model, x, params)
+            if not result.converged:
+                log.info("continuation %g -> %g kPa failed (%s); solving from scratch", nearest, E, result.message)
+                result = None
+        if result is None:
+            model, result = solve_full_engulfment(params)
+        if not result.converged:
+            raise RuntimeError(f"the full-engulfment solve at E_s = {E:g} kPa did not converge: {result.message}")
+        holding = result.multipliers_nN[model.problem.constraints[0].name]
+        q = analyse_full_engulfment(model, result.x, holding)
+        self._states[E] = (model, result.x)
+        self.solved[E] = q
+        return q
+
+
+class SweepTable:
+    """c/a and the thickness interpolated (linearly in log E_s) from a sweep's table at one nu_s."""
+
+    def __init__(self, directory: str | Path, poisson_ratio: float):
+        table = Path(directory) / "sweep.csv"
+        if not table.exists():
+            raise ParameterError(f"{table} does not exist: run `nucdeform sweep` first")
+        with open(table, newline="") as handle:
+            rows = [r for r in csv.DictReader(handle) if r["status"] == "converged"]
+        if not rows or "nucleus.youngs_modulus_kPa" not in rows[0]:
+            raise ParameterError(f"{table}: a sweep over nucleus.youngs_modulus_kPa is needed")
+        if "nucleus.poisson_ratio" in rows[0]:
+            rows = [r for r in rows if abs(float(r["nucleus.poisson_ratio"]) - poisson_ratio) < 1e-9]
+        if len(rows) < 2:
+            raise ParameterError(f"{table}: fewer than two converged points at nu_s = {poisson_ratio:g}")
+        rows.sort(key=lambda r: float(r["nucleus.youngs_modulus_kPa"]))
+        self.moduli = np.array([float(r["nucleus.youngs_modulus_kPa"]) for r in rows])
+        self.aspect = np.array([float(r["aspect_ratio"]) for r in rows])
+        self.thickness = np.array([float(r["actin_thickness_at_contact_nm"]) for r in rows])
+
+    @property
+    def bounds(self) -> tuple[float, float]:
+        return float(self.moduli[0]), float(self.moduli[-1])
+
+    def __call__(self, modulus_kPa: float) -> dict:
+        logE = np.log(self.moduli)
+        x = math.log(modulus_kPa)
+        return {"aspect_ratio": float(np.interp(x, logE, self.aspect)),
+                "actin_thickness_at_contact_nm": float(np.interp(x, logE, self.thickness))}
+
+
+@dataclass
+class FitResult:
+    youngs_modulus_kPa: float
+    interval_kPa: tuple[float, float]
+    poisson_ratio: float
+    observation: Observation
+    method: str
+    source: str
+    evaluations: dict[float, dict] = field(default_factory=dict)
+    message: str = ""
+
+    def to_dict(self) -> dict:
+        return {"youngs_modulus_kPa": self.youngs_modulus_kPa, "interval_kPa": list(self.interval_kPa),
+                "poisson_ratio": self.poisson_ratio, "method": self.method, "source": self.source,
+                "observation": self.observation.__dict__, "message": self.message,
+                "model_points": [{"youngs_modulus_kPa": E, "aspect_ratio": q["aspect_ratio"],
+                                  "actin_thickness_at_contact_nm": q["actin_thickness_at_contact_nm"]}
+                                 for E, q in sorted(self.evaluations.items())]}
+
+
+def fit_modulus(observation: Observation, model: Callable[[float], dict], bounds_kPa: tuple[float, float],
+                tolerance_kPa: float = 0.1) -> tuple[float, tuple[float, float], str]:
+    """E_s (kPa), its interval, and a message; see the module docstring."""
+    low, high = bounds_kPa
+    ratio = lambda E: model(E)["aspect_ratio"]
+
+    def root(target: float) -> float:
+        f = lambda logE: ratio(math.exp(logE)) - target
+        a, b = math.log(low), math.log(high)
+        fa, fb = f(a), f(b)
+        if fa * fb > 0:
+            raise ValueError(f"the model's c/a over E_s = {low:g}-{high:g} kPa spans {ratio(high):.3f}-"
+                             f"{ratio(low):.3f} and does not reach {target:.3f}: change the range of E_s")
+        return math.exp(brentq(f, a, b, xtol=tolerance_kPa / max(low, 1.0)))
+
+    if observation.thickness_nm is None:
+        best = root(observation.aspect_ratio)
+        sd = observation.aspect_ratio_sd
+        if sd > 0:
+            ends = []
+            for target in (observation.aspect_ratio + sd, observation.aspect_ratio - sd):
+                try:
+                    ends.append(root(target))
+                except ValueError:
+                    ends.append(low if target > ratio(low) else high)
+            interval = (min(ends), max(ends))
+        else:
+            interval = (best, best)
+        return best, interval, "root of c/a(E_s) = observed; interval from observed +- sd"
+
+    def chi2(E):
+        q = model(E)
+        return (((q["aspect_ratio"] - observation.aspect_ratio) / observation.aspect_ratio_sd) ** 2
+                + ((q["actin_thickness_at_contact_nm"] - observation.thickness_nm) / observation.thickness_sd_nm) ** 2)
+
+    grid = np.geomspace(low, high, 7)
+    values = [chi2(E) for E in grid]
+    k = int(np.argmin(values))
+    lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
+    found = minimize_scalar(lambda logE: chi2(math.exp(logE)), bounds=(math.log(lo), math.log(hi)),
+                            method="bounded", options={"xatol": tolerance_kPa / max(lo, 1.0)})
+    best, minimum = math.exp(found.x), float(found.fun)
+    ends = []
+    for edge in (low, high):
+        g = lambda logE: chi2(math.exp(logE)) - minimum - 1.0
+        if g(math.log(edge)) <= 0:
+            ends.append(edge)
+        else:
+            ends.append(math.exp(brentq(g, math.log(edge), math.log(best), xtol=tolerance_kPa / max(low, 1.0))))
+    return best, (min(ends), max(ends)), f"minimum of chi2 = {minimum:.3f} (c/a and thickness); interval chi2 <= min + 1"
