@@ -77,3 +77,28 @@ def test_fit_command_reports_an_unreachable_observation(tmp_path, capsys):
     data = json.loads((tmp_path / "f" / "fit.json").read_text())
     assert data["youngs_modulus_kPa"] == pytest.approx(25.0 * np.exp(2.0), rel=1e-4)
     assert main(["fit", "--data", str(tmp_path / "missing.csv")]) == 2
+
+
+def test_poisson_range_reports_whether_the_data_identify_nu(tmp_path, capsys):
+    # a sweep whose thickness depends on nu_s and c/a does not: only the joint fit can tell nu_s
+    rows = []
+    for nu in (0.1, 0.2, 0.3, 0.4):
+        for E in np.geomspace(25, 400, 9):
+            rows.append({"nucleus.youngs_modulus_kPa": E, "nucleus.poisson_ratio": nu, "status": "converged",
+                         "aspect_ratio": 4.0 - np.log(E / 25.0),
+                         "actin_thickness_at_contact_nm": 600 - 100 * np.log(E / 25.0) + 4000 * (nu - 0.2) ** 2})
+    (tmp_path / "s").mkdir()
+    with open(tmp_path / "s" / "sweep.csv", "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    args = ["fit", "--aspect-ratio", "2.0", "--aspect-ratio-sd", "0.05", "--from-sweep", str(tmp_path / "s"),
+            "--poisson-range", "0.1:0.4:4", "--out", str(tmp_path / "f")]
+    assert main(args + ["--thickness-nm", "400", "--thickness-sd-nm", "1"]) == 0
+    assert "the data identify nu_s" in capsys.readouterr().out
+    fitted = json.loads((tmp_path / "f" / "fit.json").read_text())
+    assert fitted["best"]["poisson_ratio"] == pytest.approx(0.2)
+    assert fitted["best"]["youngs_modulus_kPa"] == pytest.approx(25.0 * np.exp(2.0), rel=2e-3)
+    assert (tmp_path / "f" / "likelihood.png").stat().st_size > 0
+    assert main(args) == 0
+    assert "do not identify nu_s" in capsys.readouterr().out

@@ -286,6 +286,8 @@ def cmd_fit(args) -> int:
     else:
         raise ParameterError("nucdeform fit needs --aspect-ratio (with --aspect-ratio-sd) or --data FILE.csv")
     nu = base.nucleus.poisson_ratio
+    if args.poisson_range:
+        return _fit_poisson_range(args, base, observation)
     if args.from_sweep:
         model = SweepTable(args.from_sweep, nu)
         bounds, source = model.bounds, f"sweep table {args.from_sweep}"
@@ -312,6 +314,47 @@ def cmd_fit(args) -> int:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         (out / "fit.json").write_text(_json.dumps(data, indent=2) + "\n")
+    return 0
+
+
+def _fit_poisson_range(args, base, observation) -> int:
+    import json as _json
+
+    import numpy as np
+
+    from .figures import likelihood_figure
+    from .fitting import DirectModel, SweepTable, fit_over_poisson_ratios
+
+    parts = args.poisson_range.split(":")
+    try:
+        low, high = float(parts[0]), float(parts[1])
+        count = int(parts[2]) if len(parts) > 2 else 4
+    except (ValueError, IndexError):
+        raise ParameterError(f"--poisson-range expects low:high[:count], got {args.poisson_range!r}") from None
+    ratios = np.linspace(low, high, count)
+    models = {}
+    for nu in ratios:
+        params = base.with_values({"nucleus.poisson_ratio": float(nu)})  # validates each nu_s
+        models[float(nu)] = SweepTable(args.from_sweep, float(nu)) if args.from_sweep else DirectModel(params)
+    bounds = next(iter(models.values())).bounds if args.from_sweep else (args.min_kPa, args.max_kPa)
+    try:
+        out = fit_over_poisson_ratios(observation, models, bounds, np.geomspace(bounds[0], bounds[1], 9))
+    except (ValueError, RuntimeError) as error:
+        print(f"NOT FITTED: {error}", file=sys.stderr)
+        return 1
+    for row in out["rows"]:
+        print(f"nu_s = {row['poisson_ratio']:.3f}: E_s = {row['youngs_modulus_kPa']:.1f} kPa "
+              f"({row['interval_kPa'][0]:.1f}-{row['interval_kPa'][1]:.1f}), chi2 = {row['chi2_min']:.3f}")
+    best = out["best"]
+    verdict = ("the data identify nu_s" if out["poisson_ratio_identified"]
+               else "the data do not identify nu_s in this range (the misfit's profile is flat to within 1)")
+    print(f"best: E_s = {best['youngs_modulus_kPa']:.1f} kPa at nu_s = {best['poisson_ratio']:.3f}; {verdict}")
+    if args.out:
+        folder = Path(args.out)
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "fit.json").write_text(_json.dumps({**out, "observation": observation.__dict__}, indent=2) + "\n")
+        likelihood_figure(out["surface"], folder / "likelihood.png", best,
+                          title=f"c/a = {observation.aspect_ratio:g} +- {observation.aspect_ratio_sd:g}")
     return 0
 
 
@@ -375,6 +418,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--thickness-nm", type=float, help="observed actin thickness at contact (nm)")
     p.add_argument("--thickness-sd-nm", type=float, help="its standard deviation (nm)")
     p.add_argument("--poisson-ratio", type=float, help="the shell's Poisson ratio, fixed (default: the parameters')")
+    p.add_argument("--poisson-range", metavar="LOW:HIGH[:N]",
+                   help="fit at N Poisson ratios (default 4) and say whether the data identify nu_s; "
+                        "writes the chi2 surface (likelihood.png) with --out")
     p.add_argument("--data", metavar="FILE.csv", help="per-cell measurements: aspect_ratio[, thickness_nm] columns")
     p.add_argument("--from-sweep", metavar="DIR", help="interpolate a finished sweep's table instead of solving")
     p.add_argument("--min-kPa", type=float, default=10.0, help="lowest E_s searched (default 10 kPa)")

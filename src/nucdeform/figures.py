@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.tri as mtri  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["cross_section_figure", "energy_curves_figure", "path_figures", "quad9_triangles"]
+__all__ = ["cross_section_figure", "energy_curves_figure", "path_figures", "likelihood_figure", "quad9_triangles"]
 
 # each 9-node quad (VTK order) as 8 triangles around its centre node 8
 _SPLIT = np.array([[0, 4, 8], [4, 1, 8], [1, 5, 8], [5, 2, 8], [2, 6, 8], [6, 3, 8], [3, 7, 8], [7, 0, 8]])
@@ -116,3 +116,29 @@ def path_figures(path, directory) -> list[Path]:
     fig.savefig(second, dpi=150)
     plt.close(fig)
     return [first, second]
+
+
+def likelihood_figure(surface: dict, path: str | Path, best: dict | None = None, title: str = "") -> Path:
+    """chi2 over (E_s, nu_s) (the likelihood is exp(-chi2 / 2)), the best fit marked."""
+    E = np.array(surface["youngs_moduli_kPa"])
+    nu = np.array(surface["poisson_ratios"])
+    chi2 = np.array(surface["chi2"])
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    if len(nu) > 1:
+        image = ax.contourf(E, nu, chi2, levels=20, cmap="viridis_r")
+        fig.colorbar(image, ax=ax, label="chi2 (misfit in standard deviations squared)")
+        ax.set_ylabel("nu_s")
+    else:
+        ax.plot(E, chi2[0], "o-")
+        ax.set_ylabel("chi2")
+    if best is not None:
+        ax.plot([best["youngs_modulus_kPa"]], [best["poisson_ratio"]] if len(nu) > 1 else [best["chi2_min"]], "r*", ms=14)
+    ax.set_xscale("log")
+    ax.set_xlabel("E_s (kPa)")
+    if title:
+        ax.set_title(title, fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path

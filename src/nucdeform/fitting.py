@@ -34,7 +34,8 @@ from scipy.optimize import brentq, minimize_scalar
 
 from .parameters import ParameterError, Parameters
 
-__all__ = ["Observation", "FitResult", "DirectModel", "SweepTable", "fit_modulus", "read_observations"]
+__all__ = ["Observation", "FitResult", "DirectModel", "SweepTable", "fit_modulus", "read_observations",
+           "chi2", "fit_over_poisson_ratios"]
 
 log = logging.getLogger(__name__)
 
@@ -215,3 +216,34 @@ def fit_modulus(observation: Observation, model: Callable[[float], dict], bounds
         else:
             ends.append(math.exp(brentq(g, math.log(edge), math.log(best), xtol=tolerance_kPa / max(low, 1.0))))
     return best, (min(ends), max(ends)), f"minimum of chi2 = {minimum:.3f} (c/a and thickness); interval chi2 <= min + 1"
+
+
+def chi2(observation: Observation, quantities: dict) -> float:
+    """The misfit of one model state: c/a (and the thickness, if observed) in standard deviations."""
+    value = 0.0
+    if observation.aspect_ratio_sd > 0:
+        value += ((quantities["aspect_ratio"] - observation.aspect_ratio) / observation.aspect_ratio_sd) ** 2
+    if observation.thickness_nm is not None:
+        value += ((quantities["actin_thickness_at_contact_nm"] - observation.thickness_nm)
+                  / observation.thickness_sd_nm) ** 2
+    return float(value)
+
+
+def fit_over_poisson_ratios(observation: Observation, models: dict[float, Callable[[float], dict]],
+                            bounds_kPa: tuple[float, float], moduli_kPa: np.ndarray) -> dict:
+    """E_s at each nu_s, the chi2 surface over (E_s, nu_s) on ``moduli_kPa``, and whether
+    the data identify nu_s (a profile minimum inside the range, rising by more than 1
+    at both ends)."""
+    rows = []
+    surface = np.zeros((len(models), len(moduli_kPa)))
+    for i, (nu, model) in enumerate(sorted(models.items())):
+        best, interval, message = fit_modulus(observation, model, bounds_kPa)
+        rows.append({"poisson_ratio": nu, "youngs_modulus_kPa": best, "interval_kPa": list(interval),
+                     "chi2_min": chi2(observation, model(best)), "message": message})
+        surface[i] = [chi2(observation, model(E)) for E in moduli_kPa]
+    profile = np.array([r["chi2_min"] for r in rows])
+    k = int(np.argmin(profile))
+    identified = 0 < k < len(rows) - 1 and profile[0] > profile[k] + 1 and profile[-1] > profile[k] + 1
+    return {"rows": rows, "best": rows[k], "poisson_ratio_identified": bool(identified),
+            "surface": {"poisson_ratios": [r["poisson_ratio"] for r in rows],
+                        "youngs_moduli_kPa": list(map(float, moduli_kPa)), "chi2": surface.tolist()}}
