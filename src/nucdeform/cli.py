@@ -332,6 +332,10 @@ def _fit_poisson_range(args, base, observation) -> int:
     except (ValueError, IndexError):
         raise ParameterError(f"--poisson-range expects low:high[:count], got {args.poisson_range!r}") from None
     ratios = np.linspace(low, high, count)
+    if args.from_sweep:  # the sweep's own nu_s inside the range
+        ratios = [nu for nu in SweepTable.poisson_ratios(args.from_sweep) if low - 1e-12 <= nu <= high + 1e-12]
+        if len(ratios) < 2:
+            raise ParameterError(f"{args.from_sweep}: fewer than two nu_s of the sweep lie in {low:g}-{high:g}")
     models = {}
     for nu in ratios:
         params = base.with_values({"nucleus.poisson_ratio": float(nu)})  # validates each nu_s
@@ -419,8 +423,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--thickness-sd-nm", type=float, help="its standard deviation (nm)")
     p.add_argument("--poisson-ratio", type=float, help="the shell's Poisson ratio, fixed (default: the parameters')")
     p.add_argument("--poisson-range", metavar="LOW:HIGH[:N]",
-                   help="fit at N Poisson ratios (default 4) and say whether the data identify nu_s; "
-                        "writes the chi2 surface (likelihood.png) with --out")
+                   help="fit at N Poisson ratios (default 4; with --from-sweep: the sweep's own in the range) "
+                        "and say whether the data identify nu_s; writes the chi2 surface (likelihood.png) with --out")
     p.add_argument("--data", metavar="FILE.csv", help="per-cell measurements: aspect_ratio[, thickness_nm] columns")
     p.add_argument("--from-sweep", metavar="DIR", help="interpolate a finished sweep's table instead of solving")
     p.add_argument("--min-kPa", type=float, default=10.0, help="lowest E_s searched (default 10 kPa)")

@@ -135,6 +135,15 @@ class SweepTable:
         self.aspect = np.array([float(r["aspect_ratio"]) for r in rows])
         self.thickness = np.array([float(r["actin_thickness_at_contact_nm"]) for r in rows])
 
+    @staticmethod
+    def poisson_ratios(directory: str | Path) -> list[float]:
+        """The distinct nu_s of a sweep's converged points."""
+        with open(Path(directory) / "sweep.csv", newline="") as handle:
+            rows = [r for r in csv.DictReader(handle) if r["status"] == "converged"]
+        if rows and "nucleus.poisson_ratio" in rows[0]:
+            return sorted({float(r["nucleus.poisson_ratio"]) for r in rows})
+        return []
+
     @property
     def bounds(self) -> tuple[float, float]:
         return float(self.moduli[0]), float(self.moduli[-1])
