@@ -44,7 +44,6 @@ def radial_solution(shape, inner_radius, outer_radius, E, nu, p_inner=0.0, p_out
         return np.vstack([lr, dlr])
 
     def bc(ya, yb):
-        nonlocal p_inner, p_outer
         _, _, Pa, _ = stresses(inner_radius, ya[0], ya[1])
         _, _, Pb, _ = stresses(outer_radius, yb[0], yb[1])
         return np.array([

@@ -115,3 +115,13 @@ def test_full_engulfment_converges_over_the_modulus_and_poisson_range(modulus_kP
     assert q["max_penetration_nm"] <= Parameters().contact.penetration_tolerance_nm
     assert 1.0 < q["aspect_ratio"] < 4.0
     assert abs(q["base_reaction_nN"] + q["nucleus_holding_force_nN"]) < 1e-6 * max(1.0, abs(q["base_reaction_nN"]))
+
+
+def test_a_failed_resolve_after_a_contact_update_is_retried_relaxed(caplog):
+    # coarse mesh, E_s = 150 kPa: the plain update's re-solve fails, the relaxed one converges
+    import logging
+    with caplog.at_level(logging.INFO, logger="nucdeform.solver"):
+        result = run_full_engulfment(Parameters().with_values({**COARSE, "nucleus.youngs_modulus_kPa": 150}))
+    assert result.converged, result.solve.message
+    assert any("relaxation 1 failed" in r.getMessage() for r in caplog.records)
+    assert result.quantities["max_penetration_nm"] <= Parameters().contact.penetration_tolerance_nm

@@ -1,7 +1,6 @@
 """The solver: step cutting, the det F guard, honest failure."""
 import numpy as np
 
-from nucdeform.parameters import SolverSettings
 from setups import pressurised_sphere
 
 

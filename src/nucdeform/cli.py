@@ -16,7 +16,6 @@ all with their defaults.
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import os
 import sys

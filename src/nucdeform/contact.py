@@ -79,6 +79,7 @@ bodies sum to zero.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
@@ -86,6 +87,9 @@ import scipy.sparse as sp
 from .bodies import ElasticBody
 from .geometry import BodyMesh
 from .loads import EdgeQuadrature
+
+if TYPE_CHECKING:
+    from .solver import Augmentation
 
 __all__ = ["PenaltyContact", "SplineSurface", "RigidEllipse", "Projection", "tributary_areas"]
 
@@ -377,7 +381,7 @@ class PenaltyContact:
         loaded_gap = float(gap[pressure > 0].max(initial=0.0))
         return max(0.0, -float(gap.min()), loaded_gap)
 
-    def augmentation(self, assembly, settings) -> "Augmentation":
+    def augmentation(self, assembly, settings) -> Augmentation:
         """The solver's augmentation of this contact inside ``assembly`` (its bodies'
         displacements taken from the stacked state), with ``settings``' tolerance
         (:class:`nucdeform.parameters.ContactSettings`)."""

@@ -25,7 +25,7 @@ from __future__ import annotations
 import csv
 import logging
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -34,7 +34,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 from .parameters import ParameterError, Parameters
 
-__all__ = ["Observation", "FitResult", "DirectModel", "SweepTable", "fit_modulus", "read_observations",
+__all__ = ["Observation", "DirectModel", "SweepTable", "fit_modulus", "read_observations",
            "chi2", "fit_over_poisson_ratios"]
 
 log = logging.getLogger(__name__)
@@ -153,26 +153,6 @@ class SweepTable:
         x = math.log(modulus_kPa)
         return {"aspect_ratio": float(np.interp(x, logE, self.aspect)),
                 "actin_thickness_at_contact_nm": float(np.interp(x, logE, self.thickness))}
-
-
-@dataclass
-class FitResult:
-    youngs_modulus_kPa: float
-    interval_kPa: tuple[float, float]
-    poisson_ratio: float
-    observation: Observation
-    method: str
-    source: str
-    evaluations: dict[float, dict] = field(default_factory=dict)
-    message: str = ""
-
-    def to_dict(self) -> dict:
-        return {"youngs_modulus_kPa": self.youngs_modulus_kPa, "interval_kPa": list(self.interval_kPa),
-                "poisson_ratio": self.poisson_ratio, "method": self.method, "source": self.source,
-                "observation": self.observation.__dict__, "message": self.message,
-                "model_points": [{"youngs_modulus_kPa": E, "aspect_ratio": q["aspect_ratio"],
-                                  "actin_thickness_at_contact_nm": q["actin_thickness_at_contact_nm"]}
-                                 for E, q in sorted(self.evaluations.items())]}
 
 
 def fit_modulus(observation: Observation, model: Callable[[float], dict], bounds_kPa: tuple[float, float],

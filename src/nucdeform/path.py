@@ -66,6 +66,7 @@ import logging
 import math
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -327,12 +328,11 @@ CSV_COLUMNS = ("z_nuc_um", "direct_force_nN", "holding_force_nN", "equatorial_se
                "newton_iterations")
 
 
-def save_path(path: EngulfmentPath, directory, fields: bool = True) -> "Path":
+def save_path(path: EngulfmentPath, directory, fields: bool = True) -> Path:
     """path.csv, result.json, force_vs_position.png, pressure_profiles.png and, with
     ``fields``, fields/step_NNN_{nucleus,actin}.vtu with path.pvd (ParaView)."""
     import csv
     import json
-    from pathlib import Path
 
     from .figures import path_figures
     from .results import versions, write_body_fields

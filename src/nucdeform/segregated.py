@@ -87,7 +87,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 from .analysis import wall_thickness
 from .bodies import ElasticBody
-from .contact import PenaltyContact, RigidEllipse, tributary_areas
+from .contact import PenaltyContact, RigidEllipse
 from .geometry import shell_mesh, tube_mesh
 from .materials import NeoHookean
 from .parameters import Parameters

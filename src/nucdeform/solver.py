@@ -451,6 +451,7 @@ def solve(problem: Problem, settings: SolverSettings, x0: np.ndarray | None = No
             break
         if update > 0 and violation > 0.25 * result.violation_history_um[-2]:
             aug.stiffen()
+        reason = ""
         for relaxation in (1.0, 0.5, 0.25, 0.125):
             aug.update(x, relaxation)
             try:
@@ -458,9 +459,10 @@ def solve(problem: Problem, settings: SolverSettings, x0: np.ndarray | None = No
                 break
             except StepFailure as failure:
                 aug.undo()
-                log.info("augmentation %d with relaxation %g failed (%s)", update + 1, relaxation, failure)
+                reason = str(failure)
+                log.info("augmentation %d with relaxation %g failed (%s)", update + 1, relaxation, reason)
         else:
-            return finish(False, f"augmentation {update + 1} at load factor 1: {failure} "
+            return finish(False, f"augmentation {update + 1} at load factor 1: {reason} "
                                  "(also with the update relaxed down to 1/8)")
         x = step.x
         record(step, 1.0)

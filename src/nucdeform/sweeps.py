@@ -48,7 +48,6 @@ import logging
 import math
 import os
 import shutil
-import sys
 import time
 import traceback
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
