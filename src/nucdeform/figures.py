@@ -22,6 +22,16 @@ __all__ = ["cross_section_figure", "energy_curves_figure", "path_figures", "like
 _SPLIT = np.array([[0, 4, 8], [4, 1, 8], [1, 5, 8], [5, 2, 8], [2, 6, 8], [6, 3, 8], [3, 7, 8], [7, 0, 8]])
 
 
+def _save(fig, ax, path: str | Path, title: str = "") -> Path:
+    if title:
+        ax.set_title(title, fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
 def quad9_triangles(cells: np.ndarray) -> np.ndarray:
     return cells[:, _SPLIT].reshape(-1, 3)
 
@@ -44,13 +54,7 @@ def cross_section_figure(body_states, path: str | Path, title: str = "") -> Path
     ax.set_aspect("equal")
     ax.set_xlabel("r (um)")
     ax.set_ylabel("z (um)   (free edge at 0, base on the bead at the top)")
-    if title:
-        ax.set_title(title, fontsize=8)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
+    return _save(fig, ax, path, title)
 
 
 def energy_curves_figure(curves: dict[float, list], path: str | Path, title: str = "",
@@ -71,13 +75,7 @@ def energy_curves_figure(curves: dict[float, list], path: str | Path, title: str
     ax.set_xlabel("equatorial semiaxis a of the contact ellipsoid (um)")
     ax.set_ylabel("total elastic energy E_N + E_T (fJ)")
     ax.legend(fontsize=8)
-    if title:
-        ax.set_title(title, fontsize=9)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
+    return _save(fig, ax, path, title)
 
 
 def path_figures(path, directory) -> list[Path]:
@@ -96,12 +94,8 @@ def path_figures(path, directory) -> list[Path]:
         ax.plot([full.z_nuc_um], [indirect], "r*", ms=12, label="indirect (paper's), full engulfment")
     ax.set_xlabel("z_nuc, nucleus centre from the free edge (um)")
     ax.set_ylabel("axial force (nN)")
-    ax.set_title(f"{path.direction}: {path.stop_reason[:70]}", fontsize=7)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    first = directory / "force_vs_position.png"
-    fig.savefig(first, dpi=150)
-    plt.close(fig)
+    first = _save(fig, ax, directory / "force_vs_position.png", f"{path.direction}: {path.stop_reason[:70]}")
     fig, ax = plt.subplots(figsize=(5.5, 4))
     chosen = np.unique(np.linspace(0, len(path.points) - 1, min(6, len(path.points))).round().astype(int))
     for k in chosen:
@@ -111,10 +105,7 @@ def path_figures(path, directory) -> list[Path]:
     ax.set_xlabel("z along the tube (um)")
     ax.set_ylabel("contact pressure (kPa)")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    second = directory / "pressure_profiles.png"
-    fig.savefig(second, dpi=150)
-    plt.close(fig)
+    second = _save(fig, ax, directory / "pressure_profiles.png")
     return [first, second]
 
 
@@ -135,10 +126,4 @@ def likelihood_figure(surface: dict, path: str | Path, best: dict | None = None,
         ax.plot([best["youngs_modulus_kPa"]], [best["poisson_ratio"]] if len(nu) > 1 else [best["chi2_min"]], "r*", ms=14)
     ax.set_xscale("log")
     ax.set_xlabel("E_s (kPa)")
-    if title:
-        ax.set_title(title, fontsize=8)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
+    return _save(fig, ax, path, title)

@@ -218,33 +218,25 @@ def run_engulfment_path(parameters: Parameters,
     initial = solve(model.problem, parameters.solver)
     path.initial = initial
     path.newton_iterations += initial.total_newton_iterations
-    if not initial.converged:
-        path.stop_reason = f"the starting state (growth of the tube) did not converge: {initial.message}"
+    holding_name = "nucleus_mean_axial_displacement"
+    start_state, what = initial, "the starting state (growth of the tube)"
+    if initial.converged:
+        holding = _holding_constraint(model, initial.x)
+        path.holding = holding
+        if settings.hold == "far_pole":
+            # re-balance the starting state under the new hold, at its current position
+            value = float(holding.weights @ initial.x[holding.dofs])
+            start_state = move_nucleus(model, holding, initial.x, value, value, parameters.solver)
+            what = "the starting state under the far-pole hold"
+            path.newton_iterations += start_state.total_newton_iterations
+    if not start_state.converged:
+        path.stop_reason = f"{what} did not converge: {start_state.message}"
         path.wall_time_s = time.perf_counter() - start
         return path
-    x = initial.x
-    holding_name = "nucleus_mean_axial_displacement"
-    first = _point(model, x, initial.multipliers_nN[holding_name], initial.total_newton_iterations)
+    x = start_state.x
+    first = _point(model, x, start_state.multipliers_nN[holding_name], start_state.total_newton_iterations)
     if first is not None:
         path.points.append(first)
-
-    asm = model.assembly
-    holding = _holding_constraint(model, x)
-    path.holding = holding
-    if settings.hold == "far_pole":
-        # re-balance the starting state under the new hold, at its current position
-        start_value = float(holding.weights @ x[holding.dofs])
-        rebalanced = move_nucleus(model, holding, x, start_value, start_value, parameters.solver)
-        path.newton_iterations += rebalanced.total_newton_iterations
-        if not rebalanced.converged:
-            path.stop_reason = f"the starting state under the far-pole hold did not converge: {rebalanced.message}"
-            path.wall_time_s = time.perf_counter() - start
-            return path
-        x = rebalanced.x
-        path.points = []
-        first = _point(model, x, rebalanced.multipliers_nN[holding_name], rebalanced.total_newton_iterations)
-        if first is not None:
-            path.points.append(first)
     if path.points and on_point is not None:
         on_point(path.points[0])
     displacement = float(holding.weights @ x[holding.dofs])
@@ -254,7 +246,7 @@ def run_engulfment_path(parameters: Parameters,
     # the whole move: into the mid-length, or out until the nucleus is 2 um past the free edge
     travel = (middle - z_start) if push_in else (middle + nuc.outer_radius_um + 2.0)
     moved_so_far = 0.0
-    nucleus_slice = asm.slice(model.nucleus)
+    nucleus_slice = model.assembly.slice(model.nucleus)
     while True:
         z_here = _z_nuc(model, x)
         if moved_so_far >= travel - 1e-9:
