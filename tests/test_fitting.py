@@ -102,3 +102,17 @@ def test_poisson_range_reports_whether_the_data_identify_nu(tmp_path, capsys):
     assert (tmp_path / "f" / "likelihood.png").stat().st_size > 0
     assert main(args) == 0
     assert "do not identify nu_s" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_segregated_fit_recovers_the_modulus_of_its_own_shape():
+    from nucdeform.fitting import SegregatedDirectModel
+    base = Parameters().with_values({"mesh.size_um": 0.6, "method": "segregated",
+                                     "segregated.equatorial_semiaxis_min_um": 1.5,
+                                     "segregated.equatorial_semiaxis_max_um": 2.3,
+                                     "segregated.grid_points": 5})
+    model = SegregatedDirectModel(base)
+    observed = model(70.0)["aspect_ratio"]
+    best, _, _ = fit_modulus(Observation(observed, 0.0), model, (50.0, 100.0), tolerance_kPa=0.2)
+    # the segregated c/a(E_s) is piecewise smooth (its minimum over a is refined to 5 nm), so 2 kPa
+    assert best == pytest.approx(70.0, abs=2.0)

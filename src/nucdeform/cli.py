@@ -272,7 +272,7 @@ def cmd_sweep(args) -> int:
 def cmd_fit(args) -> int:
     import json as _json
 
-    from .fitting import DirectModel, Observation, SweepTable, fit_modulus, read_observations
+    from .fitting import DirectModel, Observation, SegregatedDirectModel, SweepTable, fit_modulus, read_observations
 
     overrides = _overrides(args.set)
     if args.poisson_ratio is not None:
@@ -293,7 +293,8 @@ def cmd_fit(args) -> int:
     else:
         if not 0 < args.min_kPa < args.max_kPa:
             raise ParameterError(f"--min-kPa {args.min_kPa!r} and --max-kPa {args.max_kPa!r}: need 0 < min < max")
-        model, bounds, source = DirectModel(base), (args.min_kPa, args.max_kPa), "direct solves"
+        direct = SegregatedDirectModel(base) if base.method == "segregated" else DirectModel(base)
+        model, bounds, source = direct, (args.min_kPa, args.max_kPa), f"direct solves ({base.method})"
     print(f"fit: c/a = {observation.aspect_ratio:g} +- {observation.aspect_ratio_sd:g}"
           + (f", thickness {observation.thickness_nm:g} +- {observation.thickness_sd_nm:g} nm"
              if observation.thickness_nm is not None else "")
@@ -322,7 +323,7 @@ def _fit_poisson_range(args, base, observation) -> int:
     import numpy as np
 
     from .figures import likelihood_figure
-    from .fitting import DirectModel, SweepTable, fit_over_poisson_ratios
+    from .fitting import DirectModel, SegregatedDirectModel, SweepTable, fit_over_poisson_ratios
 
     parts = args.poisson_range.split(":")
     try:
@@ -338,7 +339,10 @@ def _fit_poisson_range(args, base, observation) -> int:
     models = {}
     for nu in ratios:
         params = base.with_values({"nucleus.poisson_ratio": float(nu)})  # validates each nu_s
-        models[float(nu)] = SweepTable(args.from_sweep, float(nu)) if args.from_sweep else DirectModel(params)
+        if args.from_sweep:
+            models[float(nu)] = SweepTable(args.from_sweep, float(nu))
+        else:
+            models[float(nu)] = SegregatedDirectModel(params) if params.method == "segregated" else DirectModel(params)
     bounds = next(iter(models.values())).bounds if args.from_sweep else (args.min_kPa, args.max_kPa)
     try:
         out = fit_over_poisson_ratios(observation, models, bounds, np.geomspace(bounds[0], bounds[1], 9))
@@ -414,7 +418,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="continue each point from its neighbour in E_s (coupled method; 3-4x fewer iterations)")
     p.set_defaults(func=cmd_sweep)
     p = sub.add_parser("fit", help="the shell's Young's modulus (kPa) from an observed aspect ratio "
-                                   "(and optionally the actin thickness, nm), coupled method")
+                                   "(and optionally the actin thickness, nm); --set method=segregated for the "
+                                   "paper's method")
     _add_parameter_options(p)
     p.add_argument("--aspect-ratio", type=float, help="observed c/a (mean)")
     p.add_argument("--aspect-ratio-sd", type=float, default=0.0, help="its standard deviation (default 0)")

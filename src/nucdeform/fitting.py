@@ -12,8 +12,9 @@ ratio the model's c/a(E_s) decreases monotonically with E_s (tested over
   chi2(E_s) = ((c/a - obs)/sd)^2 + ((thickness - obs)/sd)^2, and its
   interval is where chi2 <= min + 1 (a 68 % interval for one parameter).
 
-Model values come from direct solves (each a continuation in E_s from the
-nearest solve already made, :func:`nucdeform.scenarios.continue_full_engulfment`)
+Model values come from direct solves (coupled: each a continuation in E_s
+from the nearest solve already made, :func:`nucdeform.scenarios.continue_full_engulfment`;
+segregated: :class:`SegregatedDirectModel`, with the parameters' ``method``)
 or from a finished sweep's table (``sweep.csv``), interpolated linearly in
 log E_s. Per-cell data (a CSV with an ``aspect_ratio`` column and optionally
 ``thickness_nm``, e.g. from ``nucdeform measure``) are summarised by their
@@ -34,7 +35,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 from .parameters import ParameterError, Parameters
 
-__all__ = ["Observation", "DirectModel", "SweepTable", "fit_modulus", "read_observations",
+__all__ = ["Observation", "DirectModel", "SegregatedDirectModel", "SweepTable", "fit_modulus", "read_observations",
            "chi2", "fit_over_poisson_ratios"]
 
 log = logging.getLogger(__name__)
@@ -113,6 +114,31 @@ class DirectModel:
         self._states[E] = (model, result.x)
         self.solved[E] = q
         return q
+
+
+class SegregatedDirectModel:
+    """c/a and the thickness at E_s by the paper's segregated method; one
+    :class:`nucdeform.segregated.SegregatedModel` serves every E_s (its shell
+    solves scale with E_s, its tube solves do not depend on it)."""
+
+    def __init__(self, base: Parameters):
+        from .segregated import SegregatedModel
+
+        self.base = base
+        self.model = SegregatedModel(base)
+        self.solved: dict[float, dict] = {}
+
+    def __call__(self, modulus_kPa: float) -> dict:
+        E = float(modulus_kPa)
+        if E not in self.solved:
+            from .results import run_segregated
+
+            result = run_segregated(self.base.with_values({"nucleus.youngs_modulus_kPa": E}), model=self.model)
+            if not result.converged:
+                raise RuntimeError(f"the segregated method at E_s = {E:g} kPa found no equilibrium: "
+                                   f"{result.equilibrium.message}")
+            self.solved[E] = result.quantities
+        return self.solved[E]
 
 
 class SweepTable:
