@@ -5,6 +5,7 @@
     nucdeform path [--config FILE] [--set name=value ...] [--out DIR]
     nucdeform sweep --grid name=start:stop:count [--grid ...] [--set ...] [--workers N | --scheduler ADDR]
     nucdeform fit --aspect-ratio 2.0 --aspect-ratio-sd 0.2 [--thickness-nm 410 --thickness-sd-nm 92]
+    nucdeform reproduce [--quick] [--out DIR]
     nucdeform validate-config FILE
     nucdeform show-config [--set name=value ...]
 
@@ -365,6 +366,14 @@ def _fit_poisson_range(args, base, observation) -> int:
     return 0
 
 
+def cmd_reproduce(args) -> int:
+    from .reproduce import reproduce
+
+    reproduce(args.out, quick=args.quick, workers=args.workers,
+              log_line=lambda text: print(text, file=sys.stderr, flush=True))
+    return 0
+
+
 def cmd_validate(args) -> int:
     params = load_parameters(args.file)
     print(f"{args.file}: valid")
@@ -435,6 +444,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-kPa", type=float, default=200.0, help="highest E_s searched (default 200 kPa)")
     p.add_argument("--out", metavar="DIR", help="write DIR/fit.json")
     p.set_defaults(func=cmd_fit)
+    p = sub.add_parser("reproduce", help="the paper's Fig 4, Fig 5 and Fig S6 and report.md with the headline "
+                                         "numbers of both methods next to the paper's")
+    p.add_argument("--out", default="nucdeform-reproduce", metavar="DIR", help="output folder")
+    p.add_argument("--quick", action="store_true", help="coarse mesh and fewer points (a few minutes)")
+    p.add_argument("--workers", type=int, metavar="N", help="local worker processes for the sweep")
+    p.set_defaults(func=cmd_reproduce)
     p = sub.add_parser("validate-config", help="check a TOML configuration file")
     p.add_argument("file")
     p.set_defaults(func=cmd_validate)

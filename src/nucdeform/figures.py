@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.tri as mtri  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["cross_section_figure", "energy_curves_figure", "path_figures", "likelihood_figure", "quad9_triangles"]
+__all__ = ["cross_section_figure", "energy_curves_figure", "path_figures", "likelihood_figure", "fig4_figure", "fig5_figure", "quad9_triangles"]
 
 # each 9-node quad (VTK order) as 8 triangles around its centre node 8
 _SPLIT = np.array([[0, 4, 8], [4, 1, 8], [1, 5, 8], [5, 2, 8], [2, 6, 8], [6, 3, 8], [3, 7, 8], [7, 0, 8]])
@@ -127,3 +127,58 @@ def likelihood_figure(surface: dict, path: str | Path, best: dict | None = None,
     ax.set_xscale("log")
     ax.set_xlabel("E_s (kPa)")
     return _save(fig, ax, path, title)
+
+
+def fig4_figure(results: dict, path: str | Path) -> Path:
+    """The paper's Fig 4: fully engulfed cross-sections side by side, energy density (kPa)."""
+    fig, axes = plt.subplots(1, max(1, len(results)), figsize=(3.0 * max(1, len(results)), 5.5), squeeze=False)
+    vmax = 0.0
+    panels = []
+    for modulus, result in sorted(results.items()):
+        for body, u in result.body_states():
+            psi = np.maximum(body.project_to_nodes(body.energy_density(u)).ravel(), 0.0)
+            vmax = max(vmax, float(np.percentile(psi, 99.5)))
+            panels.append((modulus, body, u, psi))
+    image = None
+    for ax, (modulus, result) in zip(axes[0], sorted(results.items())):
+        for m, body, u, psi in panels:
+            if m != modulus:
+                continue
+            xy = body.deformed_points_rz(u)
+            tri = quad9_triangles(body.mesh.cells)
+            for sign in (1.0, -1.0):
+                image = ax.tripcolor(mtri.Triangulation(sign * xy[:, 0], xy[:, 1], tri), psi, shading="gouraud",
+                                     cmap="viridis", vmin=0.0, vmax=vmax)
+        q = result.quantities
+        ax.set_aspect("equal")
+        ax.set_title(f"E_s = {modulus:g} kPa", fontsize=9)
+        ax.set_xlabel(f"a = {q['equatorial_semiaxis_um']:.2f} um, c = {q['polar_semiaxis_um']:.2f} um", fontsize=8)
+    if image is not None:
+        fig.colorbar(image, ax=list(axes[0]), label="strain energy density (kPa)", shrink=0.7)
+    path = Path(path)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def fig5_figure(rows: list[dict], path: str | Path) -> Path:
+    """The paper's Fig 5: semiaxes (A) and c/a (B) against E_s for each nu_s, the 2:1 line."""
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+    ratios = sorted({float(r["nucleus.poisson_ratio"]) for r in rows if r["status"] == "converged"})
+    for nu in ratios:
+        sel = sorted((float(r["nucleus.youngs_modulus_kPa"]), r) for r in rows
+                     if r["status"] == "converged" and abs(float(r["nucleus.poisson_ratio"]) - nu) < 1e-12)
+        E = np.array([e for e, _ in sel])
+        a = np.array([float(r["equatorial_semiaxis_um"]) for _, r in sel])
+        c = np.array([float(r["polar_semiaxis_um"]) for _, r in sel])
+        (line,) = left.plot(E, a, "o-", ms=3, label=f"a, nu_s = {nu:g}")
+        left.plot(E, c, "s--", ms=3, color=line.get_color(), label=f"c, nu_s = {nu:g}")
+        right.plot(E, c / a, "o-", ms=3, label=f"nu_s = {nu:g}")
+    right.axhline(2.0, color="k", lw=0.8, ls=":", label="observed 2:1")
+    left.set_xlabel("E_s (kPa)")
+    left.set_ylabel("semiaxis (um)")
+    left.legend(fontsize=6)
+    right.set_xlabel("E_s (kPa)")
+    right.set_ylabel("c/a")
+    right.legend(fontsize=7)
+    return _save(fig, right, path)
