@@ -27,6 +27,14 @@ def _table(directory):
         return {row["key"]: row for row in csv.DictReader(handle)}
 
 
+def _assert_same_table(first, second, rel=1e-9):
+    a, b = _table(first), _table(second)
+    assert a.keys() == b.keys()
+    for key in a:
+        for column in COMPARED:
+            assert float(b[key][column]) == pytest.approx(float(a[key][column]), rel=rel)
+
+
 @pytest.mark.parametrize("spec, message", [
     ("nucleus.youngs_modulus_kPa", "expects name="),
     ("nucleus.bogus=1,2", "unknown parameter"),
@@ -64,11 +72,7 @@ def serial(tmp_path_factory):
 def test_process_pool_gives_the_serial_table(serial, tmp_path):
     summary = run_sweep(BASE, GRID, tmp_path, workers=2)
     assert summary.failed == 0
-    a, b = _table(serial), _table(tmp_path)
-    assert a.keys() == b.keys()
-    for key in a:
-        for column in COMPARED:
-            assert float(b[key][column]) == pytest.approx(float(a[key][column]), rel=1e-9)
+    _assert_same_table(serial, tmp_path)
 
 
 def test_dask_local_cluster_gives_the_serial_table_and_survives_a_lost_worker(serial, tmp_path):
@@ -95,11 +99,7 @@ def test_dask_local_cluster_gives_the_serial_table_and_survives_a_lost_worker(se
         assert not thread.is_alive()
     summary = finished["summary"]
     assert summary.failed == 0 and len(summary.rows) == 4
-    a, b = _table(serial), _table(tmp_path)
-    assert a.keys() == b.keys()
-    for key in a:
-        for column in COMPARED:
-            assert float(b[key][column]) == pytest.approx(float(a[key][column]), rel=1e-9)
+    _assert_same_table(serial, tmp_path)
 
 
 def test_a_sweep_killed_with_sigkill_resumes_without_losing_or_repeating_a_point(serial, tmp_path):

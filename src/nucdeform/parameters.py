@@ -74,6 +74,14 @@ def _integer(name: str, value: Any) -> int:
     return int(value)
 
 
+def _count(name: str, value: Any, minimum: int) -> int:
+    """An integer setting of at least ``minimum``."""
+    value = _integer(name, value)
+    if value < minimum:
+        raise ParameterError(f"{name} = {value!r} is not allowed: it must be >= {minimum}")
+    return value
+
+
 def _positive(name: str, value: Any) -> float:
     value = _number(name, value)
     if not value > 0.0:
@@ -200,10 +208,7 @@ class MeshSettings:
         p = "mesh."
         _set(self, "size_um", _positive(p + "size_um", self.size_um))
         for name in ("nucleus_wall_elements", "actin_wall_elements"):
-            value = _integer(p + name, getattr(self, name))
-            if value < 1:
-                raise ParameterError(f"{p}{name} = {value!r} is not allowed: it must be >= 1")
-            _set(self, name, value)
+            _set(self, name, _count(p + name, getattr(self, name), 1))
         grading = _number(p + "actin_grading", self.actin_grading)
         _set(self, "actin_grading", _in_range(p + "actin_grading", grading, 1.0, 2.0))
 
@@ -229,10 +234,7 @@ class SolverSettings:
         for name in ("residual_tolerance", "absolute_tolerance_nN"):
             _set(self, name, _positive(p + name, getattr(self, name)))
         for name in ("max_newton_iterations", "initial_steps"):
-            value = _integer(p + name, getattr(self, name))
-            if value < 1:
-                raise ParameterError(f"{p}{name} = {value!r} is not allowed: it must be >= 1")
-            _set(self, name, value)
+            _set(self, name, _count(p + name, getattr(self, name), 1))
         for name in ("min_step_fraction", "max_step_fraction"):
             value = _positive(p + name, getattr(self, name))
             _set(self, name, _in_range(p + name, value, 0.0, 1.0))
@@ -270,10 +272,7 @@ class ContactSettings:
         p = "contact."
         for name in ("penalty_kPa_per_um", "penetration_tolerance_nm", "smoothing_um", "growth_clearance_um"):
             _set(self, name, _positive(p + name, getattr(self, name)))
-        value = _integer(p + "max_augmentations", self.max_augmentations)
-        if value < 0:
-            raise ParameterError(f"contact.max_augmentations = {value!r} is not allowed: it must be >= 0")
-        _set(self, "max_augmentations", value)
+        _set(self, "max_augmentations", _count(p + "max_augmentations", self.max_augmentations, 0))
 
 
 COINCIDENCE = ("contact_extent", "contact_force")
@@ -313,10 +312,7 @@ class SegregatedSettings:
                 f"segregated.equatorial_semiaxis_min_um = {self.equatorial_semiaxis_min_um!r} must be smaller "
                 f"than segregated.equatorial_semiaxis_max_um = {self.equatorial_semiaxis_max_um!r}"
             )
-        points = _integer(p + "grid_points", self.grid_points)
-        if points < 3:
-            raise ParameterError(f"segregated.grid_points = {points!r} is not allowed: it must be >= 3")
-        _set(self, "grid_points", points)
+        _set(self, "grid_points", _count(p + "grid_points", self.grid_points, 3))
         if not isinstance(self.coincidence, str) or self.coincidence not in COINCIDENCE:
             raise ParameterError(
                 f"segregated.coincidence = {self.coincidence!r} is not allowed: it must be one of {COINCIDENCE}"
