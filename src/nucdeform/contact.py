@@ -66,12 +66,15 @@ Residual and tangent are the exact first and second derivatives of Pi_c for
 a fixed choice of nearest span.
 
 Why this formulation (measured on the default full-engulfment case,
-``benchmarks/full_engulfment.py``): soft penalty + augmentation, 73-93
-Newton iterations, 2-4 s; the same spline with a stiff plain penalty
-(1e4 kPa/um), 269 iterations, 23 s; a plain penalty against the elements'
-quadratic edges (this package's first version), 335 iterations, 44 s; the
-IPC barrier probe of STACK.md (FElupe + ipctk), 500-1500 iterations at 3k
-dofs. The answer is the same to 1e-4 whichever penalty is used (tested). Action equals reaction by construction:
+``benchmarks/full_engulfment.py``): soft penalty + augmentation, 73
+Newton iterations, 2.1 s; the same spline with a stiff plain penalty
+(1e4 kPa/um), 284 iterations, 24 s; a plain penalty against the elements'
+quadratic edges (this package's first version), 335 iterations (57 s under
+a profiler); the IPC barrier probe of STACK.md (FElupe + ipctk), 500-1500
+iterations at 3k dofs. The answer is the same to 1e-4 whichever penalty is
+used (tested).
+
+Action equals reaction by construction:
 Pi_c depends only on differences of positions, so its forces on the two
 bodies sum to zero.
 """
