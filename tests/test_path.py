@@ -34,6 +34,42 @@ def test_the_path_starts_fully_engulfed_and_moves_towards_the_free_edge(pulled):
     assert pulled.stop_reason  # it says why it stopped
 
 
+def _inside(path):
+    """The positions before the first snap-through (the nucleus inside the tube)."""
+    if not path.snaps:
+        return path.points
+    return [p for p in path.points if p.z_nuc_um > path.snaps[0]["z_before_um"] - 1e-9]
+
+
+def test_the_nucleus_leaves_the_tube_and_the_force_peaks_on_the_way(pulled):
+    assert pulled.completed, pulled.stop_reason
+    assert "left the tube" in pulled.stop_reason
+    f_max, z_at = pulled.summary["f_max_nN"], pulled.summary["z_at_f_max_um"]
+    ripple = max(abs(p.direct_force_nN) for p in _inside(pulled))
+    assert f_max > 10 * ripple  # the partly engulfed nucleus is pushed out; inside it is not
+    polar = pulled.points[0].quantities["polar_semiaxis_um"]
+    assert -pulled.parameters.nucleus.outer_radius_um < z_at < polar  # partly engulfed
+    assert pulled.points[-1].direct_force_nN < 0.2 * f_max  # and it falls off as the nucleus leaves
+
+
+def test_the_snap_through_at_the_free_edge_is_recorded_with_its_released_energy(pulled):
+    assert len(pulled.snaps) >= 1
+    snap = pulled.snaps[0]
+    assert snap["energy_released_fJ"] > 0.1
+    assert snap["largest_jump_um"] > 0.1
+    assert snap["holding_force_after_nN"] > snap["holding_force_before_nN"] + 1.0
+    # it happens when the leading end reaches the free edge (z = 0)
+    assert snap["z_before_um"] == pytest.approx(pulled.points[0].quantities["polar_semiaxis_um"], abs=0.6)
+
+
+def test_a_path_told_to_stop_at_instabilities_stops_there_and_says_so():
+    path = run_engulfment_path(Parameters().with_values({**COARSE_PATH, "path.on_instability": "stop"}))
+    assert path.converged and not path.completed
+    assert "limit point" in path.stop_reason or "snap-through" in path.stop_reason
+    assert not path.snaps
+    assert max(abs(p.direct_force_nN) for p in path.points) < 1.0  # all still inside
+
+
 def test_force_vanishes_at_full_engulfment_to_within_the_discretisation(pulled):
     # the set-up is not symmetric (base clamped, free edge free), and the contact of
     # discrete nodes ripples the force; both are small against the forces of the path
@@ -66,9 +102,14 @@ def test_holding_force_equals_the_derivative_of_the_energy(pulled):
     assert (energies[1] - energies[0]) / (2 * h) == pytest.approx(force, rel=0.01, abs=0.01)
 
 
-def test_moving_back_reproduces_the_earlier_state(pulled):
+@pytest.mark.parametrize("where", ["inside", "partly_engulfed"])
+def test_moving_back_reproduces_the_earlier_state(pulled, where):
     model, holding = pulled.model, pulled.holding
-    earlier, later = pulled.points[1], pulled.points[2]
+    if where == "inside":
+        earlier, later = pulled.points[1], pulled.points[2]
+    else:  # away from the snap, on the falling branch
+        k = len(_inside(pulled)) + 2
+        earlier, later = pulled.points[k], pulled.points[k + 1]
     d_earlier = float(holding.weights @ earlier.x[holding.dofs])
     d_later = float(holding.weights @ later.x[holding.dofs])
     back = move_nucleus(model, holding, later.x, d_later, d_earlier, _settings(pulled))

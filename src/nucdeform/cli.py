@@ -6,6 +6,8 @@
     nucdeform sweep --grid name=start:stop:count [--grid ...] [--set ...] [--workers N | --scheduler ADDR]
     nucdeform fit --aspect-ratio 2.0 --aspect-ratio-sd 0.2 [--thickness-nm 410 --thickness-sd-nm 92]
     nucdeform reproduce [--quick] [--out DIR]
+    nucdeform measure nuclei IMAGE... [--channel N] [--pixel-size-um S] [--z-step-um S] [--out DIR]
+    nucdeform measure thickness IMAGE --line x0,y0,x1,y1 [--line ...] [--wavelength-nm W --na NA] [--out DIR]
     nucdeform validate-config FILE
     nucdeform show-config [--set name=value ...]
 
@@ -216,6 +218,10 @@ def cmd_path(args) -> int:
     out = Path(args.out)
     save_path(path, out, fields=not args.no_fields)
     print(f"path: {path.stop_reason}", file=sys.stderr)
+    for snap in path.snaps:
+        print(f"snap-through ({snap['kind']}): z_nuc {snap['z_before_um']:.3f} -> {snap['z_after_um']:.3f} um, "
+              f"holding force {snap['holding_force_before_nN']:.3f} -> {snap['holding_force_after_nN']:.3f} nN, "
+              f"{snap['energy_released_fJ']:.3f} fJ released, largest node jump {snap['largest_jump_um']:.3f} um")
     if not path.converged:
         print(f"NOT CONVERGED: no position of the path converged ({path.stop_reason})", file=sys.stderr)
         return 1
@@ -280,7 +286,7 @@ def cmd_fit(args) -> int:
         overrides["nucleus.poisson_ratio"] = str(args.poisson_ratio)
     base = load_parameters(args.config, overrides) if args.config else Parameters().with_values(overrides)
     if args.data:
-        observation = read_observations(args.data)
+        observation = read_observations(*args.data)
     elif args.aspect_ratio is not None:
         observation = Observation(args.aspect_ratio, args.aspect_ratio_sd, args.thickness_nm, args.thickness_sd_nm)
     else:
@@ -382,6 +388,65 @@ def cmd_validate(args) -> int:
     return 0
 
 
+def cmd_measure_nuclei(args) -> int:
+    from . import imaging
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows, columns = [], None
+    for name in args.images:
+        image = imaging.read_image(name, args.channel, args.pixel_size_um, args.z_step_um)
+        labels, level = imaging.segment_nuclei(image, args.smoothing_um, args.threshold, args.min_size_um,
+                                               args.keep_border)
+        found = imaging.measure_nuclei(image, labels)
+        kind = imaging.NUCLEUS_COLUMNS_3D if image.is_3d else imaging.NUCLEUS_COLUMNS_2D
+        if columns is not None and kind != columns:
+            raise imaging.ImageError("mix of 2D images and z-stacks: measure them in separate runs")
+        columns = kind
+        overlay = imaging.nuclei_overlay(image, labels, found, out / f"{Path(name).stem}_nuclei.png")
+        print(f"{name}: {len(found)} nuclei (threshold {level:.4g}, pixel {image.pixel_size_um[1]:.4g} um from "
+              f"{image.metadata['pixel_size_source']}); overlay {overlay}", file=sys.stderr)
+        for row in found:
+            print(f"  nucleus {row['label']}: semiaxes {row['major_semiaxis_um']:.3f} / "
+                  f"{row['minor_semiaxis_um']:.3f} um, aspect ratio {row['aspect_ratio']:.3f}")
+        rows += found
+    table = imaging.write_rows(rows, columns, out / "nuclei.csv")
+    print(f"{len(rows)} nuclei -> {table} (nucdeform fit --data {table})", file=sys.stderr)
+    return 0
+
+
+def cmd_measure_thickness(args) -> int:
+    from . import imaging
+
+    image = imaging.read_image(args.image, args.channel, args.pixel_size_um, need_z_step=False)
+    lines = [_line(text) for text in (args.line or [])]
+    if args.lines:
+        lines += imaging.read_lines(args.lines)
+    widths = imaging.measure_thickness(image, lines, args.width_px, args.background, args.wavelength_nm, args.na,
+                                       args.z_index)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for k, w in enumerate(widths):
+        flag = " BELOW THE DIFFRACTION LIMIT (not resolved)" if w.below_diffraction_limit else ""
+        print(f"line {k + 1} {w.line}: FWHM {w.thickness_nm:.0f} nm{flag}")
+    if widths[0].diffraction_limit_nm is not None:
+        print(f"diffraction limit 0.51 lambda/NA = {widths[0].diffraction_limit_nm:.0f} nm")
+    table = imaging.write_rows([w.row(args.image) for w in widths], imaging.THICKNESS_COLUMNS, out / "thickness.csv")
+    figure = imaging.thickness_figure(widths, out / f"{Path(args.image).stem}_profiles.png", Path(args.image).name)
+    print(f"-> {table}, {figure}", file=sys.stderr)
+    return 0
+
+
+def _line(text: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 4:
+        raise ParameterError(f"--line {text!r}: expected x0,y0,x1,y1 (pixels)")
+    return values
+
+
 def cmd_show(args) -> int:
     print(_parameters(args).to_toml(), end="")
     return 0
@@ -438,7 +503,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--poisson-range", metavar="LOW:HIGH[:N]",
                    help="fit at N Poisson ratios (default 4; with --from-sweep: the sweep's own in the range) "
                         "and say whether the data identify nu_s; writes the chi2 surface (likelihood.png) with --out")
-    p.add_argument("--data", metavar="FILE.csv", help="per-cell measurements: aspect_ratio[, thickness_nm] columns")
+    p.add_argument("--data", metavar="FILE.csv", action="append",
+                   help="per-cell measurements: aspect_ratio and/or thickness_nm columns, e.g. nucdeform measure's "
+                        "nuclei.csv and thickness.csv (repeatable)")
     p.add_argument("--from-sweep", metavar="DIR", help="interpolate a finished sweep's table instead of solving")
     p.add_argument("--min-kPa", type=float, default=10.0, help="lowest E_s searched (default 10 kPa)")
     p.add_argument("--max-kPa", type=float, default=200.0, help="highest E_s searched (default 200 kPa)")
@@ -450,6 +517,37 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="coarse mesh and fewer points (a few minutes)")
     p.add_argument("--workers", type=int, metavar="N", help="local worker processes for the sweep")
     p.set_defaults(func=cmd_reproduce)
+    p = sub.add_parser("measure", help="measurements from fluorescence images (TIFF / OME-TIFF): nuclear aspect "
+                                       "ratios, actin-layer thickness (FWHM); CSVs for nucdeform fit --data")
+    measure = p.add_subparsers(dest="what", required=True)
+    for name in ("nuclei", "thickness"):
+        q = measure.add_parser(name, help="nuclei: segment and measure every nucleus (semiaxes by moments, um)"
+                               if name == "nuclei" else "thickness: FWHM of the layer along lines (nm)")
+        if name == "nuclei":
+            q.add_argument("images", nargs="+", metavar="IMAGE", help="2D images or z-stacks")
+        else:
+            q.add_argument("image", metavar="IMAGE")
+        q.add_argument("--channel", type=int, help="channel index (0-based), needed when the file has several")
+        q.add_argument("--pixel-size-um", type=float, help="pixel size (um; default: from the file's metadata)")
+        q.add_argument("--out", default="nucdeform-measure", metavar="DIR", help="output folder")
+        if name == "nuclei":
+            q.add_argument("--z-step-um", type=float, help="z step of a stack (um; default: from the metadata)")
+            q.add_argument("--smoothing-um", type=float, default=0.1, help="Gaussian smoothing sigma (um, default 0.1)")
+            q.add_argument("--threshold", default="otsu", help="otsu (default), li, triangle, or an intensity")
+            q.add_argument("--min-size-um", type=float, default=2.0,
+                           help="drop objects with an equivalent diameter below this (um, default 2)")
+            q.add_argument("--keep-border", action="store_true", help="keep nuclei touching the image's border")
+            q.set_defaults(func=cmd_measure_nuclei)
+        else:
+            q.add_argument("--line", action="append", metavar="x0,y0,x1,y1", help="a line in pixels (repeatable)")
+            q.add_argument("--lines", metavar="FILE.csv", help="lines from a CSV with columns x0,y0,x1,y1 (pixels)")
+            q.add_argument("--width-px", type=float, default=1.0, help="average over this many parallel lines")
+            q.add_argument("--background", type=float,
+                           help="background intensity (default: median of the profile's outer 15%% at both ends)")
+            q.add_argument("--wavelength-nm", type=float, help="emission wavelength (nm), for the diffraction limit")
+            q.add_argument("--na", type=float, help="the objective's numerical aperture")
+            q.add_argument("--z-index", type=int, help="the plane of a z-stack to measure (0-based)")
+            q.set_defaults(func=cmd_measure_thickness)
     p = sub.add_parser("validate-config", help="check a TOML configuration file")
     p.add_argument("file")
     p.set_defaults(func=cmd_validate)

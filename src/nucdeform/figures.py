@@ -86,8 +86,18 @@ def path_figures(path, directory) -> list[Path]:
     force = np.array([p.direct_force_nN for p in path.points])
     holding = np.array([p.holding_force_nN for p in path.points])
     fig, ax = plt.subplots(figsize=(5.5, 4))
-    ax.plot(z, force, "o-", ms=3, label="direct: -(axial reaction of the bead on the base)")
-    ax.plot(z, holding, "x", ms=4, label="holding force on the nucleus")
+    # a snap-through is a jump between two equilibria, not a curve: break the line there
+    breaks = [k for k in range(1, len(z)) for snap in path.snaps
+              if abs(snap["z_after_um"] - z[k]) < 1e-9]
+    pieces = np.split(np.arange(len(z)), breaks)
+    for n, piece in enumerate(pieces):
+        ax.plot(z[piece], force[piece], "o-", ms=3, color="tab:blue",
+                label="direct: -(axial reaction of the bead on the base)" if n == 0 else None)
+    for n, snap in enumerate(path.snaps):
+        ax.axvspan(min(snap["z_before_um"], snap["z_after_um"]), max(snap["z_before_um"], snap["z_after_um"]),
+                   color="0.85", zorder=0, label=f"snap-through ({snap['energy_released_fJ']:.2f} fJ released)"
+                   if n == 0 else None)
+    ax.plot(z, holding, "x", ms=4, color="tab:orange", label="holding force on the nucleus")
     indirect = path.summary.get("indirect_force_nN", np.nan)
     if np.isfinite(indirect):
         full = path.points[0] if path.direction == "pull_out" else path.points[-1]
@@ -182,3 +192,62 @@ def fig5_figure(rows: list[dict], path: str | Path) -> Path:
     right.set_ylabel("c/a")
     right.legend(fontsize=7)
     return _save(fig, right, path)
+
+
+def figS8_figure(rows: list[dict], path: str | Path, best_fit_kPa: float | None = None) -> Path:
+    """The paper's Fig S8: f_max (and the indirect estimate) and the area per filament end
+    against E_s, from a sweep that followed the engulfment path; the best fit marked."""
+    done = sorted((float(r["nucleus.youngs_modulus_kPa"]), r) for r in rows
+                  if r["status"] == "converged" and r.get("f_max_nN") not in (None, ""))
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    if done:
+        E = np.array([e for e, _ in done])
+        f_max = np.array([float(r["f_max_nN"]) for _, r in done])
+        indirect = np.array([float(r["indirect_force_nN"]) for _, r in done])
+        area = np.array([float(r["area_per_filament_nm2"]) for _, r in done])
+        ax.plot(E, f_max, "o-", label="f_max along the path (direct)")
+        ax.plot(E, indirect, "s--", label="indirect estimate (paper's method)")
+        twin = ax.twinx()
+        twin.plot(E, area, "^:", color="tab:green", label="area per filament end")
+        twin.set_ylabel("area per filament end (nm^2), 1 pN per filament", color="tab:green")
+    if best_fit_kPa is not None:
+        ax.axvline(best_fit_kPa, color="k", lw=0.8, ls=":", label=f"best fit, {best_fit_kPa:.0f} kPa")
+    failed = [r for r in rows if r["status"] != "converged" or r.get("f_max_nN") in (None, "")]
+    title = f"{len(failed)} point(s) without f_max" if failed else ""
+    ax.set_xlabel("E_s (kPa)")
+    ax.set_ylabel("force (nN)")
+    ax.legend(fontsize=7, loc="upper left")
+    return _save(fig, ax, path, title)
+
+
+def revolved_figure(body_states, path: str | Path, title: str = "") -> Path:
+    """A 3D view of the axisymmetric state revolved about the axis (like the paper's Fig 6A):
+    the nucleus's outer surface whole, the tube's outer surface cut open by a quarter."""
+    from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the projection)
+
+    fig = plt.figure(figsize=(7, 4.5))
+    ax = fig.add_subplot(projection="3d")
+    colours = {"nucleus": "tab:blue", "actin": "tab:red"}
+    for body, u in body_states:
+        name = body.mesh.name
+        boundary = "outer"
+        nodes = body.mesh.boundary_nodes(boundary)
+        rz = body.deformed_points_rz(u)[nodes]
+        order = np.argsort(rz[:, 1])
+        r, z = rz[order, 0], rz[order, 1]
+        theta = np.linspace(0.0, 2 * np.pi if name == "nucleus" else 1.5 * np.pi, 60)
+        R, T = np.meshgrid(r, theta)
+        Z = np.meshgrid(z, theta)[0]
+        ax.plot_surface(Z, R * np.cos(T), R * np.sin(T), color=colours.get(name, "0.5"),
+                        alpha=0.9 if name == "nucleus" else 0.35, linewidth=0, antialiased=True, shade=True)
+    ax.set_xlabel("z (um)")
+    ax.set_ylabel("x (um)")
+    ax.set_zlabel("y (um)")
+    ax.set_box_aspect((4, 1.2, 1.2))
+    ax.view_init(elev=20, azim=-60)
+    if title:
+        ax.set_title(title, fontsize=9)
+    path = Path(path)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path

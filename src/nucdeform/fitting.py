@@ -64,21 +64,46 @@ class Observation:
                 raise ParameterError("a joint fit with the thickness needs aspect_ratio_sd > 0")
 
 
-def read_observations(path: str | Path) -> Observation:
-    """Per-cell measurements (CSV with ``aspect_ratio`` and optionally ``thickness_nm``)."""
-    path = Path(path)
-    if not path.exists():
-        raise ParameterError(f"data file {path} does not exist")
-    with open(path, newline="") as handle:
-        rows = list(csv.DictReader(handle))
-    if not rows or "aspect_ratio" not in rows[0]:
-        raise ParameterError(f"{path}: expected a CSV with an 'aspect_ratio' column (one row per cell)")
-    ratios = np.array([float(r["aspect_ratio"]) for r in rows if r.get("aspect_ratio", "").strip()])
-    thickness = np.array([float(r["thickness_nm"]) for r in rows if r.get("thickness_nm", "").strip()])
-    sd = float(ratios.std(ddof=1)) if len(ratios) > 1 else 0.0
+def read_observations(*paths: str | Path) -> Observation:
+    """Per-cell measurements from one or more CSVs (``nucdeform measure`` writes them).
+
+    Aspect ratios from the files with an ``aspect_ratio`` column (one row per
+    cell), thicknesses from those with a ``thickness_nm`` column (one row per
+    line); a row flagged ``below_diffraction_limit = true`` is not a
+    resolved width and is left out. Summarised by mean and sample standard
+    deviation."""
+    ratios, thickness, skipped = [], [], 0
+    for path in map(Path, paths):
+        if not path.exists():
+            raise ParameterError(f"data file {path} does not exist")
+        with open(path, newline="") as handle:
+            rows = list(csv.DictReader(handle))
+        if not rows or not {"aspect_ratio", "thickness_nm"} & set(rows[0]):
+            raise ParameterError(f"{path}: expected a CSV with an 'aspect_ratio' column (one row per cell) "
+                                 "and/or a 'thickness_nm' column")
+        for number, row in enumerate(rows, start=2):
+            try:
+                if (row.get("aspect_ratio") or "").strip():
+                    ratios.append(float(row["aspect_ratio"]))
+                if (row.get("thickness_nm") or "").strip():
+                    if (row.get("below_diffraction_limit") or "").strip().lower() == "true":
+                        skipped += 1
+                    else:
+                        thickness.append(float(row["thickness_nm"]))
+            except ValueError as error:
+                raise ParameterError(f"{path}, line {number}: {error}") from None
+    if skipped:
+        log.warning("%d thickness row(s) below the diffraction limit left out", skipped)
+    if not ratios:
+        raise ParameterError(f"no aspect ratio in {', '.join(map(str, paths))}: a fit needs an 'aspect_ratio' column")
+    ratios_array = np.array(ratios)
+    sd = float(ratios_array.std(ddof=1)) if len(ratios) > 1 else 0.0
     if len(thickness) > 1:
-        return Observation(float(ratios.mean()), sd, float(thickness.mean()), float(thickness.std(ddof=1)), len(ratios))
-    return Observation(float(ratios.mean()), sd, cells=len(ratios))
+        return Observation(float(ratios_array.mean()), sd, float(np.mean(thickness)), float(np.std(thickness, ddof=1)),
+                           len(ratios))
+    if thickness:
+        log.warning("one thickness measurement has no spread: the fit uses the aspect ratio alone")
+    return Observation(float(ratios_array.mean()), sd, cells=len(ratios))
 
 
 class DirectModel:

@@ -320,7 +320,8 @@ class SegregatedSettings:
 
 
 DIRECTIONS = ("pull_out", "push_in")
-HOLDS = ("far_pole", "mean_position")
+HOLDS = ("near_pole", "far_pole", "mean_position")
+ON_INSTABILITY = ("jump", "stop")
 
 
 @dataclass(frozen=True)
@@ -332,23 +333,42 @@ class PathSettings:
     or ``"push_in"`` (from outside the free edge into the tube).
     ``step_um``: the move of the nucleus between recorded positions.
     ``filament_force_pN``: the force one actin filament end supplies.
-    ``hold``: how the plasma membrane holds the nucleus: ``"far_pole"`` (the
+    ``hold``: where the nucleus is held (the axial force that holds it is
+    the same wherever it acts: global equilibrium): ``"near_pole"`` (the
     default: the cap of its outer surface within ``hold_cap_angle_deg`` of
-    the pole away from the bead is moved as one) or ``"mean_position"`` (its
-    volume-weighted mean axial position, i.e. a uniform body force).
+    the pole towards the bead, whose area-weighted mean axial position is
+    prescribed: the shell is held in tension), ``"far_pole"`` (the same cap
+    at the pole away from the bead, where the plasma membrane touches it: the
+    hollow shell's cap buckles under that compressive hold, see
+    :mod:`nucdeform.path`) or ``"mean_position"`` (its volume-weighted mean
+    axial position, i.e. a uniform body force).
+    ``on_instability``: ``"jump"`` (default: where the continuation finds no
+    nearby equilibrium, the nucleus is moved on by ``jump_step_um`` and the
+    state relaxed by up to ``jump_iterations`` Newton iterations to the
+    equilibrium it snaps to; the snap is recorded with where it happened and
+    the energy it released, and the path goes on from there) or ``"stop"``
+    (the path ends at the instability).
     """
 
     direction: str = "pull_out"
     step_um: float = 0.2
     filament_force_pN: float = 1.0
-    hold: str = "far_pole"
+    hold: str = "near_pole"
     hold_cap_angle_deg: float = 30.0
+    on_instability: str = "jump"
+    jump_step_um: float = 0.01
+    jump_iterations: int = 1500
 
     def __post_init__(self) -> None:
         if not isinstance(self.direction, str) or self.direction not in DIRECTIONS:
             raise ParameterError(f"path.direction = {self.direction!r} is not allowed: it must be one of {DIRECTIONS}")
         if not isinstance(self.hold, str) or self.hold not in HOLDS:
             raise ParameterError(f"path.hold = {self.hold!r} is not allowed: it must be one of {HOLDS}")
+        if not isinstance(self.on_instability, str) or self.on_instability not in ON_INSTABILITY:
+            raise ParameterError(f"path.on_instability = {self.on_instability!r} is not allowed: it must be one "
+                                 f"of {ON_INSTABILITY}")
+        _set(self, "jump_step_um", _positive("path.jump_step_um", self.jump_step_um))
+        _set(self, "jump_iterations", _count("path.jump_iterations", self.jump_iterations, 1))
         angle = _positive("path.hold_cap_angle_deg", self.hold_cap_angle_deg)
         _set(self, "hold_cap_angle_deg", _in_range("path.hold_cap_angle_deg", angle, 0.0, 90.0))
         _set(self, "step_um", _positive("path.step_um", self.step_um))

@@ -7,13 +7,33 @@ whole free-edge side meshed fine and the contact on the tube's ``lumen``
 (its free edge as well as its inner surface: outside the tube the nucleus
 bulges wider than the tube and presses on its end face).
 
-The nucleus is held as the plasma membrane would hold it by prescribing its
-mean axial position: its volume-weighted mean axial displacement equals d,
-an exact linear constraint whose multiplier is the holding force, spread
-over the nucleus as a uniform body force. Its position
-z_nuc = z_0 + d is measured from the free edge (z = 0; the base is at
-z = L). The tube is not moved: relative to the tube, moving the nucleus by
--dz is the tube advancing by dz over the nucleus.
+The nucleus is held by one exact linear constraint whose multiplier is the
+holding force (``path.hold``):
+
+- ``near_pole`` (default): the area-weighted mean axial displacement of the
+  cap of its outer surface within ``hold_cap_angle_deg`` (30 deg) of the
+  pole towards the bead equals d. The tube pushes the nucleus out towards
+  the free edge; held at that pole, the shell is held in tension.
+- ``far_pole``: the same cap at the pole away from the bead, where the
+  plasma membrane touches the nucleus. The hold then presses on that cap,
+  and the hollow shell cannot carry it: a spherical shell buckles under
+  p_cr = 2 E_s / sqrt(3 (1 - nu_s^2)) (h / R)^2 = 0.09 kPa (60 kPa, 0.3,
+  h = 0.1, R = 2.8 um), while ~10 nN on a 30-deg cap (~6 um^2) is ~1.5 kPa.
+  Measured: when the leading end reaches the free edge the cap inverts and
+  the rest of the shell is squeezed out past it (no equilibrium near the
+  path). A real nucleus is filled with chromatin, which this model (a
+  hollow shell, MODEL.md) does not have; hence the default.
+- ``mean_position``: the volume-weighted mean axial displacement (a uniform
+  body force); the free leading cap is then loaded like a dome under
+  pressure: measured at 60 kPa, the relaxation past the limit point at the
+  free edge does not settle (400 iterations; the cap is pulled in).
+
+Whichever the hold, global equilibrium makes the holding force equal the
+force on the bead; the hold changes only the shape near where it acts.
+z_nuc, the nucleus's centre, is its volume-weighted mean axial position,
+measured from the free edge (z = 0; the base is at z = L). The tube is not
+moved: relative to the tube, moving the nucleus by -dz is the tube advancing
+by dz over the nucleus.
 
 - ``pull_out`` (default): from the full-engulfment equilibrium (z_nuc =
   L/2) towards the free edge in steps of ``path.step_um``, until no point of
@@ -45,18 +65,42 @@ the tube. The shell's 2D modulus is E_s h (kPa um = mN/m).
 Instabilities
 -------------
 Each move is one continuation (adaptive sub-steps, predictor, Newton with
-line search, contact augmentation). The path stops, with the reason and the
-position, when
+line search, contact augmentation). An instability is detected when
 
-- a move cannot be completed even with sub-steps of ``solver.min_step_fraction``
-  (a limit point or a bifurcation: no nearby equilibrium),
-- a move makes some node of the nucleus jump by more than
-  ``SNAP_FACTOR`` times the move (a snap-through to another branch),
+- a move cannot be completed even with sub-steps of 1/32 of it (a limit
+  point: no nearby equilibrium), or
+- a move changes the nucleus's shape by more than it does on a branch:
+  some node moves by more than ``SHAPE_JUMP_UM`` beyond the hold's
+  translation, and elastic energy is released that the hold did not
+  supply: on a branch E_1 - E_0 = int f dd, which the trapezoid (f_0 +
+  f_1)/2 (d_1 - d_0) gives to O(move^3); an imbalance above
+  ``ENERGY_IMBALANCE`` times the work plus 0.5 fJ says the continuation
+  passed a limit point and landed on another branch. (Measured at 60 kPa,
+  steps of 0.2 and 0.5 um: on the branches at most 0.38 um and 0.27 fJ,
+  both from the contact's node-spacing ripple, and at 150 kPa on the coarse
+  mesh 0.25 um with 0.54 fJ; at the snap 0.94-1.02 um and 3.2-6.1 fJ.)
+
+With ``path.on_instability = "jump"`` (default), past a limit point the hold
+is moved on by ``path.jump_step_um`` and the state relaxed by Newton's
+method (up to ``path.jump_iterations`` iterations) to the equilibrium it
+snaps to; either kind is recorded in ``EngulfmentPath.snaps`` (where, the
+holding force before and after, the largest node jump, the elastic energy
+released) and the path goes on. With ``"stop"`` the path ends there. It
+always ends, with the reason, when
+
 - the leading pole of the shell is pushed in behind its neighbours by more
   than the shell's thickness (the cap has inverted; a squeezed cap flattens
-  and dimples by a few nm without inverting),
+  and dimples by a few nm without inverting): never continued,
+- the relaxation past a limit point does not settle,
 - the nucleus has left the tube (pull-out: the normal end) or reached the
   mid-length (push-in: the normal end).
+
+What it finds (E_s = 60 kPa, nu_s = 0.3): while the nucleus is inside, the
+force is zero to within +-0.4 nN (the tube's node spacing); when its
+leading end reaches the free edge the front of the shell snaps out of the
+mouth (3.3 fJ released, the mean position jumps by ~0.5 um) and the force
+jumps to its maximum, then falls almost linearly to zero as the nucleus
+leaves.
 """
 
 from __future__ import annotations
@@ -77,11 +121,13 @@ from .parameters import Parameters
 from .scenarios import EngulfmentModel, build_full_engulfment, grown_problem
 from .solver import LinearConstraint, SolveResult, solve
 
-__all__ = ["PathPoint", "EngulfmentPath", "run_engulfment_path", "filaments", "save_path", "move_nucleus", "SNAP_FACTOR"]
+__all__ = ["PathPoint", "EngulfmentPath", "run_engulfment_path", "filaments", "save_path", "move_nucleus", "SHAPE_JUMP_UM", "ENERGY_IMBALANCE"]
 
 log = logging.getLogger(__name__)
 
-SNAP_FACTOR = 5.0
+SHAPE_JUMP_UM = 0.5
+ENERGY_IMBALANCE = 0.1
+PATH_NEWTON_ITERATIONS = 100
 
 
 @dataclass
@@ -139,6 +185,7 @@ class EngulfmentPath:
     newton_iterations: int = 0
     initial: SolveResult | None = None
     holding: LinearConstraint | None = None
+    snaps: list[dict] = field(default_factory=list)
 
     @property
     def converged(self) -> bool:
@@ -165,8 +212,9 @@ def _holding_constraint(model: EngulfmentModel, x: np.ndarray) -> LinearConstrai
     outer = mesh.boundaries["outer"]
     nodes = outer.nodes
     rz = mesh.points_rz[nodes]
-    # the far pole is the -z pole (away from the bead at z = L)
-    angle = np.degrees(np.arctan2(rz[:, 0], model.centre_z_um - rz[:, 1]))
+    # the far pole is the -z pole (away from the bead at z = L), the near pole the +z one
+    towards = -1.0 if settings.hold == "far_pole" else 1.0
+    angle = np.degrees(np.arctan2(rz[:, 0], towards * (rz[:, 1] - model.centre_z_um)))
     cap = angle <= settings.hold_cap_angle_deg + 1e-9
     areas = tributary_areas(mesh.points_rz, outer.edges)[nodes]
     weights = areas[cap] / areas[cap].sum()
@@ -180,6 +228,25 @@ def _point(model: EngulfmentModel, x: np.ndarray, holding: float, iterations: in
         return None
     q = analyse_full_engulfment(model, x, holding)  # with this state's contact multipliers
     return PathPoint(_z_nuc(model, x), -q["base_reaction_nN"], holding, q, profile, iterations, x.copy())
+
+
+def _shape_change_um(change: np.ndarray, translation_um: float) -> float:
+    """The largest move of a node of the nucleus beyond the axial translation (um)."""
+    return float(np.hypot(change[0::2] - translation_um, change[1::2]).max())  # (u_z, u_r) per node
+
+
+def _snap(model: EngulfmentModel, before: tuple[np.ndarray, float], after: SolveResult, holding_name: str,
+          kind: str, holding: LinearConstraint) -> dict:
+    """Where a snap-through happened, how far the shape jumped, the elastic energy it released."""
+    x0, force0 = before
+    x1 = after.x
+    holding_change = float(holding.weights @ (x1 - x0)[holding.dofs])
+    nucleus = model.assembly.slice(model.nucleus)
+    released = sum(model.assembly.body_energies(x0)) - sum(model.assembly.body_energies(x1))
+    return {"kind": kind, "z_before_um": _z_nuc(model, x0), "z_after_um": _z_nuc(model, x1),
+            "holding_force_before_nN": force0, "holding_force_after_nN": after.multipliers_nN[holding_name],
+            "largest_jump_um": _shape_change_um(x1[nucleus] - x0[nucleus], holding_change),
+            "energy_released_fJ": float(released), "newton_iterations": after.total_newton_iterations}
 
 
 def _leading_pole_inverted(model: EngulfmentModel, x: np.ndarray, moving_up: bool) -> bool:
@@ -223,11 +290,11 @@ def run_engulfment_path(parameters: Parameters,
     if initial.converged:
         holding = _holding_constraint(model, initial.x)
         path.holding = holding
-        if settings.hold == "far_pole":
+        if settings.hold != "mean_position":
             # re-balance the starting state under the new hold, at its current position
             value = float(holding.weights @ initial.x[holding.dofs])
             start_state = move_nucleus(model, holding, initial.x, value, value, parameters.solver)
-            what = "the starting state under the far-pole hold"
+            what = f"the starting state under the {settings.hold} hold"
             path.newton_iterations += start_state.total_newton_iterations
     if not start_state.converged:
         path.stop_reason = f"{what} did not converge: {start_state.message}"
@@ -240,8 +307,17 @@ def run_engulfment_path(parameters: Parameters,
     if path.points and on_point is not None:
         on_point(path.points[0])
     displacement = float(holding.weights @ x[holding.dofs])
+    force_here = start_state.multipliers_nN[holding_name]
+    energy_here = sum(model.assembly.body_energies(x))
+    # a move is one step; Newton gets room (contact sliding over the tube's edge takes 20-80
+    # iterations, and a cut wastes those already made); an instability is left to the jump
     step_settings = dataclasses.replace(parameters.solver, initial_steps=1, max_step_fraction=1.0,
-                                        min_step_fraction=max(parameters.solver.min_step_fraction, 1e-3))
+                                        min_step_fraction=max(parameters.solver.min_step_fraction, 1 / 32),
+                                        max_newton_iterations=max(parameters.solver.max_newton_iterations,
+                                                                  PATH_NEWTON_ITERATIONS))
+    # past an instability: one move of path.jump_step_um, no cuts, a long relaxation
+    jump_settings = dataclasses.replace(step_settings, min_step_fraction=1.0,
+                                        max_newton_iterations=settings.jump_iterations)
     direction = 1.0 if push_in else -1.0
     # the whole move: into the mid-length, or out until the nucleus is 2 um past the free edge
     travel = (middle - z_start) if push_in else (middle + nuc.outer_radius_um + 2.0)
@@ -260,20 +336,54 @@ def run_engulfment_path(parameters: Parameters,
         z_next = z_here + direction * move
         moved = move_nucleus(model, holding, x, d0, d1, step_settings)
         path.newton_iterations += moved.total_newton_iterations
+        snapped = False
         if not moved.converged:
-            path.stop_reason = (f"no equilibrium beyond z_nuc = {z_here:.3f} um (towards {z_next:.3f} um): "
-                                f"a limit point or a bifurcation; the solver: {moved.message}")
-            break
-        jump = float(np.abs(moved.x[nucleus_slice] - x[nucleus_slice]).max())
-        if jump > SNAP_FACTOR * move + 0.05:
-            path.stop_reason = (f"snap-through between z_nuc = {z_here:.3f} and {z_next:.3f} um: a node "
-                                f"of the nucleus jumped {jump:.3f} um for a move of {move:.3f} um")
-            break
+            reached = d0 + moved.load_factor * (d1 - d0)
+            z_reached = _z_nuc(model, moved.x)
+            where = (f"no equilibrium beyond z_nuc = {z_reached:.3f} um (towards {z_next:.3f} um): "
+                     f"a limit point or a bifurcation; the solver: {moved.message}")
+            if settings.on_instability == "stop":
+                path.stop_reason = where
+                break
+            before = (moved.x, moved.multipliers_nN.get(holding_name, math.nan))
+            d1 = reached + direction * settings.jump_step_um
+            moved = move_nucleus(model, holding, moved.x, reached, d1, jump_settings)
+            path.newton_iterations += moved.total_newton_iterations
+            if not moved.converged:
+                path.stop_reason = where + f"; relaxing past it did not settle either: {moved.message}"
+                break
+            move = abs(d1 - d0)
+            snap = _snap(model, before, moved, holding_name, "limit point", holding)
+            # a relaxation that stays on the branch was a hard step, not a snap
+            snapped = snap["largest_jump_um"] > SHAPE_JUMP_UM
+            if snapped:
+                path.snaps.append(snap)
+                log.warning("snap-through at z_nuc = %.3f um -> %.3f um, %.2f fJ released", snap["z_before_um"],
+                            snap["z_after_um"], snap["energy_released_fJ"])
+        # how far a node moved beyond the hold's translation (the shape change)
+        change = moved.x[nucleus_slice] - x[nucleus_slice]
+        jump = _shape_change_um(change, d1 - d0)
+        force_next = moved.multipliers_nN[holding_name]
+        # on a branch, E_1 - E_0 = int f dd (the trapezoid is exact to O(move^3)); a jump
+        # to another branch releases energy the hold did not supply
+        energy_next = sum(model.assembly.body_energies(moved.x))
+        work = 0.5 * (force_here + force_next) * (d1 - d0)
+        imbalance = abs(energy_next - energy_here - work)
+        if not snapped and jump > SHAPE_JUMP_UM and imbalance > ENERGY_IMBALANCE * abs(work) + 0.5:
+            reason = (f"snap-through between z_nuc = {z_here:.3f} and {z_next:.3f} um: a node of the nucleus "
+                      f"moved {jump:.3f} um beyond the hold's move of {move:.3f} um, and the elastic energy changed by "
+                      f"{energy_next - energy_here:.3f} fJ where the hold did {work:.3f} fJ of work")
+            if settings.on_instability == "stop":
+                path.stop_reason = reason
+                break
+            path.snaps.append(_snap(model, (x, force_here), moved, holding_name, "jump within a move", holding))
+            log.warning("%s", reason)
         if _leading_pole_inverted(model, moved.x, moving_up=push_in):
             path.stop_reason = (f"the shell's leading cap inverted between z_nuc = {z_here:.3f} and "
                                 f"{z_next:.3f} um (its pole pushed in behind its neighbours)")
             break
         x, displacement, moved_so_far = moved.x, d1, moved_so_far + move
+        force_here, energy_here = force_next, energy_next
         point = _point(model, x, moved.multipliers_nN[holding_name], moved.total_newton_iterations)
         if point is None:
             if not push_in:
@@ -341,6 +451,7 @@ def save_path(path: EngulfmentPath, directory, fields: bool = True) -> Path:
         "converged": path.converged,
         "completed": path.completed,
         "stop_reason": path.stop_reason,
+        "snaps": path.snaps,
         "scenario": "engulfment_path",
         "direction": path.direction,
         "parameters": path.parameters.to_dict(),
