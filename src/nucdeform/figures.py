@@ -198,7 +198,8 @@ def figS8_figure(rows: list[dict], path: str | Path, best_fit_kPa: float | None 
     """The paper's Fig S8: f_max (and the indirect estimate) and the area per filament end
     against E_s, from a sweep that followed the engulfment path; the best fit marked."""
     done = sorted((float(r["nucleus.youngs_modulus_kPa"]), r) for r in rows
-                  if r["status"] == "converged" and r.get("f_max_nN") not in (None, ""))
+                  if r["status"] == "converged" and r.get("f_max_nN") not in (None, "")
+                  and r.get("path_completed") in (True, "True"))
     fig, ax = plt.subplots(figsize=(5.5, 4))
     if done:
         E = np.array([e for e, _ in done])
@@ -212,8 +213,8 @@ def figS8_figure(rows: list[dict], path: str | Path, best_fit_kPa: float | None 
         twin.set_ylabel("area per filament end (nm^2), 1 pN per filament", color="tab:green")
     if best_fit_kPa is not None:
         ax.axvline(best_fit_kPa, color="k", lw=0.8, ls=":", label=f"best fit, {best_fit_kPa:.0f} kPa")
-    failed = [r for r in rows if r["status"] != "converged" or r.get("f_max_nN") in (None, "")]
-    title = f"{len(failed)} point(s) without f_max" if failed else ""
+    failed = [r for r in rows if r["status"] != "converged" or r.get("path_completed") not in (True, "True")]
+    title = f"{len(failed)} point(s) whose path did not reach its end (left out)" if failed else ""
     ax.set_xlabel("E_s (kPa)")
     ax.set_ylabel("force (nN)")
     ax.legend(fontsize=7, loc="upper left")

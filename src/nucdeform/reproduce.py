@@ -81,8 +81,9 @@ def report_table(out: Path) -> dict[str, tuple[str, str]]:
     best = (f"{fit['youngs_modulus_kPa']:.1f} kPa ({fit['interval_kPa'][0]:.1f}-{fit['interval_kPa'][1]:.1f})"
             if "youngs_modulus_kPa" in fit else f"not found ({fit.get('message', 'no fit.json')})")
     seg60 = q("segregated_E60")
+    # f_max only from paths that reached their end (the nucleus out of the tube)
     paths = {float(r["nucleus.youngs_modulus_kPa"]): r for r in _read_csv(out / "figS8_sweep" / "sweep.csv")
-             if r["status"] == "converged"}
+             if r["status"] == "converged" and r.get("path_completed") == "True"}
     f_max = lambda E: _number(paths.get(E, {}).get("f_max_nN"), ".2f", "nN")
     in_range = [float(r["f_max_nN"]) for E, r in paths.items() if 60 <= E <= 100 and r.get("f_max_nN")]
     s7 = _read_json(out / "figS7_path" / "result.json")
@@ -100,14 +101,15 @@ def report_table(out: Path) -> dict[str, tuple[str, str]]:
         "indirect force estimate, E_s = 60 kPa": (_number(q("fig4/E60").get("indirect_force_nN"), ".2f", "nN"),
                                                    _number(seg60.get("indirect_force_nN"), ".2f", "nN")),
         "f_max along the engulfment path, E_s = 60 kPa": (
-            f_max(60.0) + (f" at z_nuc = {float(paths[60.0]['z_at_f_max_um']):.2f} um" if 60.0 in paths else ""),
+            f_max(60.0) + (f" at z_nuc = {float(paths[60.0]['z_at_f_max_um']):.2f} um" if 60.0 in paths
+                           else " (the path did not reach its end)"),
             "-"),
         "f_max for E_s = 60-100 kPa": (
             f"{min(in_range):.1f}-{max(in_range):.1f} nN" if in_range else "-", "-"),
         "filament density from f_max, E_s = 60 kPa": (
             _number(paths.get(60.0, {}).get("filament_density_per_nm2"), ".5f", "nm^-2"), "-"),
         "f_max, the paper's Fig S7 case (E_s = 50 kPa, nu_s = 0.1)": (
-            _number(s7.get("f_max_nN"), ".2f", "nN") + (
+            (_number(s7.get("f_max_nN"), ".2f", "nN") if s7.get("completed") else "- (the path did not reach its end)") + (
                 f" (indirect {s7['indirect_force_nN']:.2f} nN)" if s7.get("indirect_force_nN") else ""), "-"),
         "2D modulus of the shell, E_s h": (_number(fit.get("youngs_modulus_kPa", math.nan) * shell_um, ".1f",
                                                    "mN/m") + " at the best fit", "-"),
@@ -200,7 +202,7 @@ def reproduce(directory: str | Path, quick: bool = False, workers: int | None = 
     lines += [f"| {name} | {computed[name][0]} | {computed[name][1]} | {PAPER[name]} |" for name in PAPER]
     failed = [r for r in paths.rows if r["status"] != "converged" or not r.get("path_completed")]
     if failed:
-        lines += ["", "Paths that did not reach their end (f_max is then the largest force before the stop):"]
+        lines += ["", "Paths that did not reach their end (no f_max is reported for them):"]
         lines += [f"- E_s = {r['nucleus.youngs_modulus_kPa']} kPa: {r.get('path_stop_reason') or r['reason']}"
                   for r in failed]
     lines += ["", "The direct f_max is the largest axial force on the bead along the computed path; the paper "
