@@ -13,10 +13,10 @@ from nucdeform.imaging import (ImageError, diffraction_limit_nm, line_profile, m
                                read_image, segment_nuclei)
 
 PIXEL_UM = 0.1
-RNG = np.random.default_rng(20131316)
+SEED = 20131316  # every synthetic image has its own fixed noise, whichever tests run
 
 
-def _ellipse_image(shape, ellipses, psf_sigma_px=2.0, background=20.0, signal=180.0, oversample=4):
+def _ellipse_image(shape, ellipses, psf_sigma_px=2.0, background=20.0, signal=180.0, oversample=4, seed=SEED):
     """Filled ellipses (centre x, y px; semiaxes px; angle deg ccw on screen), anti-aliased by
     oversampling, blurred by a Gaussian PSF, with Poisson noise."""
     rows, cols = shape
@@ -31,7 +31,7 @@ def _ellipse_image(shape, ellipses, psf_sigma_px=2.0, background=20.0, signal=18
         inside += (u / major) ** 2 + (v / minor) ** 2 <= 1
     clean = inside.reshape(rows, oversample, cols, oversample).mean(axis=(1, 3))
     blurred = ndimage.gaussian_filter(background + signal * clean, psf_sigma_px)
-    return RNG.poisson(blurred).astype(np.uint16)
+    return np.random.default_rng(seed).poisson(blurred).astype(np.uint16)
 
 
 def _write_imagej(path, data, pixel_um=PIXEL_UM, z_step_um=None):
@@ -71,7 +71,7 @@ def test_objects_on_the_border_or_too_small_are_dropped(tmp_path):
     assert labels.max() == 3
 
 
-def _ellipsoid_stack(shape, centre, semiaxes, spacing, tilt_deg, psf_sigma_um=0.2):
+def _ellipsoid_stack(shape, centre, semiaxes, spacing, tilt_deg, psf_sigma_um=0.2, seed=SEED):
     """A filled ellipsoid (semiaxes um along its own x', y, z' axes, tilted by tilt_deg in the
     x-z plane) in a stack with voxel size spacing = (z, y, x) um; blurred, Poisson noise."""
     oversample = 3
@@ -84,7 +84,7 @@ def _ellipsoid_stack(shape, centre, semiaxes, spacing, tilt_deg, psf_sigma_um=0.
     inside = (u / semiaxes[0]) ** 2 + (y / semiaxes[1]) ** 2 + (w / semiaxes[2]) ** 2 <= 1
     clean = inside.reshape(nz, oversample, ny, oversample, nx, oversample).mean(axis=(1, 3, 5))
     blurred = ndimage.gaussian_filter(20 + 180 * clean, psf_sigma_um / np.array(spacing))
-    return RNG.poisson(blurred).astype(np.uint16)
+    return np.random.default_rng(seed).poisson(blurred).astype(np.uint16)
 
 
 @pytest.mark.parametrize("aspect_ratio", [1.0, 2.0, 2.5])
@@ -134,7 +134,7 @@ def test_unreadable_files_and_missing_channels_are_clear_errors(tmp_path):
     assert read_image(two, channel=1, pixel_size_um=0.1).data.shape == (20, 20)
 
 
-def _band_image(width_px, psf_sigma_px, shape=(60, 120), ring=False):
+def _band_image(width_px, psf_sigma_px, shape=(60, 120), ring=False, seed=SEED):
     """A bright band (vertical stripe, or a ring of that width) of known width, blurred, noisy."""
     oversample = 8
     rows, cols = shape
@@ -147,7 +147,7 @@ def _band_image(width_px, psf_sigma_px, shape=(60, 120), ring=False):
     else:
         inside = np.abs(x - cols / 2) <= width_px / 2
     clean = inside.reshape(rows, oversample, cols, oversample).mean(axis=(1, 3))
-    return RNG.poisson(ndimage.gaussian_filter(10 + 400 * clean, psf_sigma_px)).astype(float)
+    return np.random.default_rng(seed).poisson(ndimage.gaussian_filter(10 + 400 * clean, psf_sigma_px)).astype(float)
 
 
 @pytest.mark.parametrize("width_px", [6.0, 9.0, 14.0, 20.0])
@@ -192,7 +192,7 @@ def test_measure_commands_write_csvs_that_fit_reads(tmp_path):
     out = tmp_path / "out"
     assert main(["measure", "nuclei", str(image_file), "--out", str(out)]) == 0
     rows = list(csv.DictReader(open(out / "nuclei.csv")))
-    assert [float(r["aspect_ratio"]) for r in rows] == pytest.approx([2.0, 30 / 18], rel=0.02)
+    assert sorted(float(r["aspect_ratio"]) for r in rows) == pytest.approx([30 / 18, 2.0], rel=0.02)
     assert (out / "cells_nuclei.png").stat().st_size > 0
     band = tmp_path / "band.tif"
     _write_imagej(band, _band_image(8.0, 1.5).astype(np.uint16), pixel_um=0.05)
@@ -205,3 +205,9 @@ def test_measure_commands_write_csvs_that_fit_reads(tmp_path):
     assert observation.aspect_ratio == pytest.approx(np.mean([2.0, 30 / 18]), rel=0.02)
     assert observation.thickness_nm == pytest.approx(400, abs=50)
     assert main(["measure", "thickness", str(band), "--line", "40,30,500,30", "--out", str(out)]) == 2
+    lines = tmp_path / "lines.csv"
+    lines.write_text("x0,y0,x1,y1\n40,30,80,30\n40,40,80,40\n")
+    assert main(["measure", "thickness", str(band), "--lines", str(lines), "--out", str(tmp_path / "o2")]) == 0
+    assert len(list(csv.DictReader(open(tmp_path / "o2" / "thickness.csv")))) == 2
+    lines.write_text("x0,y0\n40,30\n")
+    assert main(["measure", "thickness", str(band), "--lines", str(lines), "--out", str(tmp_path / "o3")]) == 2

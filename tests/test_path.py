@@ -147,3 +147,15 @@ def test_path_command_writes_the_table_the_summary_and_the_figures(tmp_path):
 def test_bad_path_settings_are_refused_before_any_meshing(capsys):
     assert main(["path", "--set", "path.direction=sideways"]) == 2
     assert "path.direction" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_pushing_in_meets_the_pulled_out_branch_with_the_same_maximum_force(pulled):
+    # the tube advancing over the nucleus (its biological direction): the partly engulfed
+    # states are the same equilibria, so the force's maximum agrees; the snaps differ
+    # (hysteresis: the front snaps out at the mouth, the rear snaps in)
+    pushed = run_engulfment_path(Parameters().with_values({**COARSE_PATH, "path.direction": "push_in"}))
+    assert pushed.completed, pushed.stop_reason
+    assert pushed.summary["f_max_nN"] == pytest.approx(pulled.summary["f_max_nN"], rel=0.03)
+    assert pushed.snaps and pushed.snaps[0]["z_after_um"] > pushed.snaps[0]["z_before_um"]
+    assert abs(pushed.points[-1].direct_force_nN) < 0.1 * pushed.summary["f_max_nN"]
