@@ -116,3 +116,18 @@ def test_segregated_fit_recovers_the_modulus_of_its_own_shape():
     best, _, _ = fit_modulus(Observation(observed, 0.0), model, (50.0, 100.0), tolerance_kPa=0.2)
     # the segregated c/a(E_s) is piecewise smooth (its minimum over a is refined to 5 nm), so 2 kPa
     assert best == pytest.approx(70.0, abs=2.0)
+
+
+def test_a_model_without_results_at_the_soft_end_narrows_the_range_and_says_so():
+    # like the segregated method, which has no contact ellipsoid for very soft shells
+    def model(E):
+        if E < 25.0:
+            raise RuntimeError(f"no equilibrium at {E:g} kPa")
+        return {"aspect_ratio": 2.0 * (60.0 / E) ** 0.5, "actin_thickness_at_contact_nm": 500.0}
+
+    best, interval, message = fit_modulus(Observation(2.0, 0.2), model, (10.0, 200.0))
+    assert best == pytest.approx(60.0, rel=1e-3)
+    assert interval[0] == pytest.approx(60.0 / 1.1**2, rel=1e-3)
+    assert "no model result at E_s = 10-21.1 kPa: the range narrowed to 30.8-200 kPa" in message
+    with pytest.raises(RuntimeError):
+        fit_modulus(Observation(2.0, 0.2), lambda E: (_ for _ in ()).throw(RuntimeError("never")), (10.0, 200.0))

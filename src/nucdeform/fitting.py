@@ -206,10 +206,39 @@ class SweepTable:
                 "actin_thickness_at_contact_nm": float(np.interp(x, logE, self.thickness))}
 
 
+def _usable_bounds(model: Callable[[float], dict], low: float, high: float,
+                   steps: int = 6) -> tuple[float, float, str]:
+    """The range of E_s narrowed, in steps of (high/low)^(1/8) from either end, to where
+    the model has a result (the segregated method has none for very soft shells: no
+    contact ellipsoid fits in the tube); a note saying so, or "" if it was not narrowed."""
+    factor = (high / low) ** (1.0 / 8.0)
+    ends, notes = [low, high], []
+    for side, sign in ((0, 1.0), (1, -1.0)):
+        for attempt in range(steps + 1):
+            try:
+                model(ends[side])
+                break
+            except RuntimeError as error:
+                if attempt == steps or ends[0] * factor >= ends[1] / factor:
+                    raise
+                log.info("no model result at E_s = %g kPa (%s); narrowing the range", ends[side], error)
+                failed = ends[side]
+                ends[side] *= factor**sign
+        if ends[side] != (low, high)[side]:
+            edge = (low, high)[side]
+            notes.append(f"no model result at E_s = {edge:.3g}-{failed:.3g} kPa: the range narrowed to "
+                         + (f"{ends[0]:.3g}-{high:.3g} kPa" if side == 0 else f"{ends[0]:.3g}-{ends[1]:.3g} kPa"))
+    return ends[0], ends[1], "; ".join(notes)
+
+
 def fit_modulus(observation: Observation, model: Callable[[float], dict], bounds_kPa: tuple[float, float],
                 tolerance_kPa: float = 0.1) -> tuple[float, tuple[float, float], str]:
-    """E_s (kPa), its interval, and a message; see the module docstring."""
-    low, high = bounds_kPa
+    """E_s (kPa), its interval, and a message; see the module docstring.
+
+    Where the model has no result at an end of ``bounds_kPa`` (a RuntimeError),
+    the range is narrowed until it has, and the message says so."""
+    low, high, narrowed = _usable_bounds(model, *bounds_kPa)
+    suffix = f" ({narrowed})" if narrowed else ""
     ratio = lambda E: model(E)["aspect_ratio"]
 
     def root(target: float) -> float:
@@ -234,7 +263,7 @@ def fit_modulus(observation: Observation, model: Callable[[float], dict], bounds
             interval = (min(ends), max(ends))
         else:
             interval = (best, best)
-        return best, interval, "root of c/a(E_s) = observed; interval from observed +- sd"
+        return best, interval, "root of c/a(E_s) = observed; interval from observed +- sd" + suffix
 
     def chi2(E):
         q = model(E)
@@ -255,7 +284,8 @@ def fit_modulus(observation: Observation, model: Callable[[float], dict], bounds
             ends.append(edge)
         else:
             ends.append(math.exp(brentq(g, math.log(edge), math.log(best), xtol=tolerance_kPa / max(low, 1.0))))
-    return best, (min(ends), max(ends)), f"minimum of chi2 = {minimum:.3f} (c/a and thickness); interval chi2 <= min + 1"
+    return best, (min(ends), max(ends)), (f"minimum of chi2 = {minimum:.3f} (c/a and thickness); "
+                                          f"interval chi2 <= min + 1" + suffix)
 
 
 def chi2(observation: Observation, quantities: dict) -> float:
