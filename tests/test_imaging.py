@@ -113,7 +113,7 @@ def test_pixel_size_from_the_command_line_overrides_and_missing_metadata_is_an_e
         read_image(file)
     assert read_image(file, pixel_size_um=0.065).pixel_size_um == (0.065, 0.065)
     stack = tmp_path / "stack.tif"
-    tifffile.imwrite(stack, np.zeros((3, 20, 20), np.uint16), metadata={"axes": "ZYX"})
+    tifffile.imwrite(stack, np.zeros((3, 20, 20), np.uint16), photometric="minisblack", metadata={"axes": "ZYX"})
     with pytest.raises(ImageError, match="--z-step-um"):
         read_image(stack, pixel_size_um=0.1)
 
@@ -205,6 +205,10 @@ def test_measure_commands_write_csvs_that_fit_reads(tmp_path):
     assert observation.aspect_ratio == pytest.approx(np.mean([2.0, 30 / 18]), rel=0.02)
     assert observation.thickness_nm == pytest.approx(400, abs=50)
     assert main(["measure", "thickness", str(band), "--line", "40,30,500,30", "--out", str(out)]) == 2
+    junk = tmp_path / "junk.tif"
+    junk.write_text("not a tiff")
+    assert main(["measure", "nuclei", str(junk), str(image_file), "--out", str(tmp_path / "o4")]) == 1
+    assert len(list(csv.DictReader(open(tmp_path / "o4" / "nuclei.csv")))) == 2  # the good image survives
     lines = tmp_path / "lines.csv"
     lines.write_text("x0,y0,x1,y1\n40,30,80,30\n40,40,80,40\n")
     assert main(["measure", "thickness", str(band), "--lines", str(lines), "--out", str(tmp_path / "o2")]) == 0

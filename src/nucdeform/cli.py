@@ -393,15 +393,20 @@ def cmd_measure_nuclei(args) -> int:
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    rows, columns = [], None
+    rows, columns, failed = [], None, []
     for name in args.images:
-        image = imaging.read_image(name, args.channel, args.pixel_size_um, args.z_step_um)
-        labels, level = imaging.segment_nuclei(image, args.smoothing_um, args.threshold, args.min_size_um,
-                                               args.keep_border)
+        try:  # one bad file is reported and the others are still measured
+            image = imaging.read_image(name, args.channel, args.pixel_size_um, args.z_step_um)
+            labels, level = imaging.segment_nuclei(image, args.smoothing_um, args.threshold, args.min_size_um,
+                                                   args.keep_border)
+            kind = imaging.NUCLEUS_COLUMNS_3D if image.is_3d else imaging.NUCLEUS_COLUMNS_2D
+            if columns is not None and kind != columns:
+                raise imaging.ImageError("a z-stack among 2D images (or the reverse): measure them in separate runs")
+        except ParameterError as error:
+            print(f"error: {error}", file=sys.stderr)
+            failed.append(name)
+            continue
         found = imaging.measure_nuclei(image, labels)
-        kind = imaging.NUCLEUS_COLUMNS_3D if image.is_3d else imaging.NUCLEUS_COLUMNS_2D
-        if columns is not None and kind != columns:
-            raise imaging.ImageError("mix of 2D images and z-stacks: measure them in separate runs")
         columns = kind
         overlay = imaging.nuclei_overlay(image, labels, found, out / f"{Path(name).stem}_nuclei.png")
         print(f"{name}: {len(found)} nuclei (threshold {level:.4g}, pixel {image.pixel_size_um[1]:.4g} um from "
@@ -410,8 +415,13 @@ def cmd_measure_nuclei(args) -> int:
             print(f"  nucleus {row['label']}: semiaxes {row['major_semiaxis_um']:.3f} / "
                   f"{row['minor_semiaxis_um']:.3f} um, aspect ratio {row['aspect_ratio']:.3f}")
         rows += found
+    if columns is None:
+        raise imaging.ImageError(f"none of the {len(args.images)} image(s) could be measured")
     table = imaging.write_rows(rows, columns, out / "nuclei.csv")
     print(f"{len(rows)} nuclei -> {table} (nucdeform fit --data {table})", file=sys.stderr)
+    if failed:
+        print(f"NOT MEASURED ({len(failed)}): {', '.join(failed)}", file=sys.stderr)
+        return 1
     return 0
 
 
