@@ -235,6 +235,14 @@ def _shape_change_um(change: np.ndarray, translation_um: float) -> float:
     return float(np.hypot(change[0::2] - translation_um, change[1::2]).max())  # (u_z, u_r) per node
 
 
+def _left_the_branch(shape_change_um: float, energy_change_fJ: float, work_fJ: float) -> bool:
+    """A move jumped to another branch: the shape changed by more than SHAPE_JUMP_UM and
+    the elastic energy changed by what the hold's work does not account for (on a branch
+    E_1 - E_0 = int f dd, which the trapezoid gives to O(move^3))."""
+    imbalance = abs(energy_change_fJ - work_fJ)
+    return shape_change_um > SHAPE_JUMP_UM and imbalance > ENERGY_IMBALANCE * abs(work_fJ) + 0.5
+
+
 def _snap(model: EngulfmentModel, before: tuple[np.ndarray, float], after: SolveResult, holding_name: str,
           kind: str, holding: LinearConstraint) -> dict:
     """Where a snap-through happened, how far the shape jumped, the elastic energy it released."""
@@ -360,16 +368,11 @@ def run_engulfment_path(parameters: Parameters,
                 path.snaps.append(snap)
                 log.warning("snap-through at z_nuc = %.3f um -> %.3f um, %.2f fJ released", snap["z_before_um"],
                             snap["z_after_um"], snap["energy_released_fJ"])
-        # how far a node moved beyond the hold's translation (the shape change)
-        change = moved.x[nucleus_slice] - x[nucleus_slice]
-        jump = _shape_change_um(change, d1 - d0)
         force_next = moved.multipliers_nN[holding_name]
-        # on a branch, E_1 - E_0 = int f dd (the trapezoid is exact to O(move^3)); a jump
-        # to another branch releases energy the hold did not supply
         energy_next = sum(model.assembly.body_energies(moved.x))
+        jump = _shape_change_um(moved.x[nucleus_slice] - x[nucleus_slice], d1 - d0)
         work = 0.5 * (force_here + force_next) * (d1 - d0)
-        imbalance = abs(energy_next - energy_here - work)
-        if not snapped and jump > SHAPE_JUMP_UM and imbalance > ENERGY_IMBALANCE * abs(work) + 0.5:
+        if not snapped and _left_the_branch(jump, energy_next - energy_here, work):
             reason = (f"snap-through between z_nuc = {z_here:.3f} and {z_next:.3f} um: a node of the nucleus "
                       f"moved {jump:.3f} um beyond the hold's move of {move:.3f} um, and the elastic energy changed by "
                       f"{energy_next - energy_here:.3f} fJ where the hold did {work:.3f} fJ of work")
