@@ -72,7 +72,8 @@ from .parameters import ParameterError
 
 __all__ = ["Image", "ImageError", "read_image", "segment_nuclei", "measure_nuclei", "line_profile", "fwhm",
            "LayerWidth", "measure_thickness", "diffraction_limit_nm", "read_lines", "write_rows",
-           "NUCLEUS_COLUMNS_2D", "NUCLEUS_COLUMNS_3D", "THICKNESS_COLUMNS", "THRESHOLDS"]
+           "nuclei_overlay", "thickness_figure", "NUCLEUS_COLUMNS_2D", "NUCLEUS_COLUMNS_3D", "THICKNESS_COLUMNS",
+           "THRESHOLDS", "EDGES"]
 
 log = logging.getLogger(__name__)
 
@@ -136,15 +137,10 @@ def _tiff_resolution_um(page, unit_um: float | None) -> tuple[float, float] | No
             return None
         values.append(denominator / numerator)  # units per pixel
     resolution_unit = int(tags["ResolutionUnit"].value) if "ResolutionUnit" in tags else 1
-    if unit_um is not None:  # ImageJ writes its unit in the description, ResolutionUnit NONE
-        scale = unit_um
-    elif resolution_unit == 3:  # centimetre
-        scale = 1e4
-    elif resolution_unit == 2:  # inch: a scanner's dpi, not a microscope's pixel size
-        return None
-    else:
-        return None
-    if values == [1.0, 1.0]:
+    # ImageJ writes its unit in the description (ResolutionUnit NONE); otherwise only a
+    # centimetre unit is a microscope's (inches are a scanner's dpi, NONE is no unit)
+    scale = unit_um if unit_um is not None else (1e4 if resolution_unit == 3 else None)
+    if scale is None or values == [1.0, 1.0]:
         return None
     return values[0] * scale, values[1] * scale
 
@@ -183,7 +179,9 @@ def read_image(path: str | Path, channel: int | None = None, pixel_size_um: floa
     except Exception as error:  # tifffile raises several types on a file it cannot parse
         raise ImageError(f"cannot read {path} as a TIFF image: {error}") from None
 
-    axes = axes.upper().replace("S", "C") if "C" not in axes.upper() else axes.upper()
+    axes = axes.upper()
+    if "C" not in axes:  # samples of a pixel (RGB) are channels
+        axes = axes.replace("S", "C")
     for axis in list(axes):
         if axis in "YXZC":
             continue
@@ -431,6 +429,8 @@ def line_profile(image: Image, line: Sequence[float], width_px: float = 1.0,
     if len(line) != 4:
         raise ImageError(f"a line is x0,y0,x1,y1 in pixels, got {line!r}")
     x0, y0, x1, y1 = (float(v) for v in line)
+    if not (math.isfinite(width_px) and width_px >= 1):
+        raise ImageError(f"width_px = {width_px!r} must be >= 1")
     rows, cols = plane.shape
     half = 0.5 * (width_px - 1)
     for x, y in ((x0, y0), (x1, y1)):
@@ -440,8 +440,6 @@ def line_profile(image: Image, line: Sequence[float], width_px: float = 1.0,
     length_px = math.hypot(x1 - x0, y1 - y0)
     if length_px < 3:
         raise ImageError(f"line {line!r} is {length_px:.2g} px long: too short for a profile")
-    if not (math.isfinite(width_px) and width_px >= 1):
-        raise ImageError(f"width_px = {width_px!r} must be >= 1")
     # the band of parallel lines must stay inside too
     nx, ny = -(y1 - y0) / length_px, (x1 - x0) / length_px
     for x, y in ((x0, y0), (x1, y1)):

@@ -98,7 +98,7 @@ always ends, with the reason, when
 What it finds (E_s = 60 kPa, nu_s = 0.3): while the nucleus is inside, the
 force is zero to within +-0.4 nN (the tube's node spacing); when its
 leading end reaches the free edge the front of the shell snaps out of the
-mouth (3.3 fJ released, the mean position jumps by ~0.5 um) and the force
+mouth (z_nuc 3.59 -> 2.95 um within one move, 4.7 fJ released) and the force
 jumps to its maximum, then falls almost linearly to zero as the nucleus
 leaves.
 """
@@ -218,7 +218,8 @@ def _holding_constraint(model: EngulfmentModel, x: np.ndarray) -> LinearConstrai
     cap = angle <= settings.hold_cap_angle_deg + 1e-9
     areas = tributary_areas(mesh.points_rz, outer.edges)[nodes]
     weights = areas[cap] / areas[cap].sum()
-    return LinearConstraint("nucleus_mean_axial_displacement", 2 * nodes[cap], weights)
+    # the same name as the mean-position hold: the path reads every hold's force by it
+    return LinearConstraint(model.problem.constraints[0].name, 2 * nodes[cap], weights)
 
 
 def _point(model: EngulfmentModel, x: np.ndarray, holding: float, iterations: int) -> PathPoint | None:
@@ -243,8 +244,8 @@ def _left_the_branch(shape_change_um: float, energy_change_fJ: float, work_fJ: f
     return shape_change_um > SHAPE_JUMP_UM and imbalance > ENERGY_IMBALANCE * abs(work_fJ) + 0.5
 
 
-def _snap(model: EngulfmentModel, before: tuple[np.ndarray, float], after: SolveResult, holding_name: str,
-          kind: str, holding: LinearConstraint) -> dict:
+def _snap(model: EngulfmentModel, before: tuple[np.ndarray, float], after: SolveResult, kind: str,
+          holding: LinearConstraint) -> dict:
     """Where a snap-through happened, how far the shape jumped, the elastic energy it released."""
     x0, force0 = before
     x1 = after.x
@@ -252,7 +253,7 @@ def _snap(model: EngulfmentModel, before: tuple[np.ndarray, float], after: Solve
     nucleus = model.assembly.slice(model.nucleus)
     released = sum(model.assembly.body_energies(x0)) - sum(model.assembly.body_energies(x1))
     return {"kind": kind, "z_before_um": _z_nuc(model, x0), "z_after_um": _z_nuc(model, x1),
-            "holding_force_before_nN": force0, "holding_force_after_nN": after.multipliers_nN[holding_name],
+            "holding_force_before_nN": force0, "holding_force_after_nN": after.multipliers_nN[holding.name],
             "largest_jump_um": _shape_change_um(x1[nucleus] - x0[nucleus], holding_change),
             "energy_released_fJ": float(released), "newton_iterations": after.total_newton_iterations}
 
@@ -293,7 +294,7 @@ def run_engulfment_path(parameters: Parameters,
     initial = solve(model.problem, parameters.solver)
     path.initial = initial
     path.newton_iterations += initial.total_newton_iterations
-    holding_name = "nucleus_mean_axial_displacement"
+    holding_name = model.problem.constraints[0].name  # every hold is built under this name
     start_state, what = initial, "the starting state (growth of the tube)"
     if initial.converged:
         holding = _holding_constraint(model, initial.x)
@@ -361,7 +362,7 @@ def run_engulfment_path(parameters: Parameters,
                 path.stop_reason = where + f"; relaxing past it did not settle either: {moved.message}"
                 break
             move = abs(d1 - d0)
-            snap = _snap(model, before, moved, holding_name, "limit point", holding)
+            snap = _snap(model, before, moved, "limit point", holding)
             # a relaxation that stays on the branch was a hard step, not a snap
             snapped = snap["largest_jump_um"] > SHAPE_JUMP_UM
             if snapped:
@@ -379,7 +380,7 @@ def run_engulfment_path(parameters: Parameters,
             if settings.on_instability == "stop":
                 path.stop_reason = reason
                 break
-            path.snaps.append(_snap(model, (x, force_here), moved, holding_name, "jump within a move", holding))
+            path.snaps.append(_snap(model, (x, force_here), moved, "jump within a move", holding))
             log.warning("%s", reason)
         if _leading_pole_inverted(model, moved.x, moving_up=push_in):
             path.stop_reason = (f"the shell's leading cap inverted between z_nuc = {z_here:.3f} and "
