@@ -27,7 +27,7 @@ def test_full_engulfment_converges_to_a_prolate_nucleus(coarse):
     # the base is clamped at its physical radii (750 nm apart); the normal there
     # tilts with the inner surface next to the clamp, by a few 1e-4
     assert q["actin_thickness_at_base_nm"] == pytest.approx(750.0, rel=1e-3)
-    assert 0 < q["max_penetration_nm"] < 5.0
+    assert 0 <= q["max_penetration_nm"] <= coarse.parameters.contact.penetration_tolerance_nm
 
 
 def test_global_equilibrium_base_reaction_balances_holding_force(coarse):
@@ -37,11 +37,30 @@ def test_global_equilibrium_base_reaction_balances_holding_force(coarse):
 
 
 def test_contact_forces_balance_on_the_nucleus(coarse):
-    # the contact's axial force on the nucleus equals minus the holding force
+    # the contact's axial force on the nucleus (both passes) equals minus the holding force
+    from nucdeform.contact import contact_force_nN
     model, x = coarse.model, coarse.solve.x
-    u_nucleus, u_actin = model.assembly.split(x)
-    _, g_nucleus = model.contact.gradient(u_actin, u_nucleus)
-    assert g_nucleus[0::2].sum() == pytest.approx(coarse.quantities["nucleus_holding_force_nN"], rel=1e-6, abs=1e-9)
+    force = contact_force_nN(model.contacts, model.assembly, x, model.nucleus)
+    assert -force[0::2].sum() == pytest.approx(coarse.quantities["nucleus_holding_force_nN"], rel=1e-6, abs=1e-9)
+
+
+def test_contact_action_equals_reaction_over_both_passes(coarse):
+    from nucdeform.contact import contact_force_nN
+    model, x = coarse.model, coarse.solve.x
+    assert len(model.contacts) == 2
+    on_nucleus = contact_force_nN(model.contacts, model.assembly, x, model.nucleus)
+    on_actin = contact_force_nN(model.contacts, model.assembly, x, model.actin)
+    scale = np.abs(on_actin).sum()
+    for component in (0, 1):  # z, r: the sums over each body's nodes cancel
+        assert abs(on_nucleus[component::2].sum() + on_actin[component::2].sum()) < 1e-9 * scale
+
+
+def test_neither_surface_penetrates_the_other_beyond_the_tolerance(coarse):
+    model, x = coarse.model, coarse.solve.x
+    tolerance_um = 1e-3 * coarse.parameters.contact.penetration_tolerance_nm
+    for contact in model.contacts:  # tube nodes into the nucleus, nucleus nodes into the tube
+        states = [x[model.assembly.slice(b)] for b in contact.bodies]
+        assert contact.penetration_um(*states) <= tolerance_um
 
 
 def test_converged_residual_history_ends_below_tolerance(coarse):
@@ -118,10 +137,12 @@ def test_full_engulfment_converges_over_the_modulus_and_poisson_range(modulus_kP
 
 
 def test_a_failed_resolve_after_a_contact_update_is_retried_relaxed(caplog):
-    # coarse mesh, E_s = 150 kPa: the plain update's re-solve fails, the relaxed one converges
+    # coarse mesh, E_s = 150 kPa, one contact pass: the plain update's re-solve fails, the
+    # relaxed one converges (with both passes the plain update goes through here)
     import logging
     with caplog.at_level(logging.INFO, logger="nucdeform.solver"):
-        result = run_full_engulfment(Parameters().with_values({**COARSE, "nucleus.youngs_modulus_kPa": 150}))
+        result = run_full_engulfment(Parameters().with_values({**COARSE, "nucleus.youngs_modulus_kPa": 150,
+                                                               "contact.passes": 1}))
     assert result.converged, result.solve.message
     assert any("relaxation 1 failed" in r.getMessage() for r in caplog.records)
     assert result.quantities["max_penetration_nm"] <= Parameters().contact.penetration_tolerance_nm

@@ -4,11 +4,13 @@ import numpy as np
 from setups import pressurised_sphere
 
 
-def test_load_past_the_pressure_maximum_fails_honestly():
-    # the thin shell's pressure has a maximum near 0.91 kPa: 1.5 kPa has no equilibrium
+def test_load_past_the_pressure_maximum_is_reported_as_an_instability():
+    # the thin shell's pressure has a maximum near 0.91 kPa (a limit point): 1.5 kPa has
+    # no equilibrium, and relaxing past the maximum the shell keeps inflating
     body, result = pressurised_sphere(2.7, 2.8, 60.0, 0.3, 1.5, "inside", size_um=0.4, wall_elements=1)
     assert not result.converged
-    assert "stopped at load factor" in result.message
+    assert result.message.startswith("instability at load factor")
+    assert result.instability["kind"] == "instability" and result.instability["largest_jump_um"] > 0.05
     assert 0.45 < result.load_factor < 0.7  # 0.91 / 1.5 = 0.61
     assert result.step_cuts > 0
     assert np.all(np.isfinite(result.x))

@@ -26,17 +26,24 @@ Definitions
   force, the axial component of the contact force on the tube summed over the
   base-side half of the nucleus (points beyond its centre), nN.
 - ``max_penetration_nm``: the largest overlap of the surfaces left by the
-  augmented-Lagrangian contact (below ``contact.penetration_tolerance_nm``).
+  augmented-Lagrangian contact (below ``contact.penetration_tolerance_nm``),
+  over both contact passes.
+- ``nucleus_cap_inversion_um``: how far a pole of the outer surface lies
+  inside the surface's axial extreme: 0 for convex caps; more than the shell's
+  thickness means a cap has buckled inwards, and c (from the extents) then
+  measures the shoulders, not the poles.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .contact import tributary_areas
-from .scenarios import EngulfmentModel
+from .contact import contact_force_nN, tributary_areas
+from .geometry import BodyMesh
+from .scenarios import EngulfmentModel, cap_inversion_um
 
-__all__ = ["analyse_full_engulfment", "ellipse_fit", "wall_thickness", "contact_profile", "shell_shape", "tube_wall", "indirect_force_nN"]
+__all__ = ["analyse_full_engulfment", "ellipse_fit", "wall_thickness", "contact_profile", "shell_shape", "tube_wall", "indirect_force_nN",
+           "contact_axial_force_nN", "max_penetration_nm"]
 
 
 def ellipse_fit(points_rz: np.ndarray) -> tuple[float, float, float]:
@@ -86,19 +93,29 @@ def wall_thickness(inner_rz: np.ndarray, outer_rz: np.ndarray) -> np.ndarray:
 def contact_profile(model: EngulfmentModel, x: np.ndarray) -> dict[str, np.ndarray]:
     """Contact pressure along the tube's inner surface: deformed z, r (um), pressure (kPa).
 
-    The penalty gives a force A_ref p per slave node; the pressure reported is
-    that force over the node's *deformed* tributary area.
+    The pressure at a tube node is the normal component of the total contact
+    force on it (every pass, :func:`nucdeform.contact.contact_force_nN`), along
+    the nucleus's outward normal at the node's closest point, over the node's
+    *deformed* tributary area. ``in_contact`` marks the nodes that carry a
+    compressive force and touch the nucleus (gap within the contact tolerance).
     """
-    contact = model.contact
-    u_nucleus, u_actin = model.assembly.split(x)
-    pressure_ref = contact.pressure_kPa(u_actin, u_nucleus)
-    edges = contact.slave_edges
+    contact, asm = model.contact, model.assembly
+    u_nucleus, u_actin = asm.split(x)
+    projection = contact.state(u_actin, u_nucleus)
+    force = BodyMesh.to_rz(contact_force_nN(model.contacts, asm, x, model.actin))[contact.slave_nodes]
+    normal_force = np.sum(force * projection.normal, axis=1)
     deformed = model.actin.deformed_points_rz(u_actin)
-    area_def = tributary_areas(deformed, edges)[contact.slave_nodes]
-    pressure = pressure_ref * contact.areas_um2 / area_def
+    area_def = tributary_areas(deformed, contact.slave_edges)[contact.slave_nodes]
+    touching = projection.gap <= 1e-3 * model.parameters.contact.penetration_tolerance_nm + contact.delta
     points = deformed[contact.slave_nodes]
-    return {"z_um": points[:, 1], "r_um": points[:, 0], "pressure_kPa": pressure,
-            "force_nN": pressure_ref * contact.areas_um2}
+    return {"z_um": points[:, 1], "r_um": points[:, 0], "pressure_kPa": normal_force / area_def,
+            "force_nN": normal_force, "in_contact": (normal_force > 0) & touching}
+
+
+def max_penetration_nm(model: EngulfmentModel, x: np.ndarray) -> float:
+    """The largest overlap of the two surfaces over every contact pass (nm)."""
+    asm = model.assembly
+    return 1e3 * max(c.penetration_um(*[x[asm.slice(b)] for b in c.bodies]) for c in model.contacts)
 
 
 def shell_shape(body, u: np.ndarray) -> dict[str, float]:
@@ -123,15 +140,17 @@ def shell_shape(body, u: np.ndarray) -> dict[str, float]:
     }
 
 
-def indirect_force_nN(contact, z_centre_um: float, u_tube: np.ndarray, *u_master: np.ndarray) -> float:
-    """The paper's indirect estimate of the polymerisation force: the axial component
-    of the contact force on the tube (the contact's slave), summed over its points
-    beyond the nucleus's centre z_centre_um (the base-side half), nN, +z."""
-    grad_tube = contact.gradient(u_tube, *u_master)[0]
-    nodes = contact.slave_nodes
-    z = contact.slave_points(u_tube)[:, 1]
-    force_z = -grad_tube[2 * nodes]  # FElupe order: 2n is u_z
-    return float(force_z[z > z_centre_um].sum())
+def indirect_force_nN(z_centre_um: float, z_um: np.ndarray, axial_force_nN: np.ndarray) -> float:
+    """The paper's indirect estimate of the polymerisation force: the axial contact
+    force on the tube's contact nodes (at deformed heights ``z_um``) summed over those
+    beyond the nucleus's centre ``z_centre_um`` (the base-side half), nN, +z."""
+    return float(np.asarray(axial_force_nN)[np.asarray(z_um) > z_centre_um].sum())
+
+
+def contact_axial_force_nN(model: EngulfmentModel, x: np.ndarray) -> np.ndarray:
+    """The axial contact force (nN, +z) on each of the tube's contact nodes, every pass."""
+    force = contact_force_nN(model.contacts, model.assembly, x, model.actin)
+    return force[2 * model.contact.slave_nodes]  # FElupe order: 2n is u_z
 
 
 def inner_mask(body, slave_nodes: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -163,11 +182,11 @@ def analyse_full_engulfment(model: EngulfmentModel, x: np.ndarray, holding_force
     u_nucleus, u_actin = asm.split(x)
     shape = shell_shape(model.nucleus, u_nucleus)
     profile = contact_profile(model, x)
-    in_contact = profile["pressure_kPa"] > 0
+    in_contact = profile["in_contact"]
     wall = tube_wall(model.actin, u_actin, inner_mask(model.actin, model.contact.slave_nodes, in_contact))
     energy_nucleus, energy_actin = asm.body_energies(x)
-    gap = model.contact.state(u_actin, u_nucleus).gap
     z_contact = profile["z_um"][in_contact]
+    penalty_energy = sum(c.energy(*[x[asm.slice(b)] for b in c.bodies]) for c in model.contacts)
     return {
         **{k: shape[k] for k in ("equatorial_semiaxis_um", "polar_semiaxis_um", "aspect_ratio",
                                  "equatorial_semiaxis_fit_um", "polar_semiaxis_fit_um", "aspect_ratio_fit")},
@@ -176,14 +195,16 @@ def analyse_full_engulfment(model: EngulfmentModel, x: np.ndarray, holding_force
         "energy_nucleus_fJ": float(energy_nucleus),
         "energy_actin_fJ": float(energy_actin),
         "energy_total_fJ": float(energy_nucleus + energy_actin),
-        "energy_contact_penalty_fJ": float(model.contact.energy(u_actin, u_nucleus)),
+        "energy_contact_penalty_fJ": float(penalty_energy),
         "nucleus_area_ratio": shape["nucleus_area_ratio"],
         "nucleus_holding_force_nN": float(holding_force_nN),
         "base_reaction_nN": wall["base_reaction_nN"],
-        "max_penetration_nm": 1e3 * float(max(0.0, -gap.min())),
+        "max_penetration_nm": max_penetration_nm(model, x),
         "max_contact_pressure_kPa": float(profile["pressure_kPa"].max()),
-        "indirect_force_nN": indirect_force_nN(model.contact, shape["nucleus_centre_z_um"], u_actin, u_nucleus),
+        "indirect_force_nN": indirect_force_nN(shape["nucleus_centre_z_um"], profile["z_um"],
+                                               contact_axial_force_nN(model, x)),
         "contact_extent_z_min_um": float(z_contact.min()),
         "contact_extent_z_max_um": float(z_contact.max()),
         "nucleus_centre_z_um": shape["nucleus_centre_z_um"],
+        "nucleus_cap_inversion_um": max(cap_inversion_um(model, x)),
     }

@@ -50,6 +50,7 @@ ROWS = [
     ("base_reaction_nN", "axial reaction at the base", "nN"),
     ("max_penetration_nm", "max penetration", "nm"),
     ("indirect_force_nN", "indirect force estimate (paper's)", "nN"),
+    ("nucleus_cap_inversion_um", "cap pushed in (0: convex caps)", "um"),
 ]
 
 SEGREGATED_ROWS = [
@@ -63,11 +64,17 @@ SEGREGATED_ROWS = [
 PAPER_SEGREGATED = {"contact_ellipsoid_equatorial_semiaxis_um": "1.72 at E_s = 50 kPa, nu_s = 0.1 (Fig S7)"}
 
 
-def _print_table(q: dict, rows, paper: dict) -> None:
-    print(f"{'quantity':38s} {'value':>12s}  unit   paper")
+def _print_table(q: dict, rows, paper: dict, error: dict | None = None) -> None:
+    """The quantities, their units and the paper's values; with ``error`` (a relative
+    discretisation error per quantity) a column of it."""
+    column = f" {'mesh error':>10s}" if error is not None else ""
+    print(f"{'quantity':38s} {'value':>12s}  unit {column}  paper")
     for key, label, unit in rows:
         if key in q:
-            print(f"{label:38s} {q[key]:12.4g}  {unit:5s}  {paper.get(key, '')}")
+            cell = ""
+            if error is not None:
+                cell = f" {100 * error[key]:9.2g}%" if key in error else f" {'':10s}"
+            print(f"{label:38s} {q[key]:12.4g}  {unit:5s}{cell}  {paper.get(key, '')}")
 
 
 def _overrides(pairs: list[str] | None) -> dict[str, str]:
@@ -111,13 +118,37 @@ def cmd_solve(args) -> int:
 
     result = run_full_engulfment(params, on_step=progress)
     print(file=sys.stderr)
+    if args.check_mesh and result.converged:
+        from .results import check_mesh
+
+        start = time.perf_counter()
+        print(f"checking the mesh: the same cell at mesh size {params.mesh.size_um / 2:g} um", file=sys.stderr)
+        check_mesh(result, on_step=progress)
+        print(file=sys.stderr)
     out = Path(args.out)
     result.save(out)
+    for snap in result.solve.snaps:
+        print(f"  {snap['message']}", file=sys.stderr)
+    if result.solve.instability is not None:
+        print(f"INSTABILITY: {result.solve.message}", file=sys.stderr)
+        print(f"(no full engulfment, so no quantities; the last converged state, growth factor "
+              f"{result.solve.load_factor:.4g}, written to {out / 'nucleus.vtu'}, {out / 'actin.vtu'} and "
+              f"{out / 'cross_section.png'}; where and how in {out / 'result.json'})", file=sys.stderr)
+        return 1
     if not result.converged:
         print(f"NOT CONVERGED: {result.solve.message}", file=sys.stderr)
         print(f"(parameters and solver history written to {out / 'result.json'}; no quantities)", file=sys.stderr)
         return 1
-    _print_table(result.quantities, ROWS, PAPER)
+    check = result.discretisation_error
+    _print_table(result.quantities, ROWS, PAPER, check.get("relative_change", {}) if args.check_mesh else None)
+    if args.check_mesh:
+        print(f"mesh error: relative change on a mesh half the size ({check['refined_mesh_size_um']:g} um, "
+              f"{check['refined_dofs']} dofs)" + ("" if check.get("refined_converged") else
+                                                  f"; the refined solve failed: {check.get('message')}"))
+    if result.quantities["nucleus_cap_inversion_um"] > params.nucleus.shell_thickness_um:
+        print(f"warning: a cap of the hollow shell has buckled inwards (by "
+              f"{result.quantities['nucleus_cap_inversion_um']:.3f} um): c from the extents measures the "
+              "shoulders, not the poles", file=sys.stderr)
     s = result.solve
     print(f"solver: {s.steps - s.augmentations} load steps ({s.step_cuts} cut), {s.augmentations} contact "
           f"augmentations, {s.total_newton_iterations} Newton iterations, {s.dofs} dofs, {s.wall_time_s:.1f} s")
@@ -130,9 +161,11 @@ def _solve_segregated(params: Parameters, out: Path) -> int:
 
     start = time.perf_counter()
     n, seg = params.nucleus, params.segregated
+    params.check_method("segregated")
+    low, high = params.segregated_semiaxis_range_um()
     print(f"segregated method: E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, mesh size "
-          f"{params.mesh.size_um:g} um; energy curve on a = {seg.equatorial_semiaxis_min_um:g}.."
-          f"{seg.equatorial_semiaxis_max_um:g} um ({seg.grid_points} points, then refined)", file=sys.stderr)
+          f"{params.mesh.size_um:g} um; energy curve on a = {low:g}.."
+          f"{high:g} um ({seg.grid_points} points, then refined)", file=sys.stderr)
 
     def progress(point):
         state = (f"c = {point.polar_semiaxis_um:.4f} um, E_tot = {point.energy_total_fJ:.3f} fJ"
@@ -382,7 +415,16 @@ def cmd_reproduce(args) -> int:
 
 def cmd_validate(args) -> int:
     params = load_parameters(args.file)
-    print(f"{args.file}: valid")
+    params.check_method()
+    used = params.settings_used(path=args.path)
+    print(f"{args.file}: valid for method = {params.method}{' with the engulfment path' if args.path else ''}")
+    print(f"  settings used: {', '.join(f'[{s}]' for s in used)}")
+    unused = [s for s in ("segregated", "path") if s not in used]
+    if unused:
+        print(f"  not used (not checked against the cell): {', '.join(f'[{s}]' for s in unused)}")
+    if params.method == "segregated":
+        low, high = params.segregated_semiaxis_range_um()
+        print(f"  segregated range of a: {low:.4g}-{high:.4g} um")
     if args.verbose:
         print(params.to_toml())
     return 0
@@ -473,6 +515,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_parameter_options(p)
     p.add_argument("--out", default="nucdeform-out", metavar="DIR",
                    help="output folder (default: nucdeform-out)")
+    p.add_argument("--check-mesh", action="store_true",
+                   help="also solve on a mesh half the size and report each quantity's relative change "
+                        "(the discretisation error; result.json: discretisation_error); coupled method")
     p.set_defaults(func=cmd_solve)
     p = sub.add_parser("contact-ellipsoid", help="the segregated method's two subproblems at one rigid "
                                                  "ellipsoid (a, c): energies, wall thickness, contact extents")
@@ -558,8 +603,10 @@ def build_parser() -> argparse.ArgumentParser:
             q.add_argument("--na", type=float, help="the objective's numerical aperture")
             q.add_argument("--z-index", type=int, help="the plane of a z-stack to measure (0-based)")
             q.set_defaults(func=cmd_measure_thickness)
-    p = sub.add_parser("validate-config", help="check a TOML configuration file")
+    p = sub.add_parser("validate-config", help="check a TOML configuration file against the method it names, and "
+                       "say which settings that method uses")
     p.add_argument("file")
+    p.add_argument("--path", action="store_true", help="also the engulfment path's settings ([path])")
     p.set_defaults(func=cmd_validate)
     p = sub.add_parser("show-config", help="print the parameters (defaults plus overrides) as TOML")
     _add_parameter_options(p)

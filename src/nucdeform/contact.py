@@ -74,6 +74,24 @@ a profiler); the IPC barrier probe of STACK.md (FElupe + ipctk), 500-1500
 iterations at 3k dofs. The answer is the same to 1e-4 whichever penalty is
 used (tested).
 
+Two passes
+----------
+One pass keeps the slave's nodes out of the master's curve, but not the
+master's nodes out of the slave's surface: a sharp fold of the master can
+pierce the slave between its nodes. That is what stopped the full
+engulfment in a narrow tube (inner radius 0.7 um, default cell): at growth
+factor 0.94 the hollow shell's equator, squeezed by 1.1 um, formed a
+ridge that slid between the tube's inner nodes and went through the wall
+(11 fJ "released" by the overlap, then an inverted tube element). So the
+full-engulfment scenario adds a second pass by default
+(``contact.passes = 2``): the nucleus's outer nodes against the C1 spline
+through the tube's inner nodes, augmented together with the first
+(:func:`joint_augmentation`), so that both overlaps end below the
+tolerance. The contact force on a body is the sum over the passes
+(:func:`contact_force_nN`). On the paper's case the second pass moves c/a by
+6e-4 (relative) and the energies by 0.02 %, below the discretisation error
+(README, mesh convergence).
+
 Action equals reaction by construction:
 Pi_c depends only on differences of positions, so its forces on the two
 bodies sum to zero.
@@ -94,7 +112,8 @@ from .loads import EdgeQuadrature
 if TYPE_CHECKING:
     from .solver import Augmentation
 
-__all__ = ["PenaltyContact", "SplineSurface", "RigidEllipse", "Projection", "tributary_areas"]
+__all__ = ["PenaltyContact", "SplineSurface", "RigidEllipse", "Projection", "tributary_areas",
+           "joint_augmentation", "contact_force_nN"]
 
 _ROT = np.array([[0.0, -1.0], [1.0, 0.0]])  # rot90 in (r, z): (a, b) -> (-b, a)
 _MIRROR = np.array([-1.0, 1.0])  # r -> -r
@@ -388,13 +407,7 @@ class PenaltyContact:
         """The solver's augmentation of this contact inside ``assembly`` (its bodies'
         displacements taken from the stacked state), with ``settings``' tolerance
         (:class:`nucdeform.parameters.ContactSettings`)."""
-        from .solver import Augmentation
-
-        states = lambda x: [x[assembly.slice(body)] for body in self.bodies]
-        return Augmentation(violation=lambda x: self.violation_um(*states(x)),
-                            update=lambda x, relaxation=1.0: self.augment(*states(x), relaxation=relaxation),
-                            tolerance_um=1e-3 * settings.penetration_tolerance_nm,
-                            max_updates=settings.max_augmentations, stiffen=self.stiffen, undo=self.undo)
+        return joint_augmentation([self], assembly, settings)
 
     def stiffen(self, factor: float = 2.0) -> None:
         """Raise the penalty eps by ``factor``; the multipliers keep the pressures they carry."""
@@ -458,3 +471,38 @@ class PenaltyContact:
         offsets = np.cumsum([0] + [b.ndof for b in self.bodies])
         blocks = range(len(self.bodies))
         return [[full[offsets[i]:offsets[i + 1], offsets[j]:offsets[j + 1]] for j in blocks] for i in blocks]
+
+
+def joint_augmentation(contacts, assembly, settings) -> Augmentation:
+    """One augmentation of several contacts inside ``assembly``: every update moves all
+    their multipliers, and the violation is the largest of theirs (so the two passes
+    of a two-pass contact both meet ``settings.penetration_tolerance_nm``)."""
+    from .solver import Augmentation
+
+    contacts = list(contacts)
+
+    def states(contact, x):
+        return [x[assembly.slice(body)] for body in contact.bodies]
+
+    def update(x, relaxation=1.0):
+        for contact in contacts:
+            contact.augment(*states(contact, x), relaxation=relaxation)
+
+    def each(method):
+        return lambda: [getattr(contact, method)() for contact in contacts]
+
+    return Augmentation(violation=lambda x: max(c.violation_um(*states(c, x)) for c in contacts),
+                        update=update, tolerance_um=1e-3 * settings.penetration_tolerance_nm,
+                        max_updates=settings.max_augmentations, stiffen=each("stiffen"), undo=each("undo"))
+
+
+def contact_force_nN(contacts, assembly, x: np.ndarray, body: ElasticBody) -> np.ndarray:
+    """The total contact force (nN) the ``contacts`` exert on ``body``'s nodes in the
+    stacked state ``x``, -dPi_c/du summed over the contacts, in FElupe's dof order
+    (2 k: z, 2 k + 1: r of node k)."""
+    force = np.zeros(body.ndof)
+    for contact in contacts:
+        if any(b is body for b in contact.bodies):
+            gradients = contact.gradient(*[x[assembly.slice(b)] for b in contact.bodies])
+            force -= gradients[[b is body for b in contact.bodies].index(True)]
+    return force

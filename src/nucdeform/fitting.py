@@ -52,8 +52,13 @@ class Observation:
     cells: int | None = None
 
     def __post_init__(self) -> None:
-        if not self.aspect_ratio > 0:
-            raise ParameterError(f"the observed aspect ratio must be > 0, got {self.aspect_ratio!r}")
+        if not self.aspect_ratio > 1:
+            # the tube squeezes the nucleus radially: c/a > 1 at every modulus (-> 1 as E_s -> inf)
+            raise ParameterError(
+                f"the observed aspect ratio c/a = {self.aspect_ratio!r} is impossible in this model: it must be > 1. "
+                "The tube squeezes the nucleus radially, so its polar semiaxis c (along the tube) exceeds its "
+                "equatorial semiaxis a at every modulus, and c/a -> 1 only as E_s -> infinity; a value below 1 "
+                "usually means the two axes were swapped")
         if self.aspect_ratio_sd < 0:
             raise ParameterError(f"the aspect ratio's standard deviation must be >= 0, got {self.aspect_ratio_sd!r}")
         if self.thickness_nm is not None:

@@ -29,7 +29,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .parameters import Actin, MeshSettings, Nucleus
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # annotations only: the meshes sit below the parameters
+    from .parameters import Actin, MeshSettings, Nucleus
 
 __all__ = ["BodyMesh", "Boundary", "shell_mesh", "tube_mesh", "graded_coordinates"]
 

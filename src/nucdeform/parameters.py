@@ -26,6 +26,8 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Mapping
 
+from .geometry import graded_coordinates
+
 __all__ = [
     "ParameterError",
     "ParameterTypeError",
@@ -197,16 +199,26 @@ class MeshSettings:
     refining means lowering it. The tube is graded: ``size_um`` holds within
     the middle where the nucleus sits, elements grow by ``actin_grading`` per
     element towards the ends.
+
+    Guards (checked with the cell, before any meshing, by
+    :meth:`Parameters.check_mesh`): ``size_um`` may not exceed
+    ``MAX_SIZE_FRACTION`` of the smallest length of the cell (the shell's
+    outer radius, the tube's inner radius, its wall), where the mesh stops
+    resolving the geometry; and a mesh whose estimated size exceeds
+    ``max_dofs`` degrees of freedom is refused with its estimated memory and
+    time (raise ``max_dofs`` to run it anyway).
     """
 
     size_um: float = 0.3
     nucleus_wall_elements: int = 2
     actin_wall_elements: int = 4
     actin_grading: float = 1.15
+    max_dofs: int = 200_000
 
     def __post_init__(self) -> None:
         p = "mesh."
         _set(self, "size_um", _positive(p + "size_um", self.size_um))
+        _set(self, "max_dofs", _count(p + "max_dofs", self.max_dofs, 1))
         for name in ("nucleus_wall_elements", "actin_wall_elements"):
             _set(self, name, _count(p + name, getattr(self, name), 1))
         grading = _number(p + "actin_grading", self.actin_grading)
@@ -220,14 +232,23 @@ class SolverSettings:
     Convergence: the norm of the free residual (nN) below
     ``residual_tolerance`` times the norm of the bodies' internal forces, plus
     ``absolute_tolerance_nN``.
+
+    Where the steps are cut below ``min_step_fraction`` (no nearby
+    equilibrium: a limit point), the load moves on by ``relaxation_step`` and
+    Newton's method relaxes the state for up to ``relaxation_iterations``
+    iterations (0: stop there): a state that settles is a snap, recorded and
+    passed; one that loses stability and does not settle is reported as an
+    instability, with where it happened (:func:`nucdeform.solver.relax_past_limit`).
     """
 
     residual_tolerance: float = 1e-8
     absolute_tolerance_nN: float = 1e-9
     max_newton_iterations: int = 40
     initial_steps: int = 8
-    min_step_fraction: float = 1e-4
+    min_step_fraction: float = 5e-3
     max_step_fraction: float = 0.25
+    relaxation_iterations: int = 300
+    relaxation_step: float = 1e-3
 
     def __post_init__(self) -> None:
         p = "solver."
@@ -235,6 +256,9 @@ class SolverSettings:
             _set(self, name, _positive(p + name, getattr(self, name)))
         for name in ("max_newton_iterations", "initial_steps"):
             _set(self, name, _count(p + name, getattr(self, name), 1))
+        _set(self, "relaxation_iterations", _count(p + "relaxation_iterations", self.relaxation_iterations, 0))
+        step = _positive(p + "relaxation_step", self.relaxation_step)
+        _set(self, "relaxation_step", _in_range(p + "relaxation_step", step, 0.0, 0.1))
         for name in ("min_step_fraction", "max_step_fraction"):
             value = _positive(p + name, getattr(self, name))
             _set(self, name, _in_range(p + name, value, 0.0, 1.0))
@@ -260,6 +284,10 @@ class ContactSettings:
     ``growth_clearance_um``: the radial gap between the nucleus and the tube's
     inner surface in the stress-free state the tube is meshed in, before its
     growth to the true radius (the "shrink-fit" path).
+    ``passes``: 2 (default) keeps the tube's inner nodes out of the nucleus
+    and the nucleus's outer nodes out of the tube; 1 only the first (a fold
+    of the shell can then pierce the tube between its nodes, see
+    :mod:`nucdeform.contact`). The engulfment path uses one pass.
     """
 
     penalty_kPa_per_um: float = 100.0
@@ -267,9 +295,14 @@ class ContactSettings:
     max_augmentations: int = 30
     smoothing_um: float = 1.0e-5
     growth_clearance_um: float = 0.05
+    passes: int = 2
 
     def __post_init__(self) -> None:
         p = "contact."
+        passes = _count(p + "passes", self.passes, 1)
+        if passes > 2:
+            raise ParameterError(f"contact.passes = {passes!r} is not allowed: it must be 1 or 2")
+        _set(self, "passes", passes)
         for name in ("penalty_kPa_per_um", "penetration_tolerance_nm", "smoothing_um", "growth_clearance_um"):
             _set(self, name, _positive(p + name, getattr(self, name)))
         _set(self, "max_augmentations", _count(p + "max_augmentations", self.max_augmentations, 0))
@@ -292,10 +325,17 @@ class SegregatedSettings:
     ``"contact_force"`` (the total normal forces the two bodies exert on the
     ellipsoid are equal). ``tip_clearance_um``: the ellipsoid's tips stay
     this far inside the tube's ends (c <= L/2 - clearance).
+
+    The range of a defaults (``None``) to one derived from the geometry,
+    strictly between the tube's inner radius R_i and the nucleus's outer
+    radius R_n: R_i + (R_n - R_i)/9 to R_n - (R_n - R_i)/9, the paper's
+    1.2-2.6 um for its cell (:meth:`Parameters.segregated_semiaxis_range_um`).
+    These settings are checked against the cell only when the segregated
+    method runs (:meth:`Parameters.check_method`).
     """
 
-    equatorial_semiaxis_min_um: float = 1.2
-    equatorial_semiaxis_max_um: float = 2.6
+    equatorial_semiaxis_min_um: float | None = None
+    equatorial_semiaxis_max_um: float | None = None
     grid_points: int = 8
     equatorial_semiaxis_tolerance_um: float = 5e-3
     polar_semiaxis_tolerance_um: float = 2e-3
@@ -304,10 +344,13 @@ class SegregatedSettings:
 
     def __post_init__(self) -> None:
         p = "segregated."
-        for name in ("equatorial_semiaxis_min_um", "equatorial_semiaxis_max_um",
-                     "equatorial_semiaxis_tolerance_um", "polar_semiaxis_tolerance_um", "tip_clearance_um"):
+        for name in ("equatorial_semiaxis_tolerance_um", "polar_semiaxis_tolerance_um", "tip_clearance_um"):
             _set(self, name, _positive(p + name, getattr(self, name)))
-        if not self.equatorial_semiaxis_min_um < self.equatorial_semiaxis_max_um:
+        for name in ("equatorial_semiaxis_min_um", "equatorial_semiaxis_max_um"):
+            if getattr(self, name) is not None:
+                _set(self, name, _positive(p + name, getattr(self, name)))
+        if None not in (self.equatorial_semiaxis_min_um, self.equatorial_semiaxis_max_um) \
+                and not self.equatorial_semiaxis_min_um < self.equatorial_semiaxis_max_um:
             raise ParameterError(
                 f"segregated.equatorial_semiaxis_min_um = {self.equatorial_semiaxis_min_um!r} must be smaller "
                 f"than segregated.equatorial_semiaxis_max_um = {self.equatorial_semiaxis_max_um!r}"
@@ -375,6 +418,35 @@ class PathSettings:
         _set(self, "filament_force_pN", _positive("path.filament_force_pN", self.filament_force_pN))
 
 
+# --------------------------------------------------------------------------- mesh guards
+# The largest element size, as a fraction of the cell's smallest length
+# min(R_n, R_i, wall): measured by benchmarks/mesh_limit.py across the box of
+# plausible cells (README, "Any cell"); beyond it c/a or the wall thickness
+# moves by more than 1 % against a mesh four times finer.
+MAX_SIZE_FRACTION = 1.0
+# Measured on this package's solver (benchmarks/mesh_limit.py): wall time
+# and peak memory of a full-engulfment solve grow about linearly with the
+# dofs (the meshes are thin strips: banded factorisations).
+SECONDS_PER_DOF = 3e-3
+MEBIBYTES_PER_DOF = 0.1
+
+
+def estimated_dofs(nucleus: Nucleus, actin: Actin, mesh: MeshSettings) -> int:
+    """Degrees of freedom of the full-engulfment meshes (nucleus and tube), from the
+    same element counts as :mod:`nucdeform.geometry`, without meshing."""
+    n_arc = max(8, math.ceil(math.pi * nucleus.outer_radius_um / mesh.size_um))
+    shell_nodes = (2 * mesh.nucleus_wall_elements + 1) * (2 * n_arc + 1)
+    middle, half = 0.5 * actin.length_um, 1.6 * nucleus.outer_radius_um
+    zone = min(actin.length_um, 2 * half)
+    n_fine = max(1, math.ceil(zone / mesh.size_um - 1e-9))
+    wall_nodes = 2 * mesh.actin_wall_elements + 1
+    if 2 * wall_nodes * (2 * n_fine + 1) > 10**9:
+        # absurdly fine: the fine zone alone says enough (its coordinates are not built)
+        return 2 * (shell_nodes + wall_nodes * (2 * n_fine + 1))
+    edges = graded_coordinates(0.0, actin.length_um, middle - half, middle + half, mesh.size_um, mesh.actin_grading)
+    return 2 * (shell_nodes + wall_nodes * (2 * (len(edges) - 1) + 1))
+
+
 # --------------------------------------------------------------------------- all
 _SECTIONS = ("nucleus", "actin", "mesh", "contact", "solver", "segregated", "path")
 _TOP_LEVEL = ("method",)
@@ -414,18 +486,76 @@ class Parameters:
                 f"nucleus.outer_radius_um = {self.nucleus.outer_radius_um!r}: otherwise the tube "
                 "does not touch the nucleus and there is nothing to compute"
             )
+        self.check_mesh()
+
+    # ------------------------------------------------------------ mesh guards
+    def smallest_length_um(self) -> tuple[float, str]:
+        """The cell's smallest length that the mesh must resolve, and its name."""
+        lengths = {"nucleus.outer_radius_um": self.nucleus.outer_radius_um,
+                   "actin.inner_radius_um": self.actin.inner_radius_um,
+                   "actin.thickness_um": self.actin.thickness_um}
+        name = min(lengths, key=lengths.get)
+        return lengths[name], name
+
+    def check_mesh(self) -> None:
+        """Refuse a mesh too coarse to resolve the cell, or too large for the machine."""
+        length, name = self.smallest_length_um()
+        largest = MAX_SIZE_FRACTION * length
+        if self.mesh.size_um > largest:
+            raise ParameterError(
+                f"mesh.size_um = {self.mesh.size_um!r} is too coarse for this cell: it must be <= {largest:.3g} um "
+                f"({MAX_SIZE_FRACTION:g} x its smallest length, {name} = {length!r} um), where the mesh "
+                "still resolves the geometry"
+            )
+        dofs = estimated_dofs(self.nucleus, self.actin, self.mesh)
+        if dofs > self.mesh.max_dofs:
+            raise ParameterError(
+                f"mesh.size_um = {self.mesh.size_um!r} gives an estimated {dofs:,} degrees of freedom, more than "
+                f"mesh.max_dofs = {self.mesh.max_dofs:,}: about {MEBIBYTES_PER_DOF * dofs / 1024:.1f} GiB of memory "
+                f"and {SECONDS_PER_DOF * dofs / 60:.0f} min for one solve on this machine. Check the value "
+                "(0.1-0.3 um resolves the paper's cell), or raise mesh.max_dofs to run it anyway"
+            )
+
+    # ------------------------------------------------------------ per method
+    def segregated_semiaxis_range_um(self) -> tuple[float, float]:
+        """The segregated method's range of a (um): the settings, or where they are
+        ``None`` R_i + (R_n - R_i)/9 and R_n - (R_n - R_i)/9."""
+        inner, outer = self.actin.inner_radius_um, self.nucleus.outer_radius_um
+        margin = (outer - inner) / 9.0
         seg = self.segregated
-        if 0.5 * self.actin.length_um - seg.tip_clearance_um <= seg.equatorial_semiaxis_max_um:
+        low = inner + margin if seg.equatorial_semiaxis_min_um is None else seg.equatorial_semiaxis_min_um
+        high = outer - margin if seg.equatorial_semiaxis_max_um is None else seg.equatorial_semiaxis_max_um
+        return low, high
+
+    def settings_used(self, method: str | None = None, path: bool = False) -> tuple[str, ...]:
+        """The sections a run of ``method`` (default: this one's) reads; ``path``: an engulfment path too."""
+        method = self.method if method is None else method
+        used = ("nucleus", "actin", "mesh", "contact", "solver")
+        return used + (("segregated",) if method == "segregated" else ()) + (("path",) if path else ())
+
+    def check_method(self, method: str | None = None) -> None:
+        """Check the settings only ``method`` (default: this one's) uses against the cell:
+        raises :class:`ParameterError` naming the setting. The coupled method has none
+        beyond those checked at construction."""
+        method = self.method if method is None else method
+        if method != "segregated":
+            return
+        seg = self.segregated
+        low, high = self.segregated_semiaxis_range_um()
+        if not low < high:
+            raise ParameterError(
+                f"segregated.equatorial_semiaxis_min_um = {low!r} must be smaller than "
+                f"segregated.equatorial_semiaxis_max_um = {high!r}"
+            )
+        if 0.5 * self.actin.length_um - seg.tip_clearance_um <= high:
             raise ParameterError(
                 f"segregated.tip_clearance_um = {seg.tip_clearance_um!r} leaves no room for a prolate contact "
-                f"ellipsoid: L/2 - clearance must exceed segregated.equatorial_semiaxis_max_um = "
-                f"{seg.equatorial_semiaxis_max_um!r} um"
+                f"ellipsoid: L/2 - clearance must exceed segregated.equatorial_semiaxis_max_um = {high!r} um"
             )
-        if not (self.actin.inner_radius_um < seg.equatorial_semiaxis_min_um
-                and seg.equatorial_semiaxis_max_um < self.nucleus.outer_radius_um):
+        if not (self.actin.inner_radius_um < low and high < self.nucleus.outer_radius_um):
             raise ParameterError(
-                f"the segregated method's range of a, [{seg.equatorial_semiaxis_min_um!r}, "
-                f"{seg.equatorial_semiaxis_max_um!r}] um, must lie between actin.inner_radius_um = "
+                f"the segregated method's range of a, [{low!r}, {high!r}] um (segregated.equatorial_semiaxis_min_um, "
+                f"segregated.equatorial_semiaxis_max_um), must lie strictly between actin.inner_radius_um = "
                 f"{self.actin.inner_radius_um!r} and nucleus.outer_radius_um = {self.nucleus.outer_radius_um!r}"
             )
 
@@ -483,7 +613,8 @@ class Parameters:
         for section in _SECTIONS:
             lines.append("")
             lines.append(f"[{section}]")
-            lines += [f"{k} = {_toml_value(v)}" for k, v in data[section].items()]
+            # a None setting (derived from the cell) is left out: absent means derived
+            lines += [f"{k} = {_toml_value(v)}" for k, v in data[section].items() if v is not None]
         return "\n".join(lines) + "\n"
 
     def save_toml(self, path: str | Path) -> Path:
@@ -521,7 +652,9 @@ def _parse_like(name: str, value: Any, current: Any) -> Any:
     if not isinstance(value, str):
         return value
     text = value.strip()
-    if isinstance(current, (int, float)):
+    if current is None or isinstance(current, (int, float)) and not isinstance(current, bool):
+        if current is None and text.lower() in ("none", "auto", ""):
+            return None
         try:
             number = float(text)
         except ValueError:

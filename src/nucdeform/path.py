@@ -118,7 +118,7 @@ import numpy as np
 from .analysis import analyse_full_engulfment, contact_profile
 from .contact import tributary_areas
 from .parameters import Parameters
-from .scenarios import EngulfmentModel, build_full_engulfment, grown_problem
+from .scenarios import EngulfmentModel, build_full_engulfment, cap_inversion_um, grown_problem
 from .solver import LinearConstraint, SolveResult, solve
 
 __all__ = ["PathPoint", "EngulfmentPath", "run_engulfment_path", "filaments", "save_path", "move_nucleus", "SHAPE_JUMP_UM", "ENERGY_IMBALANCE"]
@@ -225,7 +225,7 @@ def _holding_constraint(model: EngulfmentModel, x: np.ndarray) -> LinearConstrai
 def _point(model: EngulfmentModel, x: np.ndarray, holding: float, iterations: int) -> PathPoint | None:
     """Quantities at a converged position; None when the nucleus touches the tube nowhere."""
     profile = contact_profile(model, x)
-    if not np.any(profile["pressure_kPa"] > 0):
+    if not np.any(profile["in_contact"]):
         return None
     q = analyse_full_engulfment(model, x, holding)  # with this state's contact multipliers
     return PathPoint(_z_nuc(model, x), -q["base_reaction_nN"], holding, q, profile, iterations, x.copy())
@@ -259,15 +259,8 @@ def _snap(model: EngulfmentModel, before: tuple[np.ndarray, float], after: Solve
 
 
 def _leading_pole_inverted(model: EngulfmentModel, x: np.ndarray, moving_up: bool) -> bool:
-    u_nucleus = x[model.assembly.slice(model.nucleus)]
-    outer = model.nucleus.deformed_points_rz(u_nucleus)[model.nucleus.mesh.boundary_nodes("outer")]
-    z = outer[:, 1]
-    # the outer chain runs from the +z pole (first node) to the -z pole (last)
-    pole, extreme = (z[0], z.max()) if moving_up else (z[-1], z.min())
-    # a squeezed cap flattens and may dimple by a few nm; an inverted one is pushed
-    # in by more than the shell's thickness
-    tolerance = model.parameters.nucleus.shell_thickness_um
-    return (extreme - pole > tolerance) if moving_up else (pole - extreme > tolerance)
+    top, bottom = cap_inversion_um(model, x)
+    return (top if moving_up else bottom) > model.parameters.nucleus.shell_thickness_um
 
 
 def move_nucleus(model: EngulfmentModel, holding: LinearConstraint, x: np.ndarray, d0: float, d1: float,
@@ -320,7 +313,9 @@ def run_engulfment_path(parameters: Parameters,
     energy_here = sum(model.assembly.body_energies(x))
     # a move is one step; Newton gets room (contact sliding over the tube's edge takes 20-80
     # iterations, and a cut wastes those already made); an instability is left to the jump
+    # (the path's own, which knows the hold's work: not the growth path's relaxation)
     step_settings = dataclasses.replace(parameters.solver, initial_steps=1, max_step_fraction=1.0,
+                                        relaxation_iterations=0,
                                         min_step_fraction=max(parameters.solver.min_step_fraction, 1 / 32),
                                         max_newton_iterations=max(parameters.solver.max_newton_iterations,
                                                                   PATH_NEWTON_ITERATIONS))

@@ -43,6 +43,7 @@ class FullEngulfmentResult:
     model: EngulfmentModel
     quantities: dict[str, float] = field(default_factory=dict)
     profile: dict[str, np.ndarray] = field(default_factory=dict)
+    discretisation_error: dict[str, Any] = field(default_factory=dict)
 
     @property
     def converged(self) -> bool:
@@ -56,8 +57,14 @@ class FullEngulfmentResult:
             "parameters": self.parameters.to_dict(),
             "versions": versions(),
             "solver": self.solve.summary(),
+            "instability": self.solve.instability,
+            "state_written": ("converged full engulfment" if self.converged else
+                              f"last converged state before the instability, growth factor "
+                              f"{self.solve.load_factor:.6g}" if self.solve.instability else None),
             "quantities": self.quantities if self.converged else {},
-            "contact_profile": {k: np.round(v, 9).tolist() for k, v in self.profile.items()}
+            **({"discretisation_error": self.discretisation_error} if self.discretisation_error else {}),
+            "contact_profile": {k: v.tolist() if v.dtype == bool else np.round(v, 9).tolist()
+                                for k, v in self.profile.items()}
             if self.converged else {},
         }
 
@@ -67,12 +74,16 @@ class FullEngulfmentResult:
         directory.mkdir(parents=True, exist_ok=True)
         (directory / "result.json").write_text(json.dumps(self.to_dict(), indent=2) + "\n")
         (directory / "parameters.toml").write_text(self.parameters.to_toml())
-        if self.converged and fields:
+        # an instability keeps the last converged state before it: written, and labelled so
+        state_written = self.converged or self.solve.instability is not None
+        if state_written and fields:
             self.write_fields(directory)
-        if self.converged and figure:
+        if state_written and figure:
             from .figures import cross_section_figure
 
-            cross_section_figure(self.body_states(), directory / "cross_section.png", title=_title(self))
+            title = _title(self) if self.converged else (
+                f"instability: last converged state, growth factor {self.solve.load_factor:.4g} (not engulfed)")
+            cross_section_figure(self.body_states(), directory / "cross_section.png", title=title)
         return directory
 
     def body_states(self) -> list[tuple]:
@@ -113,6 +124,50 @@ def _title(result) -> str:
     return (f"{result.parameters.method}, E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}: "
             f"a = {q['equatorial_semiaxis_um']:.2f} um, c = {q['polar_semiaxis_um']:.2f} um, "
             f"c/a = {q['aspect_ratio']:.2f}")
+
+
+# quantities whose value is a force balance (~0) or a tolerance, not a discretised field:
+# a relative change of them says nothing about the mesh
+_NOT_DISCRETISED = ("nucleus_holding_force_nN", "base_reaction_nN", "max_penetration_nm",
+                    "energy_contact_penalty_fJ")
+
+
+def refined_parameters(parameters: Parameters) -> Parameters:
+    """The same cell on a mesh half the size: half the element length, twice the
+    elements through each wall."""
+    m = parameters.mesh
+    return parameters.with_values({"mesh.size_um": 0.5 * m.size_um,
+                                   "mesh.nucleus_wall_elements": 2 * m.nucleus_wall_elements,
+                                   "mesh.actin_wall_elements": 2 * m.actin_wall_elements})
+
+
+def discretisation_error(coarse: dict[str, float], fine: dict[str, float]) -> dict[str, float]:
+    """A-posteriori discretisation error of each quantity: |q_fine - q| / |q_fine|,
+    the relative change when the mesh is halved (quantities that are balances or
+    tolerances left out)."""
+    out = {}
+    for key, value in coarse.items():
+        if key in _NOT_DISCRETISED or key not in fine:
+            continue
+        reference = fine[key]
+        if np.isfinite(value) and np.isfinite(reference) and reference != 0:
+            out[key] = float(abs(reference - value) / abs(reference))
+    return out
+
+
+def check_mesh(result: "FullEngulfmentResult", on_step=None) -> "FullEngulfmentResult":
+    """Solve ``result``'s cell again on a mesh half the size and store each quantity's
+    relative change in ``result.discretisation_error`` (with the refined mesh's size,
+    its dofs and, where the refined solve fails, why). Returns the refined result."""
+    refined = run_full_engulfment(refined_parameters(result.parameters), on_step=on_step)
+    info: dict[str, Any] = {"refined_mesh_size_um": refined.parameters.mesh.size_um,
+                            "refined_dofs": refined.solve.dofs, "refined_converged": refined.converged}
+    if result.converged and refined.converged:
+        info["relative_change"] = discretisation_error(result.quantities, refined.quantities)
+    else:
+        info["message"] = refined.solve.message
+    result.discretisation_error = info
+    return refined
 
 
 def run_full_engulfment(parameters: Parameters, on_step=None) -> FullEngulfmentResult:
@@ -237,7 +292,8 @@ def segregated_quantities(model, equilibrium) -> dict[str, float]:
         "nucleus_holding_force_nN": -scale * float(model.nucleus.contact.gradient(n.x)[0][0::2].sum()),
         "base_reaction_nN": wall["base_reaction_nN"],
         "max_penetration_nm": max(n.max_penetration_nm, t.max_penetration_nm),
-        "indirect_force_nN": indirect_force_nN(model.actin.contact, model.centre_z_um, t.x),
+        "indirect_force_nN": indirect_force_nN(model.centre_z_um, model.actin.contact.slave_points(t.x)[:, 1],
+                                               -model.actin.contact.gradient(t.x)[0][2 * model.actin.contact.slave_nodes]),
         "max_contact_pressure_nucleus_kPa": float(pressure_n.max()),
         "max_contact_pressure_actin_kPa": float(model.actin.contact.pressure_kPa(t.x).max()),
         "contact_extent_nucleus_z_min_um": n.contact_z_min_um,

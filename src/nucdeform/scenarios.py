@@ -21,8 +21,8 @@ Boundary conditions (physical configuration):
   reaction, spread over the nucleus as a uniform body force);
 - tube: base (z = L, on the bead) clamped at its physical radius at every
   step, u_z = 0 and r = rho_s(R); free edge and outer surface free;
-- contact between the nucleus's outer and the tube's inner surface
-  (:mod:`nucdeform.contact`).
+- contact between the nucleus's outer and the tube's inner surface, in two
+  passes (:mod:`nucdeform.contact`).
 """
 
 from __future__ import annotations
@@ -34,13 +34,14 @@ from typing import Callable
 import numpy as np
 
 from .bodies import ElasticBody
-from .contact import PenaltyContact, SplineSurface
+from .contact import PenaltyContact, SplineSurface, joint_augmentation
 from .geometry import shell_mesh, tube_mesh
 from .materials import NeoHookean
 from .parameters import Parameters
 from .solver import Assembly, LinearConstraint, Problem, SolveResult, solve
 
 __all__ = ["EngulfmentModel", "build_full_engulfment", "solve_full_engulfment", "volume_mean_axial_displacement",
+           "cap_inversion_um", "cap_inverted",
            "continue_full_engulfment", "grown_problem"]
 
 log = logging.getLogger(__name__)
@@ -57,6 +58,11 @@ class EngulfmentModel:
     problem: Problem
     centre_z_um: float
     growth_shift_um: float
+    contacts: tuple[PenaltyContact, ...] = ()  # every pass; ``contact`` is the first
+
+    def __post_init__(self) -> None:
+        if not self.contacts:
+            self.contacts = (self.contact,)
 
     @property
     def assembly(self) -> Assembly:
@@ -115,7 +121,13 @@ def build_full_engulfment(parameters: Parameters, supports: tuple[str, ...] = ("
     # nodes, convex as seen from the tube, so that the closest point is unique
     contact = PenaltyContact(actin, contact_boundary, SplineSurface(nucleus, "outer"),
                              parameters.contact.penalty_kPa_per_um, parameters.contact.smoothing_um)
-    assembly = Assembly([nucleus, actin], [contact])
+    contacts = [contact]
+    if parameters.contact.passes == 2 and contact_boundary == "inner":
+        # the second pass: the nucleus's outer nodes kept out of the tube (rot90 of the
+        # inner chain, which runs along +z, points into the lumen)
+        contacts.append(PenaltyContact(nucleus, "outer", SplineSurface(actin, "inner"),
+                                       parameters.contact.penalty_kPa_per_um, parameters.contact.smoothing_um))
+    assembly = Assembly([nucleus, actin], contacts)
     offset = assembly.offsets[1]
 
     axis = nucleus_mesh.boundary_nodes("axis")
@@ -133,9 +145,25 @@ def build_full_engulfment(parameters: Parameters, supports: tuple[str, ...] = ("
         actin.set_growth(_tube_growth(actin, shift, t))
 
     holding = volume_mean_axial_displacement(nucleus)
-    augmentation = contact.augmentation(assembly, parameters.contact)
+    augmentation = joint_augmentation(contacts, assembly, parameters.contact)
     problem = Problem(assembly, fixed, prescribed, set_load, [holding], augmentation)
-    return EngulfmentModel(parameters, nucleus, actin, contact, problem, centre, shift)
+    return EngulfmentModel(parameters, nucleus, actin, contact, problem, centre, shift, tuple(contacts))
+
+
+def cap_inversion_um(model: EngulfmentModel, x: np.ndarray) -> tuple[float, float]:
+    """How far each pole of the nucleus's outer surface (+z, then -z) lies inside the
+    surface's axial extreme (um): 0 for a convex or flattened cap, about the dimple's
+    depth for a cap pushed in."""
+    u_nucleus = x[model.assembly.slice(model.nucleus)]
+    z = model.nucleus.deformed_points_rz(u_nucleus)[model.nucleus.mesh.boundary_nodes("outer"), 1]
+    # the outer chain runs from the +z pole (first node) to the -z pole (last)
+    return float(z.max() - z[0]), float(z[-1] - z.min())
+
+
+def cap_inverted(model: EngulfmentModel, x: np.ndarray) -> bool:
+    """A cap pushed in by more than the shell's thickness (a squeezed cap flattens and
+    may dimple by a few nm; an inverted, buckled one lies deeper)."""
+    return max(cap_inversion_um(model, x)) > model.parameters.nucleus.shell_thickness_um
 
 
 def solve_full_engulfment(parameters: Parameters,
@@ -144,10 +172,32 @@ def solve_full_engulfment(parameters: Parameters,
     """Follow the growth path to the fully engulfed equilibrium.
 
     Returns the model and the solver's result; check ``result.converged``
-    (the analysis refuses a state that did not converge).
+    (the analysis refuses a state that did not converge). Where the path stops
+    after the hollow shell's cap has buckled inwards (:func:`cap_inverted`),
+    the stop is reported as that instability (``result.instability``), with
+    the load factor of the last converged state.
     """
     model = build_full_engulfment(parameters)
-    result = solve(model.problem, parameters.solver, on_step=on_step)
+    inverted_at: list[float] = []
+
+    def step(t: float, x: np.ndarray) -> None:
+        if not inverted_at and cap_inverted(model, x):
+            inverted_at.append(t)
+        if on_step is not None:
+            on_step(t, x)
+
+    result = solve(model.problem, parameters.solver, on_step=step)
+    if not result.converged and result.instability is None and inverted_at:
+        depth = max(cap_inversion_um(model, result.x))
+        message = (f"instability: the hollow shell's cap buckled inwards during the growth (inverted by "
+                   f"{depth:.3f} um at load factor {result.load_factor:.6g}, more than the shell's thickness "
+                   f"{parameters.nucleus.shell_thickness_um:.3g} um, first at load factor {inverted_at[0]:.6g}); "
+                   f"past load factor {result.load_factor:.6g} no equilibrium was found ({result.message}). "
+                   "The last converged state is kept")
+        result.instability = {"kind": "instability", "cause": "cap_inversion", "message": message,
+                              "load_factor_before": result.load_factor, "first_inverted_load_factor": inverted_at[0],
+                              "cap_inversion_um": depth, "body": "nucleus"}
+        result.message = message
     if not result.converged:
         log.warning("full engulfment did not converge: %s", result.message)
     return model, result

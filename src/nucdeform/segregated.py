@@ -220,7 +220,10 @@ class EllipsoidSubproblem:
         key = (round(float(a), 10), round(float(c), 10))
         if key in self.cache:
             return self.cache[key]
-        settings = self.parameters.solver
+        # a rigid scaffold's subproblem has no snap to pass: a failure is a missing point of the curve
+        # (and its steps may be cut to 1e-4, as the method was validated with)
+        settings = dataclasses.replace(self.parameters.solver, relaxation_iterations=0,
+                                       min_step_fraction=min(1e-4, self.parameters.solver.min_step_fraction))
         if self.x is None:
             start = self.start(a, c) if callable(self.start) else self.start
             x0 = np.zeros(self.assembly.ndof)
@@ -345,6 +348,7 @@ class SegregatedModel:
     """
 
     def __init__(self, parameters: Parameters):
+        parameters.check_method("segregated")  # before any meshing
         self.parameters = parameters
         self.centre_z_um = 0.5 * parameters.actin.length_um
         self.nucleus = _nucleus_subproblem(parameters, self.centre_z_um)
@@ -435,7 +439,7 @@ class SegregatedModel:
         solves0 = self.subproblem_solves
         E = self.reference_modulus_kPa if youngs_modulus_kPa is None else float(youngs_modulus_kPa)
         seg = self.parameters.segregated
-        grid = np.linspace(seg.equatorial_semiaxis_min_um, seg.equatorial_semiaxis_max_um, seg.grid_points)
+        grid = np.linspace(*self.parameters.segregated_semiaxis_range_um(), seg.grid_points)
         curve = self.energy_curve(grid, E, on_point)
 
         def finish(converged, message, point=None):

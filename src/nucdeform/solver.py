@@ -221,6 +221,9 @@ class SolveResult:
     dofs: int = 0
     multipliers_nN: dict[str, float] = field(default_factory=dict)
     violation_history_um: list[float] = field(default_factory=list)
+    snaps: list[dict] = field(default_factory=list)
+    instability: dict | None = None
+    failed_newton_iterations: int = 0  # spent in steps that were cut, and in relaxations that failed
 
     @property
     def augmentations(self) -> int:
@@ -242,15 +245,29 @@ class SolveResult:
             "step_cuts": self.step_cuts,
             "newton_iterations": self.total_newton_iterations,
             "newton_iterations_per_step": list(self.newton_iterations),
+            "failed_newton_iterations": self.failed_newton_iterations,
             "augmentations": self.augmentations,
             "contact_violation_history_nm": [1e3 * p for p in self.violation_history_um],
             "wall_time_s": round(self.wall_time_s, 3),
             "dofs": self.dofs,
+            "snaps": self.snaps,
+            "instability": self.instability,
         }
 
 
 class StepFailure(Exception):
-    """A load step that did not converge (the step is cut and retried)."""
+    """A load step that did not converge (the step is cut and retried).
+
+    ``x`` is Newton's last iterate, ``indefinite_iterations`` how many of its
+    iterations met a tangent that is not positive definite along the Newton
+    direction (the state was losing stability)."""
+
+    def __init__(self, message: str, x: np.ndarray | None = None, indefinite_iterations: int = 0,
+                 iterations: int = 0):
+        super().__init__(message)
+        self.x = x
+        self.indefinite_iterations = indefinite_iterations
+        self.iterations = iterations
 
 
 @dataclass
@@ -259,6 +276,7 @@ class _Newton:
     iterations: int
     residuals: list[float]
     multipliers: np.ndarray
+    indefinite_iterations: int = 0
 
 
 def _solve_saddle(K_ff: sp.spmatrix, rhs: np.ndarray, C: sp.spmatrix | None, c_rhs: np.ndarray | None):
@@ -293,18 +311,22 @@ def _descent_direction(K, g_free, C, t, iteration):
         if slope < 0 and (mu > 0 or float(dx @ (K @ dx)) > 0):
             if mu > 0:
                 log.debug("t = %.6g, iteration %d: tangent shifted by mu = %.0e", t, iteration, mu)
-            return dx, slope
+            return dx, slope, mu > 0
     raise StepFailure(f"t = {t:.6g}, iteration {iteration}: no descent direction found")
 
 
-def newton(problem: Problem, x: np.ndarray, settings: SolverSettings, t: float) -> _Newton:
-    """Newton iterations with line search at fixed load factor; raises StepFailure."""
+def newton(problem: Problem, x: np.ndarray, settings: SolverSettings, t: float,
+           max_iterations: int | None = None) -> _Newton:
+    """Newton iterations with line search at fixed load factor; raises StepFailure
+    (carrying the last iterate). ``max_iterations``: default solver.max_newton_iterations."""
     asm, free = problem.assembly, problem.free_dofs
     C = problem.constraint_matrix() if problem.constraints else None
     residuals: list[float] = []
     energy = asm.energy(x)
     multipliers = np.zeros(len(problem.constraints))
-    for iteration in range(settings.max_newton_iterations + 1):
+    indefinite = 0
+    max_iterations = settings.max_newton_iterations if max_iterations is None else max_iterations
+    for iteration in range(max_iterations + 1):
         g, internal = asm.gradient_and_internal_force(x)
         g_free = g[free]
         if C is not None:
@@ -315,11 +337,15 @@ def newton(problem: Problem, x: np.ndarray, settings: SolverSettings, t: float) 
         residuals.append(norm)
         scale = float(np.linalg.norm(internal))
         if norm <= settings.residual_tolerance * scale + settings.absolute_tolerance_nN:
-            return _Newton(x, iteration, residuals, multipliers)
-        if iteration == settings.max_newton_iterations:
+            return _Newton(x, iteration, residuals, multipliers, indefinite)
+        if iteration == max_iterations:
             break
         K = asm.hessian(x)[free][:, free]
-        dx_free, slope = _descent_direction(K, g_free, C, t, iteration)
+        try:
+            dx_free, slope, shifted = _descent_direction(K, g_free, C, t, iteration)
+        except StepFailure as failure:
+            raise StepFailure(str(failure), x, indefinite, iteration) from None
+        indefinite += shifted
         dx = np.zeros_like(x)
         dx[free] = dx_free
         alpha, accepted = 1.0, False
@@ -342,14 +368,14 @@ def newton(problem: Problem, x: np.ndarray, settings: SolverSettings, t: float) 
                     accepted, e_trial = True, asm.energy(trial)
         if not accepted:
             raise StepFailure(
-                f"t = {t:.6g}, iteration {iteration}: line search failed (residual {norm:.3e} nN)"
-            )
+                f"t = {t:.6g}, iteration {iteration}: line search failed (residual {norm:.3e} nN)", x, indefinite,
+                iteration)
         log.debug("t = %.6g, iteration %d: residual %.3e, alpha %.3g", t, iteration, norm, alpha)
         x, energy = trial, e_trial
     raise StepFailure(
-        f"t = {t:.6g}: no convergence in {settings.max_newton_iterations} Newton iterations "
+        f"t = {t:.6g}: no convergence in {max_iterations} Newton iterations "
         f"(residual {residuals[-1]:.3e} nN; last residuals "
-        + ", ".join(f"{r:.2e}" for r in residuals[-6:]) + ")"
+        + ", ".join(f"{r:.2e}" for r in residuals[-6:]) + ")", x, indefinite, max_iterations
     )
 
 
@@ -382,6 +408,77 @@ def _zero_order_predictor(problem: Problem, x: np.ndarray, t_new: float) -> np.n
         CC = (C @ C.T).toarray()
         trial[free] += C.T @ np.linalg.solve(CC, residual)
     return trial
+
+
+# A relaxation past a limit point moves the load factor by ~1e-3: on a stable branch
+# that moves no node by more than ~1e-2 um (du/dt ~ 2 um over the growth path);
+# a move beyond SNAP_JUMP_UM is a jump to another branch.
+SNAP_JUMP_UM = 0.05
+
+
+def _largest_move(asm: Assembly, x0: np.ndarray, x1: np.ndarray) -> tuple[float, str, np.ndarray]:
+    """The largest nodal move between two states (um), the body it is in, and where that
+    node was in x0 (deformed r, z)."""
+    best = (0.0, "", np.zeros(2))
+    for body, u0, u1 in zip(asm.bodies, asm.split(x0), asm.split(x1)):
+        move = np.linalg.norm((u1 - u0).reshape(-1, 2), axis=1)
+        k = int(np.argmax(move))
+        if move[k] > best[0]:
+            best = (float(move[k]), body.mesh.name, body.deformed_points_rz(u0)[k])
+    return best
+
+
+def relax_past_limit(problem: Problem, x: np.ndarray, t: float, t_past: float, settings: SolverSettings):
+    """Past a load factor where no nearby equilibrium is found (step cuts exhausted),
+    move the load on to ``t_past`` and let Newton's method relax the state for up to
+    ``solver.relaxation_iterations`` iterations.
+
+    Returns (the converged step, a record of the snap) when it settles, or
+    (None, a record) when it does not: an ``"instability"`` when the state was
+    losing stability (an indefinite tangent) and the relaxation released energy
+    and changed shape, a ``"failure"`` otherwise. Records say where (body and
+    deformed r, z of the node that moved most), the load factors, the largest
+    move (um) and the elastic energy change (fJ)."""
+    asm = problem.assembly
+    problem.set_load(t)
+    energy_before = asm.energy(x)
+    problem.set_load(t_past)
+    start = _zero_order_predictor(problem, x, t_past)
+    try:
+        step = newton(problem, start, settings, t_past, max_iterations=settings.relaxation_iterations)
+        after, indefinite, reason, iterations = step.x, step.indefinite_iterations, "", step.iterations
+    except StepFailure as failure:
+        step, indefinite, reason, iterations = None, failure.indefinite_iterations, str(failure), failure.iterations
+        after = failure.x if failure.x is not None else start
+    energy_after = asm.energy(after)
+    move, body, where = _largest_move(asm, x, after)
+    record = {"load_factor_before": t, "load_factor_after": t_past, "largest_jump_um": move, "body": body,
+              "where_r_um": float(where[0]), "where_z_um": float(where[1]),
+              "energy_change_fJ": float(energy_after - energy_before), "indefinite_iterations": int(indefinite),
+              "iterations": int(iterations)}
+    place = f"{body} near (r, z) = ({where[0]:.3f}, {where[1]:.3f}) um"
+    if step is not None:
+        record.update(kind="snap", message=(
+            f"snap at load factor {t:.6g}: past a limit point the state jumped to another equilibrium "
+            f"(largest move {move:.3f} um, {place}; elastic energy change {energy_after - energy_before:+.3f} fJ)"))
+        if move <= SNAP_JUMP_UM:
+            record.update(kind="hard_step", message=(
+                f"hard step at load factor {t:.6g}: no equilibrium within the step cuts, relaxed on the same "
+                f"branch (largest move {move:.3f} um, {place})"))
+        problem.set_load(t_past)
+        return step, record
+    problem.set_load(t)
+    # lost stability (an indefinite tangent on the way) and left the branch (a jump of
+    # the shape): an instability; the energy change also holds the load step's work
+    if indefinite > 0 and move > SNAP_JUMP_UM:
+        record.update(kind="instability", message=(
+            f"instability at load factor {t:.6g}: the equilibrium loses stability there (the tangent is not "
+            f"positive definite in {indefinite} relaxation iterations); relaxing past it moved the {place} "
+            f"by {move:.3f} um (elastic energy change {energy_after - energy_before:+.3f} fJ) towards a state "
+            f"this model cannot reach ({reason}). The last converged state is kept"))
+    else:
+        record.update(kind="failure", message=reason or "no equilibrium found")
+    return None, record
 
 
 def solve(problem: Problem, settings: SolverSettings, x0: np.ndarray | None = None,
@@ -425,13 +522,27 @@ def solve(problem: Problem, settings: SolverSettings, x0: np.ndarray | None = No
             step = newton(problem, trial, settings, t_new)
         except (StepFailure, RuntimeError) as failure:
             result.step_cuts += 1
+            result.failed_newton_iterations += getattr(failure, "iterations", 0)
             log.info("step to t = %.6g failed (%s); cutting", t_new, failure)
             dt *= 0.5
             problem.set_load(t)
-            if dt < settings.min_step_fraction:
-                return finish(False, f"stopped at load factor {t:.6g}: {failure}; "
-                                     f"step below solver.min_step_fraction = {settings.min_step_fraction}")
-            continue
+            if dt >= settings.min_step_fraction:
+                continue
+            stop = (f"stopped at load factor {t:.6g}: {failure}; "
+                    f"step below solver.min_step_fraction = {settings.min_step_fraction}")
+            if settings.relaxation_iterations == 0:
+                return finish(False, stop)
+            relaxed, event = relax_past_limit(problem, x, t, min(1.0, t + settings.relaxation_step), settings)
+            if relaxed is None:
+                result.failed_newton_iterations += event["iterations"]
+                if event["kind"] == "instability":
+                    result.instability = event
+                    return finish(False, event["message"])
+                return finish(False, stop + f"; relaxing past it did not settle either ({event['message']})")
+            result.snaps.append(event)
+            log.info(event["message"])
+            step, t_new = relaxed, event["load_factor_after"]
+            dt = settings.relaxation_step
         x, t = step.x, t_new
         record(step, t)
         log.debug("t = %.6g converged in %d iterations", t, step.iterations)

@@ -114,7 +114,7 @@ def sweep_points(base: Parameters, grids: Sequence[tuple[str, list[Any]]]) -> li
     points = [dict(zip(names, combo)) for combo in itertools.product(*(values for _, values in grids))]
     for point in points:
         try:
-            base.with_values(point)
+            base.with_values(point).check_method()
         except (ParameterError, TypeError) as error:
             raise SweepError(f"grid point {point}: {error}") from None
     return points
