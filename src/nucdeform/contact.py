@@ -341,20 +341,23 @@ class PenaltyContact:
     """Contact of a slave boundary's nodes with a master surface (:class:`SplineSurface`
     or :class:`RigidEllipse`), by an augmented-Lagrangian penalty.
 
-    ``penalty_kPa_per_um`` is eps, ``smoothing_um`` delta. ``bodies`` lists
+    ``penalty_kPa_per_um`` is eps, ``smoothing_um`` delta, ``weight`` the share of
+    the slave's area this pass carries. ``bodies`` lists
     the slave body, then the master's body if it has one: the energy,
     gradient and Hessian take one displacement vector per body.
     """
 
     def __init__(self, slave: ElasticBody, slave_boundary: str, master: SplineSurface | RigidEllipse,
-                 penalty_kPa_per_um: float, smoothing_um: float = 1e-5):
+                 penalty_kPa_per_um: float, smoothing_um: float = 1e-5, weight: float = 1.0):
         self.slave, self.master = slave, master
         self.bodies = (slave,) + tuple(master.bodies)
         self.penalty = float(penalty_kPa_per_um)
         self.delta = float(smoothing_um)
         self.slave_edges = slave.mesh.boundaries[slave_boundary].edges
         self.slave_nodes = slave.mesh.boundaries[slave_boundary].nodes
-        self.areas_um2 = tributary_areas(slave.mesh.points_rz, self.slave_edges)[self.slave_nodes]
+        # ``weight``: the share of the contact this pass carries (1/2 each for two passes,
+        # so that together they are as stiff as one)
+        self.areas_um2 = weight * tributary_areas(slave.mesh.points_rz, self.slave_edges)[self.slave_nodes]
         # augmented-Lagrangian multipliers (kPa): the pressure carried at zero gap
         self.multipliers_kPa = np.zeros(len(self.slave_nodes))
 

@@ -420,15 +420,18 @@ class PathSettings:
 
 # --------------------------------------------------------------------------- mesh guards
 # The largest element size, as a fraction of the cell's smallest length
-# min(R_n, R_i, wall): measured by benchmarks/mesh_limit.py across the box of
-# plausible cells (README, "Any cell"); beyond it c/a or the wall thickness
-# moves by more than 1 % against a mesh four times finer.
+# min(R_n, R_i, wall): measured by benchmarks/mesh_limit.py on three cells
+# spanning the box of plausible cells (README, "Any cell"), against a mesh
+# four times finer: at 1 x L_min c/a moves by at most 1.1 % and the wall at
+# contact by at most 1.2 %; at 2 x L_min the wall moves by up to 5.3 %.
+# (``nucdeform solve --check-mesh`` measures the error of a given mesh.)
 MAX_SIZE_FRACTION = 1.0
-# Measured on this package's solver (benchmarks/mesh_limit.py): wall time
-# and peak memory of a full-engulfment solve grow about linearly with the
-# dofs (the meshes are thin strips: banded factorisations).
-SECONDS_PER_DOF = 3e-3
-MEBIBYTES_PER_DOF = 0.1
+# Measured by the same benchmark on the paper's cell (2,000-11,000 dofs): a
+# full-engulfment solve takes 2.5-4.7 ms per dof, and its peak memory is
+# ~150 MiB (the imports) plus ~4 kB per dof.
+SECONDS_PER_DOF = 4e-3
+BASE_MEBIBYTES = 150.0
+MEBIBYTES_PER_DOF = 4e-3
 
 
 def estimated_dofs(nucleus: Nucleus, actin: Actin, mesh: MeshSettings) -> int:
@@ -511,7 +514,8 @@ class Parameters:
         if dofs > self.mesh.max_dofs:
             raise ParameterError(
                 f"mesh.size_um = {self.mesh.size_um!r} gives an estimated {dofs:,} degrees of freedom, more than "
-                f"mesh.max_dofs = {self.mesh.max_dofs:,}: about {MEBIBYTES_PER_DOF * dofs / 1024:.1f} GiB of memory "
+                f"mesh.max_dofs = {self.mesh.max_dofs:,}: about "
+                f"{(BASE_MEBIBYTES + MEBIBYTES_PER_DOF * dofs) / 1024:.1f} GiB of memory "
                 f"and {SECONDS_PER_DOF * dofs / 60:.0f} min for one solve on this machine. Check the value "
                 "(0.1-0.3 um resolves the paper's cell), or raise mesh.max_dofs to run it anyway"
             )

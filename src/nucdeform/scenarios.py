@@ -119,14 +119,16 @@ def build_full_engulfment(parameters: Parameters, supports: tuple[str, ...] = ("
     actin = ElasticBody(tube, NeoHookean(act.youngs_modulus_kPa, act.poisson_ratio))
     # slave: the tube's inner nodes; master: the spline through the nucleus's outer
     # nodes, convex as seen from the tube, so that the closest point is unique
+    two_pass = parameters.contact.passes == 2 and contact_boundary == "inner"
+    weight = 0.5 if two_pass else 1.0  # two passes, each with half the area: as stiff as one
     contact = PenaltyContact(actin, contact_boundary, SplineSurface(nucleus, "outer"),
-                             parameters.contact.penalty_kPa_per_um, parameters.contact.smoothing_um)
+                             parameters.contact.penalty_kPa_per_um, parameters.contact.smoothing_um, weight)
     contacts = [contact]
-    if parameters.contact.passes == 2 and contact_boundary == "inner":
+    if two_pass:
         # the second pass: the nucleus's outer nodes kept out of the tube (rot90 of the
         # inner chain, which runs along +z, points into the lumen)
         contacts.append(PenaltyContact(nucleus, "outer", SplineSurface(actin, "inner"),
-                                       parameters.contact.penalty_kPa_per_um, parameters.contact.smoothing_um))
+                                       parameters.contact.penalty_kPa_per_um, parameters.contact.smoothing_um, weight))
     assembly = Assembly([nucleus, actin], contacts)
     offset = assembly.offsets[1]
 

@@ -16,6 +16,9 @@ Fault tolerance
   partial folders and runs the rest: no finished point is lost or run twice.
 - A point whose solve fails (or raises) is finished too, with status
   ``failed`` and the reason; rerunning skips it unless ``retry_failed``.
+  A coupled point whose growth path meets an instability (the thin shell
+  wrinkling or its cap buckling, :func:`nucdeform.solver.relax_past_limit`)
+  has status ``instability``, with where it happened in the reason.
 - ``sweep.csv`` (and ``sweep.parquet`` when pandas and pyarrow are
   installed) is rebuilt from the point folders at the end of every run: one
   row per point, units in the column names, a ``status`` column.
@@ -184,7 +187,9 @@ def _solve_point(parameters_dict, grid_values, directory, key, follow_path, warm
             if params.method == "coupled":
                 state = (result.model, result.solve.x)
         quantities = dict(result.quantities) if converged else {}
-        status = "converged" if converged else "failed"
+        # an instability is the model's answer for that cell, not a failure of the solve
+        unstable = not converged and getattr(getattr(result, "solve", None), "instability", None) is not None
+        status = "converged" if converged else ("instability" if unstable else "failed")
         reason = "" if converged else message
         if converged and follow_path:
             from .path import run_engulfment_path, save_path
