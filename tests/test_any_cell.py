@@ -189,3 +189,28 @@ def test_an_aspect_ratio_below_one_is_refused_at_once(capsys):
     assert main(["fit", "--aspect-ratio", "0.5", "--aspect-ratio-sd", "0.1"]) == 2
     assert time.perf_counter() - start < 2.0
     assert "must be > 1" in capsys.readouterr().err
+
+
+def test_a_sweep_point_that_meets_an_instability_has_that_status(tmp_path, monkeypatch):
+    # the solve itself is replaced by one that reports an instability (a real one takes
+    # half a minute, see the narrow-tube test): the status, not the physics, is tested here
+    import nucdeform.results as results
+    from nucdeform.solver import SolveResult
+    from nucdeform.sweeps import run_sweep
+
+    real = results.run_full_engulfment
+
+    def unstable_above_100_kPa(parameters, on_step=None):
+        if parameters.nucleus.youngs_modulus_kPa < 100:
+            return real(parameters, on_step)
+        event = {"kind": "instability", "message": "instability at load factor 0.9: the shell wrinkles",
+                 "load_factor_before": 0.9, "body": "nucleus"}
+        solved = SolveResult(False, event["message"], np.zeros(1), 0.9, instability=event)
+        return results.FullEngulfmentResult(parameters, solved, model=None)
+
+    monkeypatch.setattr(results, "run_full_engulfment", unstable_above_100_kPa)
+    base = Parameters().with_values({"mesh.size_um": 0.6})
+    summary = run_sweep(base, [("nucleus.youngs_modulus_kPa", [60.0, 120.0])], tmp_path, workers=1)
+    status = {row["nucleus.youngs_modulus_kPa"]: (row["status"], row["reason"]) for row in summary.rows}
+    assert status[60.0] == ("converged", "")
+    assert status[120.0][0] == "instability" and status[120.0][1].startswith("instability at load factor")

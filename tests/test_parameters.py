@@ -35,6 +35,13 @@ def test_lame_parameters():
     ("actin.inner_radius_um", 3.0, "smaller than"),
     ("method", "exact", "one of"),
     ("mesh.nucleus_wall_elements", 0, ">= 1"),
+    ("mesh.size_um", 100.0, "too coarse"),
+    ("mesh.size_um", 0.001, "degrees of freedom"),
+    ("mesh.max_dofs", 0, ">= 1"),
+    ("contact.passes", 3, "1 or 2"),
+    ("solver.relaxation_iterations", -1, ">= 0"),
+    ("solver.relaxation_step", 0.5, "[0.0, 0.1]"),
+    ("segregated.equatorial_semiaxis_min_um", -1.0, "> 0"),
 ])
 def test_bad_values_name_parameter_value_and_range(name, value, fragment):
     with pytest.raises(ParameterError) as error:

@@ -26,7 +26,14 @@ One load step (load factor t -> t + dt):
 A step whose predictor is inadmissible, whose line search fails or whose
 Newton iterations run out is cut in half and retried, down to
 ``min_step_fraction``; after a converged step the next step grows by 1.5
-(at most ``max_step_fraction``). A path that cannot be completed returns a
+(at most ``max_step_fraction``). Where the cuts reach ``min_step_fraction``
+(no nearby equilibrium: a limit point), :func:`relax_past_limit` moves the
+load on by ``relaxation_step`` and lets Newton run for up to
+``relaxation_iterations``: a state that settles is a snap (recorded in
+``SolveResult.snaps``, the path goes on), one that lost stability (an
+indefinite tangent) and jumped without settling is an instability
+(``SolveResult.instability``, the message starts with "instability", the
+last converged state kept). A path that cannot be completed otherwise returns a
 :class:`SolveResult` with ``converged = False`` and a message saying at which
 load factor, iteration and residual it stopped.
 
