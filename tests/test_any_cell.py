@@ -74,7 +74,7 @@ def test_validate_config_says_which_settings_the_method_uses(tmp_path, capsys):
 def test_an_absent_derived_setting_round_trips_through_toml(tmp_path):
     params = Parameters().with_values({"actin.inner_radius_um": 1.2})
     path = params.save_toml(tmp_path / "p.toml")
-    assert "equatorial_semiaxis_min_um" not in path.read_text()
+    assert "equatorial_semiaxis_min_um =" not in path.read_text()  # absent: derived
     from nucdeform.parameters import load_parameters
     assert load_parameters(path) == params
     assert Parameters().with_values({"segregated.equatorial_semiaxis_min_um": "auto"}) == Parameters()

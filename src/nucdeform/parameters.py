@@ -617,8 +617,9 @@ class Parameters:
         for section in _SECTIONS:
             lines.append("")
             lines.append(f"[{section}]")
-            # a None setting (derived from the cell) is left out: absent means derived
-            lines += [f"{k} = {_toml_value(v)}" for k, v in data[section].items() if v is not None]
+            # a None setting is derived from the cell: absent in TOML, said in a comment
+            lines += [f"{k} = {_toml_value(v)}" if v is not None else f"# {k}: absent, derived from the cell"
+                      for k, v in data[section].items()]
         return "\n".join(lines) + "\n"
 
     def save_toml(self, path: str | Path) -> Path:
