@@ -64,8 +64,16 @@ def test_neither_surface_penetrates_the_other_beyond_the_tolerance(coarse):
 
 
 def test_converged_residual_history_ends_below_tolerance(coarse):
-    assert coarse.solve.load_factors[-1] == 1.0
-    assert all(len(r) >= 1 for r in coarse.solve.residual_history)
+    # the residual of the returned state, recomputed here, meets the solver's criterion
+    # ||g_f - C^T lambda|| <= rtol ||f_int|| + atol and is the last one recorded
+    import scipy.sparse.linalg as spla
+    solve, settings, problem = coarse.solve, coarse.parameters.solver, coarse.model.problem
+    assert solve.load_factors[-1] == 1.0
+    g, internal = problem.assembly.gradient_and_internal_force(solve.x)
+    C, g_free = problem.constraint_matrix(), g[problem.free_dofs]
+    residual = np.linalg.norm(g_free - C.T @ spla.lsqr(C.T, g_free, atol=1e-14, btol=1e-14)[0])
+    assert residual <= settings.residual_tolerance * np.linalg.norm(internal) + settings.absolute_tolerance_nN
+    assert solve.residual_history[-1][-1] == pytest.approx(residual, rel=1e-6, abs=1e-12)
 
 
 def test_penalty_four_times_larger_moves_shape_and_thickness_by_less_than_half_a_percent(coarse):

@@ -24,6 +24,14 @@ def test_result_records_steps_iterations_and_residuals():
     assert result.dofs == body.ndof
     summary = result.summary()
     assert summary["newton_iterations"] == sum(result.newton_iterations)
-    # quadratic convergence at the end of each step
-    last = result.residual_history[-1]
-    assert last[-1] < 1e-6 * last[0] or len(last) == 1
+    # Newton's method converges quadratically: the observed order
+    # log(r_k+1 / r_k) / log(r_k / r_k-1) of the last three residuals above the
+    # round-off floor (~1e-12 nN here) is about 2 in every step
+    orders = []
+    for history in result.residual_history:
+        above = [r for r in history if r > 1e-10]
+        if len(above) >= 3:
+            r0, r1, r2 = above[-3:]
+            orders.append(np.log(r2 / r1) / np.log(r1 / r0))
+    assert len(orders) == result.steps  # every step measured, none skipped
+    assert min(orders) > 1.8
