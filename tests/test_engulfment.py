@@ -98,6 +98,25 @@ def test_result_json_has_the_documented_schema(coarse, tmp_path):
         assert (tmp_path / name).stat().st_size > 0
 
 
+def test_vtu_fields_read_back_in_r_z_order_with_the_deformed_shape(coarse, tmp_path):
+    # ParaView reads the points as (x, y, z) = (r, z, 0) and warps them by the 3-component
+    # displacement: reading the files back must give the solver's deformed shape
+    import meshio
+    coarse.save(tmp_path, figure=False)
+    for body, u in coarse.body_states():
+        mesh = meshio.read(tmp_path / f"{body.mesh.name}.vtu")
+        assert mesh.points.shape == (body.mesh.npoints, 3)
+        assert np.allclose(mesh.points[:, :2], body.mesh.points_rz) and np.all(mesh.points[:, 2] == 0)
+        assert mesh.points[:, 0].min() >= 0.0  # the first coordinate is the radius
+        displacement = mesh.point_data["displacement_um"]
+        assert displacement.shape == (body.mesh.npoints, 3) and np.all(displacement[:, 2] == 0)
+        assert np.allclose(mesh.points[:, :2] + displacement[:, :2], body.deformed_points_rz(u), atol=1e-9)
+        for field in ("energy_density_kPa", "stress_rr_kPa", "stress_zz_kPa", "stress_tt_kPa", "stress_rz_kPa"):
+            assert mesh.point_data[field].shape == (body.mesh.npoints,)
+            assert np.all(np.isfinite(mesh.point_data[field]))
+        assert mesh.cells[0].type == "quad9" and len(mesh.cells[0].data) == len(body.mesh.cells)
+
+
 @pytest.mark.slow
 def test_mesh_convergence_of_aspect_ratio_and_thickness():
     default = Parameters().mesh.size_um
