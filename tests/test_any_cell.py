@@ -179,6 +179,7 @@ def test_check_mesh_writes_and_shows_the_discretisation_error(tmp_path, capsys):
     # halving the mesh moves c/a and the wall by well under a percent (README: mesh convergence)
     assert 0 < change["aspect_ratio"] < 1e-2 and 0 < change["actin_thickness_at_contact_nm"] < 2e-2
     assert "base_reaction_nN" not in change
+    assert main(["solve", "--set", "method=segregated", "--check-mesh", "--out", str(out)]) == 2
 
 
 # ----------------------------------------------------------------- impossible observations

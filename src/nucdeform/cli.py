@@ -104,6 +104,9 @@ def _add_parameter_options(p: argparse.ArgumentParser) -> None:
 def cmd_solve(args) -> int:
     params = _parameters(args)
     if params.method == "segregated":
+        if args.check_mesh:
+            raise ParameterError("--check-mesh estimates the coupled solve's discretisation error; "
+                                 "it is not available with method = segregated")
         return _solve_segregated(params, Path(args.out))
     from .results import run_full_engulfment
 
