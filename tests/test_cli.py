@@ -40,3 +40,24 @@ def test_show_config_round_trips(tmp_path, capsys):
 def test_console_script_help_names_units():
     out = subprocess.run([sys.executable, "-m", "nucdeform.cli", "solve", "--help"], capture_output=True, text=True)
     assert out.returncode == 0 and "kPa" in out.stdout and "um" in out.stdout
+
+
+def test_the_library_never_switches_the_matplotlib_backend():
+    # a notebook keeps its backend: importing the figure modules leaves the chosen one
+    import os
+    import subprocess
+    import sys
+    code = ("import nucdeform.figures, nucdeform.imaging, matplotlib; "
+            "print(matplotlib.get_backend())")
+    env = {**os.environ, "MPLBACKEND": "svg"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip().lower() == "svg"
+
+
+def test_importing_nucdeform_loads_no_plotting_cluster_or_imaging_library():
+    import subprocess
+    import sys
+    code = ("import sys, nucdeform; "
+            "print(sorted(m for m in ('matplotlib', 'dask', 'distributed', 'skimage') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

@@ -1,4 +1,5 @@
-"""Figures (matplotlib, Agg backend).
+"""Figures (matplotlib). The backend is the caller's: a notebook keeps its own;
+the command line picks Agg (``MPLBACKEND``, set by :func:`nucdeform.cli.main`).
 
 ``cross_section_figure``: the deformed r-z cross-section of both bodies,
 mirrored about the axis, coloured by the strain-energy density in kPa (like
@@ -9,12 +10,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import matplotlib.tri as mtri  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import matplotlib.tri as mtri
+import numpy as np
 
 __all__ = ["cross_section_figure", "energy_curves_figure", "path_figures", "likelihood_figure", "fig4_figure", "fig5_figure", "quad9_triangles"]
 

@@ -365,9 +365,6 @@ def measure_nuclei(image: Image, labels: np.ndarray) -> list[dict]:
 
 def nuclei_overlay(image: Image, labels: np.ndarray, rows: list[dict], path: str | Path) -> Path:
     """PNG: the image (max projection of a stack) with each nucleus's outline, moment ellipse and label."""
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.patches import Ellipse
     from skimage import segmentation
@@ -565,9 +562,6 @@ def read_lines(path: str | Path) -> list[tuple[float, float, float, float]]:
 
 def thickness_figure(widths: list[LayerWidth], path: str | Path, title: str = "") -> Path:
     """The profiles with their half level and FWHM marked (like the paper's Fig S2)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 4))
