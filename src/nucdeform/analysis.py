@@ -43,7 +43,7 @@ from .geometry import BodyMesh
 from .scenarios import EngulfmentModel, cap_inversion_um
 
 __all__ = ["analyse_full_engulfment", "ellipse_fit", "wall_thickness", "contact_profile", "shell_shape", "tube_wall", "indirect_force_nN",
-           "contact_axial_force_nN", "max_penetration_nm"]
+           "max_penetration_nm"]
 
 
 def ellipse_fit(points_rz: np.ndarray) -> tuple[float, float, float]:
@@ -90,7 +90,16 @@ def wall_thickness(inner_rz: np.ndarray, outer_rz: np.ndarray) -> np.ndarray:
     return out
 
 
-def contact_profile(model: EngulfmentModel, x: np.ndarray) -> dict[str, np.ndarray]:
+def _tube_contact_forces(model: EngulfmentModel, x: np.ndarray):
+    """The closest points of the tube's contact nodes on the nucleus, and the total
+    contact force on those nodes over every pass, (s, 2) in (r, z), nN."""
+    contact = model.contact
+    u_nucleus, u_actin = model.assembly.split(x)
+    force = BodyMesh.to_rz(contact_force_nN(model.contacts, model.assembly, x, model.actin))[contact.slave_nodes]
+    return contact.state(u_actin, u_nucleus), force
+
+
+def contact_profile(model: EngulfmentModel, x: np.ndarray, forces=None) -> dict[str, np.ndarray]:
     """Contact pressure along the tube's inner surface: deformed z, r (um), pressure (kPa).
 
     The pressure at a tube node is the normal component of the total contact
@@ -98,13 +107,12 @@ def contact_profile(model: EngulfmentModel, x: np.ndarray) -> dict[str, np.ndarr
     the nucleus's outward normal at the node's closest point, over the node's
     *deformed* tributary area. ``in_contact`` marks the nodes that carry a
     compressive force and touch the nucleus (gap within the contact tolerance).
+    ``forces``: :func:`_tube_contact_forces` of this state, when already computed.
     """
-    contact, asm = model.contact, model.assembly
-    u_nucleus, u_actin = asm.split(x)
-    projection = contact.state(u_actin, u_nucleus)
-    force = BodyMesh.to_rz(contact_force_nN(model.contacts, asm, x, model.actin))[contact.slave_nodes]
+    contact = model.contact
+    projection, force = _tube_contact_forces(model, x) if forces is None else forces
     normal_force = np.sum(force * projection.normal, axis=1)
-    deformed = model.actin.deformed_points_rz(u_actin)
+    deformed = model.actin.deformed_points_rz(model.assembly.split(x)[1])
     area_def = tributary_areas(deformed, contact.slave_edges)[contact.slave_nodes]
     touching = projection.gap <= 1e-3 * model.parameters.contact.penetration_tolerance_nm + contact.delta
     points = deformed[contact.slave_nodes]
@@ -114,8 +122,7 @@ def contact_profile(model: EngulfmentModel, x: np.ndarray) -> dict[str, np.ndarr
 
 def max_penetration_nm(model: EngulfmentModel, x: np.ndarray) -> float:
     """The largest overlap of the two surfaces over every contact pass (nm)."""
-    asm = model.assembly
-    return 1e3 * max(c.penetration_um(*[x[asm.slice(b)] for b in c.bodies]) for c in model.contacts)
+    return 1e3 * max(c.penetration_um(*model.assembly.term_states(c, x)) for c in model.contacts)
 
 
 def shell_shape(body, u: np.ndarray) -> dict[str, float]:
@@ -147,12 +154,6 @@ def indirect_force_nN(z_centre_um: float, z_um: np.ndarray, axial_force_nN: np.n
     return float(np.asarray(axial_force_nN)[np.asarray(z_um) > z_centre_um].sum())
 
 
-def contact_axial_force_nN(model: EngulfmentModel, x: np.ndarray) -> np.ndarray:
-    """The axial contact force (nN, +z) on each of the tube's contact nodes, every pass."""
-    force = contact_force_nN(model.contacts, model.assembly, x, model.actin)
-    return force[2 * model.contact.slave_nodes]  # FElupe order: 2n is u_z
-
-
 def inner_mask(body, slave_nodes: np.ndarray, values: np.ndarray) -> np.ndarray:
     """A mask over the contact's slave nodes carried over to the tube's inner chain."""
     inner = body.mesh.boundary_nodes("inner")
@@ -181,12 +182,13 @@ def analyse_full_engulfment(model: EngulfmentModel, x: np.ndarray, holding_force
     asm = model.assembly
     u_nucleus, u_actin = asm.split(x)
     shape = shell_shape(model.nucleus, u_nucleus)
-    profile = contact_profile(model, x)
+    forces = _tube_contact_forces(model, x)  # once: the profile and the indirect force share it
+    profile = contact_profile(model, x, forces)
     in_contact = profile["in_contact"]
     wall = tube_wall(model.actin, u_actin, inner_mask(model.actin, model.contact.slave_nodes, in_contact))
     energy_nucleus, energy_actin = asm.body_energies(x)
     z_contact = profile["z_um"][in_contact]
-    penalty_energy = sum(c.energy(*[x[asm.slice(b)] for b in c.bodies]) for c in model.contacts)
+    penalty_energy = sum(c.energy(*asm.term_states(c, x)) for c in model.contacts)
     return {
         **{k: shape[k] for k in ("equatorial_semiaxis_um", "polar_semiaxis_um", "aspect_ratio",
                                  "equatorial_semiaxis_fit_um", "polar_semiaxis_fit_um", "aspect_ratio_fit")},
@@ -201,8 +203,7 @@ def analyse_full_engulfment(model: EngulfmentModel, x: np.ndarray, holding_force
         "base_reaction_nN": wall["base_reaction_nN"],
         "max_penetration_nm": max_penetration_nm(model, x),
         "max_contact_pressure_kPa": float(profile["pressure_kPa"].max()),
-        "indirect_force_nN": indirect_force_nN(shape["nucleus_centre_z_um"], profile["z_um"],
-                                               contact_axial_force_nN(model, x)),
+        "indirect_force_nN": indirect_force_nN(shape["nucleus_centre_z_um"], profile["z_um"], forces[1][:, 1]),
         "contact_extent_z_min_um": float(z_contact.min()),
         "contact_extent_z_max_um": float(z_contact.max()),
         "nucleus_centre_z_um": shape["nucleus_centre_z_um"],

@@ -484,17 +484,14 @@ def joint_augmentation(contacts, assembly, settings) -> Augmentation:
 
     contacts = list(contacts)
 
-    def states(contact, x):
-        return [x[assembly.slice(body)] for body in contact.bodies]
-
     def update(x, relaxation=1.0):
         for contact in contacts:
-            contact.augment(*states(contact, x), relaxation=relaxation)
+            contact.augment(*assembly.term_states(contact, x), relaxation=relaxation)
 
     def each(method):
         return lambda: [getattr(contact, method)() for contact in contacts]
 
-    return Augmentation(violation=lambda x: max(c.violation_um(*states(c, x)) for c in contacts),
+    return Augmentation(violation=lambda x: max(c.violation_um(*assembly.term_states(c, x)) for c in contacts),
                         update=update, tolerance_um=1e-3 * settings.penetration_tolerance_nm,
                         max_updates=settings.max_augmentations, stiffen=each("stiffen"), undo=each("undo"))
 
@@ -506,6 +503,6 @@ def contact_force_nN(contacts, assembly, x: np.ndarray, body: ElasticBody) -> np
     force = np.zeros(body.ndof)
     for contact in contacts:
         if any(b is body for b in contact.bodies):
-            gradients = contact.gradient(*[x[assembly.slice(b)] for b in contact.bodies])
+            gradients = contact.gradient(*assembly.term_states(contact, x))
             force -= gradients[[b is body for b in contact.bodies].index(True)]
     return force

@@ -97,7 +97,8 @@ class Assembly:
     def split(self, x: np.ndarray) -> list[np.ndarray]:
         return [x[self.offsets[i]:self.offsets[i + 1]] for i in range(len(self.bodies))]
 
-    def _args(self, term: Term, x: np.ndarray) -> list[np.ndarray]:
+    def term_states(self, term: Term, x: np.ndarray) -> list[np.ndarray]:
+        """The displacements of ``term``'s bodies in the stacked state ``x``, in its order."""
         return [x[self.slice(b)] for b in term.bodies]
 
     def body_energies(self, x: np.ndarray) -> list[float]:
@@ -107,7 +108,7 @@ class Assembly:
         total = sum(self.body_energies(x))
         if not np.isfinite(total):
             return np.inf
-        return float(total + sum(t.energy(*self._args(t, x)) for t in self.terms))
+        return float(total + sum(t.energy(*self.term_states(t, x)) for t in self.terms))
 
     def internal_force(self, x: np.ndarray) -> np.ndarray:
         return np.concatenate([b.gradient(u) for b, u in zip(self.bodies, self.split(x))])
@@ -120,14 +121,14 @@ class Assembly:
         internal = self.internal_force(x)
         g = internal.copy()
         for t in self.terms:
-            for b, gb in zip(t.bodies, t.gradient(*self._args(t, x))):
+            for b, gb in zip(t.bodies, t.gradient(*self.term_states(t, x))):
                 g[self.slice(b)] += gb
         return g, internal
 
     def hessian(self, x: np.ndarray) -> sp.csr_matrix:
         K = sp.block_diag([b.hessian(u) for b, u in zip(self.bodies, self.split(x))], format="csr")
         for t in self.terms:
-            blocks = t.hessian(*self._args(t, x))
+            blocks = t.hessian(*self.term_states(t, x))
             idx = [self.index(b) for b in t.bodies]
             for bi, row in zip(idx, blocks):
                 for bj, block in zip(idx, row):
@@ -465,10 +466,11 @@ def relax_past_limit(problem: Problem, x: np.ndarray, t: float, t_past: float, s
               "iterations": int(iterations)}
     place = f"{body} near (r, z) = ({where[0]:.3f}, {where[1]:.3f}) um"
     if step is not None:
-        record.update(kind="snap", message=(
-            f"snap at load factor {t:.6g}: past a limit point the state jumped to another equilibrium "
-            f"(largest move {move:.3f} um, {place}; elastic energy change {energy_after - energy_before:+.3f} fJ)"))
-        if move <= SNAP_JUMP_UM:
+        if move > SNAP_JUMP_UM:
+            record.update(kind="snap", message=(
+                f"snap at load factor {t:.6g}: past a limit point the state jumped to another equilibrium "
+                f"(largest move {move:.3f} um, {place}; elastic energy change {energy_after - energy_before:+.3f} fJ)"))
+        else:
             record.update(kind="hard_step", message=(
                 f"hard step at load factor {t:.6g}: no equilibrium within the step cuts, relaxed on the same "
                 f"branch (largest move {move:.3f} um, {place})"))
