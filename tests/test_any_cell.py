@@ -93,6 +93,7 @@ def _assert_reached_or_reported(result):
         # never a bare "no convergence": an instability, said so, with where it happened
         assert s.instability is not None, s.message
         assert s.message.startswith("instability")
+        assert result.quantities == {} and result.to_dict()["quantities"] == {}  # no result dressed as one
         assert s.instability["load_factor_before"] == s.load_factor < 1.0
         assert s.instability["body"] in ("nucleus", "actin")
 
