@@ -5,17 +5,21 @@ iteration). Prints JSON lines.
 
     python benchmarks/full_engulfment.py [--set name=value ...]
 """
+
 import argparse
 import json
 import time
 
 import scipy.sparse.linalg as spla
 
-from nucdeform.parameters import Parameters
-from nucdeform.results import run_full_engulfment
+from nucdeform.io.results import run_full_engulfment
+from nucdeform.model.parameters import Parameters
 
-STIFF_PLAIN_PENALTY = {"contact.penalty_kPa_per_um": 1e4, "contact.max_augmentations": 0,
-                       "contact.penetration_tolerance_nm": 1e3}
+STIFF_PLAIN_PENALTY = {
+    "contact.penalty_kPa_per_um": 1e4,
+    "contact.max_augmentations": 0,
+    "contact.penetration_tolerance_nm": 1e3,
+}
 
 
 def run(label, params):
@@ -23,13 +27,26 @@ def run(label, params):
     result = run_full_engulfment(params)
     wall = time.perf_counter() - start
     s, q = result.solve, result.quantities
-    print(json.dumps({"benchmark": "full_engulfment", "contact": label, "converged": s.converged,
-                      "mesh_size_um": params.mesh.size_um, "dofs": s.dofs, "steps": s.steps,
-                      "step_cuts": s.step_cuts, "newton_iterations": s.total_newton_iterations,
-                      "augmentations": s.augmentations, "wall_time_s": round(wall, 2),
-                      "aspect_ratio": q.get("aspect_ratio"),
-                      "actin_thickness_at_contact_nm": q.get("actin_thickness_at_contact_nm"),
-                      "max_penetration_nm": q.get("max_penetration_nm")}), flush=True)
+    print(
+        json.dumps(
+            {
+                "benchmark": "full_engulfment",
+                "contact": label,
+                "converged": s.converged,
+                "mesh_size_um": params.mesh.size_um,
+                "dofs": s.dofs,
+                "steps": s.steps,
+                "step_cuts": s.step_cuts,
+                "newton_iterations": s.total_newton_iterations,
+                "augmentations": s.augmentations,
+                "wall_time_s": round(wall, 2),
+                "aspect_ratio": q.get("aspect_ratio"),
+                "actin_thickness_at_contact_nm": q.get("actin_thickness_at_contact_nm"),
+                "max_penetration_nm": q.get("max_penetration_nm"),
+            }
+        ),
+        flush=True,
+    )
     return result, wall
 
 
@@ -52,10 +69,18 @@ def main():
     for _ in range(repeats):
         spla.splu(K_ff)
     t_factor = (time.perf_counter() - t0) / repeats
-    print(json.dumps({"benchmark": "one_iteration_parts", "dofs_free": int(K_ff.shape[0]),
-                      "tangent_assembly_s": round(t_assembly, 4), "splu_factorisation_s": round(t_factor, 4),
-                      "wall_time_over_factorisation": round(wall / t_factor, 1),
-                      "newton_iterations": result.solve.total_newton_iterations}))
+    print(
+        json.dumps(
+            {
+                "benchmark": "one_iteration_parts",
+                "dofs_free": int(K_ff.shape[0]),
+                "tangent_assembly_s": round(t_assembly, 4),
+                "splu_factorisation_s": round(t_factor, 4),
+                "wall_time_over_factorisation": round(wall / t_factor, 1),
+                "newton_iterations": result.solve.total_newton_iterations,
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

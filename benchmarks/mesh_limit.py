@@ -1,6 +1,6 @@
 """Benchmark: where a mesh stops resolving a cell, and what a fine mesh costs.
 
-The mesh guards of :mod:`nucdeform.parameters` come from here:
+The mesh guards of :mod:`nucdeform.model.parameters` come from here:
 
 1. ``MAX_SIZE_FRACTION``: for cells spanning the box of plausible cells
    (README, "Any cell"), the full engulfment is solved with element sizes
@@ -14,6 +14,7 @@ Prints JSON lines.
 
     python benchmarks/mesh_limit.py [--costs-only | --limits-only]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -24,17 +25,26 @@ import sys
 import time
 
 from nucdeform import parameters as parameters_module
-from nucdeform.parameters import Parameters
-from nucdeform.results import run_full_engulfment
+from nucdeform.io.results import run_full_engulfment
+from nucdeform.model.parameters import Parameters
 
 CELLS = {
     "paper": {},
-    "small_narrow_thin_wall": {"nucleus.outer_radius_um": 2.0, "nucleus.inner_radius_um": 1.8,
-                               "actin.inner_radius_um": 0.6, "actin.thickness_um": 0.3,
-                               "nucleus.youngs_modulus_kPa": 100.0},
-    "large_wide_thick_wall": {"nucleus.outer_radius_um": 4.0, "nucleus.inner_radius_um": 3.8,
-                              "actin.inner_radius_um": 2.0, "actin.thickness_um": 1.5, "actin.length_um": 17.6,
-                              "nucleus.youngs_modulus_kPa": 30.0},
+    "small_narrow_thin_wall": {
+        "nucleus.outer_radius_um": 2.0,
+        "nucleus.inner_radius_um": 1.8,
+        "actin.inner_radius_um": 0.6,
+        "actin.thickness_um": 0.3,
+        "nucleus.youngs_modulus_kPa": 100.0,
+    },
+    "large_wide_thick_wall": {
+        "nucleus.outer_radius_um": 4.0,
+        "nucleus.inner_radius_um": 3.8,
+        "actin.inner_radius_um": 2.0,
+        "actin.thickness_um": 1.5,
+        "actin.length_um": 17.6,
+        "nucleus.youngs_modulus_kPa": 30.0,
+    },
 }
 FRACTIONS = (2.0, 1.0, 0.5)
 REFERENCE_FRACTION = 0.25
@@ -55,9 +65,17 @@ def limits() -> None:
         reference = results[REFERENCE_FRACTION][0].quantities
         for fraction in FRACTIONS:
             result, wall = results[fraction]
-            row = {"benchmark": "mesh_limit", "cell": name, "smallest_length_um": length, "smallest": which,
-                   "fraction": fraction, "mesh_size_um": fraction * length, "dofs": result.solve.dofs,
-                   "converged": result.converged, "wall_time_s": round(wall, 2)}
+            row = {
+                "benchmark": "mesh_limit",
+                "cell": name,
+                "smallest_length_um": length,
+                "smallest": which,
+                "fraction": fraction,
+                "mesh_size_um": fraction * length,
+                "dofs": result.solve.dofs,
+                "converged": result.converged,
+                "wall_time_s": round(wall, 2),
+            }
             if result.converged and results[REFERENCE_FRACTION][0].converged:
                 for key in KEYS:
                     row[f"{key}_relative_change"] = abs(result.quantities[key] / reference[key] - 1)
@@ -71,12 +89,23 @@ def cost(size_um: float) -> None:
     result = run_full_engulfment(params)
     wall = time.perf_counter() - start
     peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(json.dumps({"benchmark": "mesh_cost", "mesh_size_um": size_um, "dofs": result.solve.dofs,
-                      "estimated_dofs": parameters_module.estimated_dofs(params.nucleus, params.actin, params.mesh),
-                      "converged": result.converged, "newton_iterations": result.solve.total_newton_iterations,
-                      "wall_time_s": round(wall, 2), "seconds_per_dof": wall / result.solve.dofs,
-                      "peak_memory_MiB": round(peak_mib, 1), "MiB_per_dof": peak_mib / result.solve.dofs}),
-          flush=True)
+    print(
+        json.dumps(
+            {
+                "benchmark": "mesh_cost",
+                "mesh_size_um": size_um,
+                "dofs": result.solve.dofs,
+                "estimated_dofs": parameters_module.estimated_dofs(params.nucleus, params.actin, params.mesh),
+                "converged": result.converged,
+                "newton_iterations": result.solve.total_newton_iterations,
+                "wall_time_s": round(wall, 2),
+                "seconds_per_dof": wall / result.solve.dofs,
+                "peak_memory_MiB": round(peak_mib, 1),
+                "MiB_per_dof": peak_mib / result.solve.dofs,
+            }
+        ),
+        flush=True,
+    )
 
 
 def main() -> None:

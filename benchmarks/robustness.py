@@ -17,6 +17,7 @@ paper's case).
 
     python benchmarks/robustness.py [--cells 64] [--seed 13] [--workers 1]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -27,11 +28,19 @@ from concurrent.futures import ProcessPoolExecutor
 
 from scipy.stats import qmc
 
-from nucdeform.parameters import Parameters
-from nucdeform.results import run_full_engulfment
+from nucdeform.io.results import run_full_engulfment
+from nucdeform.model.parameters import Parameters
 
-NAMES = ("nucleus.outer_radius_um", "shell_thickness_um", "tube_radius_ratio", "actin.thickness_um",
-         "actin.youngs_modulus_kPa", "actin.poisson_ratio", "nucleus.youngs_modulus_kPa", "nucleus.poisson_ratio")
+NAMES = (
+    "nucleus.outer_radius_um",
+    "shell_thickness_um",
+    "tube_radius_ratio",
+    "actin.thickness_um",
+    "actin.youngs_modulus_kPa",
+    "actin.poisson_ratio",
+    "nucleus.youngs_modulus_kPa",
+    "nucleus.poisson_ratio",
+)
 
 
 def cell(u) -> dict[str, float]:
@@ -63,11 +72,19 @@ def solve(index: int, values: dict[str, float]) -> dict:
     wall = time.perf_counter() - start
     s = result.solve
     status = "converged" if s.converged else ("instability" if s.instability else "failed")
-    return {"benchmark": "robustness", "cell": index, **values, "status": status,
-            "reason": "" if s.converged else s.message, "wall_time_s": round(wall, 2),
-            "newton_iterations": s.total_newton_iterations + s.failed_newton_iterations,
-            "newton_iterations_converged_steps": s.total_newton_iterations, "dofs": s.dofs,
-            "snaps": len(s.snaps), "aspect_ratio": result.quantities.get("aspect_ratio")}
+    return {
+        "benchmark": "robustness",
+        "cell": index,
+        **values,
+        "status": status,
+        "reason": "" if s.converged else s.message,
+        "wall_time_s": round(wall, 2),
+        "newton_iterations": s.total_newton_iterations + s.failed_newton_iterations,
+        "newton_iterations_converged_steps": s.total_newton_iterations,
+        "dofs": s.dofs,
+        "snaps": len(s.snaps),
+        "aspect_ratio": result.quantities.get("aspect_ratio"),
+    }
 
 
 def main() -> None:
@@ -87,13 +104,27 @@ def main() -> None:
             rows.append(row)
     times = [r["wall_time_s"] for r in rows]
     median, worst = statistics.median(times), max(times)
-    print(json.dumps({
-        "benchmark": "robustness_summary", "cells": len(rows), "seed": args.seed, "workers": args.workers,
-        **{status: sum(r["status"] == status for r in rows) for status in ("converged", "instability", "failed")},
-        "with_snaps_passed": sum(r["snaps"] > 0 for r in rows),
-        "paper_case_s": paper["wall_time_s"], "median_s": median, "worst_s": worst,
-        "median_over_paper": round(median / paper["wall_time_s"], 2),
-        "worst_over_paper": round(worst / paper["wall_time_s"], 2)}), flush=True)
+    print(
+        json.dumps(
+            {
+                "benchmark": "robustness_summary",
+                "cells": len(rows),
+                "seed": args.seed,
+                "workers": args.workers,
+                **{
+                    status: sum(r["status"] == status for r in rows)
+                    for status in ("converged", "instability", "failed")
+                },
+                "with_snaps_passed": sum(r["snaps"] > 0 for r in rows),
+                "paper_case_s": paper["wall_time_s"],
+                "median_s": median,
+                "worst_s": worst,
+                "median_over_paper": round(median / paper["wall_time_s"], 2),
+                "worst_over_paper": round(worst / paper["wall_time_s"], 2),
+            }
+        ),
+        flush=True,
+    )
 
 
 if __name__ == "__main__":

@@ -5,12 +5,13 @@ time, points, failed) and the speed-ups.
 
     python benchmarks/sweep.py [--set name=value ...] [--workers 1,2]
 """
+
 import argparse
 import json
 import tempfile
 
-from nucdeform.parameters import Parameters
-from nucdeform.sweeps import parse_grid, run_sweep
+from nucdeform.model.parameters import Parameters
+from nucdeform.studies.sweeps import parse_grid, run_sweep
 
 GRIDS = ["nucleus.youngs_modulus_kPa=25:150:8", "nucleus.poisson_ratio=0.1,0.2,0.3,0.45"]
 
@@ -28,14 +29,32 @@ def main():
             with tempfile.TemporaryDirectory() as out:
                 summary = run_sweep(base, grids, out, workers=workers, warm_start=warm)
             walls[(workers, warm)] = summary.wall_time_s
-            print(json.dumps({"benchmark": "sweep_fig5_grid", "workers": workers,
-                              "start": "warm" if warm else "cold", "points": summary.total,
-                              "failed": summary.failed, "wall_time_s": round(summary.wall_time_s, 1)}), flush=True)
+            print(
+                json.dumps(
+                    {
+                        "benchmark": "sweep_fig5_grid",
+                        "workers": workers,
+                        "start": "warm" if warm else "cold",
+                        "points": summary.total,
+                        "failed": summary.failed,
+                        "wall_time_s": round(summary.wall_time_s, 1),
+                    }
+                ),
+                flush=True,
+            )
     reference = walls.get((1, False))
     if reference:
-        print(json.dumps({"benchmark": "sweep_speedup_vs_1_worker_cold",
-                          **{f"{w}_workers_{'warm' if m else 'cold'}": round(reference / t, 2)
-                             for (w, m), t in walls.items()}}))
+        print(
+            json.dumps(
+                {
+                    "benchmark": "sweep_speedup_vs_1_worker_cold",
+                    **{
+                        f"{w}_workers_{'warm' if m else 'cold'}": round(reference / t, 2) for (w, m), t in walls.items()
+                    },
+                }
+            )
+        )
+
 
 if __name__ == "__main__":
     main()

@@ -1,19 +1,21 @@
 """From a measured aspect ratio to the nuclear shell's modulus: a small sweep over E_s,
-then the fit interpolated from its table (the README's tutorial, on a coarse mesh).
+then the fit interpolated from its table (the tutorial's steps, on a coarse mesh).
 
     python examples/fit_modulus.py [output_folder]
 """
+
+import json
 import sys
 import tempfile
 
-from nucdeform import Parameters
-from nucdeform.fitting import Observation, SweepTable, fit_modulus
-from nucdeform.sweeps import parse_grid, run_sweep
+import nucdeform
 
 out = sys.argv[1] if len(sys.argv) > 1 else tempfile.mkdtemp(prefix="nucdeform-fit-")
-base = Parameters().with_values({"mesh.size_um": 0.6})
-summary = run_sweep(base, [parse_grid("nucleus.youngs_modulus_kPa=30:120:4")], out, workers=2, warm_start=True)
+moduli_kPa = [30.0, 60.0, 90.0, 120.0]
+summary = nucdeform.sweep({"nucleus.youngs_modulus_kPa": moduli_kPa}, out, mesh__size_um=0.6, workers=2)
 print(summary.line())
-table = SweepTable(out, base.nucleus.poisson_ratio)
-best, interval, message = fit_modulus(Observation(aspect_ratio=2.0, aspect_ratio_sd=0.2), table, table.bounds)
-print(f"observed c/a = 2.0 +- 0.2: E_s = {best:.1f} kPa ({interval[0]:.1f}-{interval[1]:.1f} kPa) at nu_s = 0.3")
+fitted = nucdeform.fit(2.0, 0.2, from_sweep=out)
+low, high = fitted.interval_kPa
+print(f"observed c/a = 2.0 +- 0.2: E_s = {fitted.youngs_modulus_kPa:.1f} kPa ({low:.1f}-{high:.1f} kPa) at nu_s = 0.3")
+with open(f"{out}/fit.json", "w") as handle:
+    json.dump({"youngs_modulus_kPa": fitted.youngs_modulus_kPa, "interval_kPa": [low, high]}, handle)

@@ -13,6 +13,7 @@ Unknowns r(R) and lambda_r = dr/dR; n_h = 2 hoop directions for the sphere,
 and the Cauchy radial stress sigma_r = P_r / lambda_t^n_h equals minus the
 pressure on each face.
 """
+
 import numpy as np
 from scipy.integrate import solve_bvp
 
@@ -21,8 +22,9 @@ def lame(E, nu):
     return E / (2 * (1 + nu)), E * nu / ((1 + nu) * (1 - 2 * nu))
 
 
-def radial_solution(shape, inner_radius, outer_radius, E, nu, p_inner=0.0, p_outer=0.0, nodes=400,
-                    continuation_steps=10):
+def radial_solution(
+    shape, inner_radius, outer_radius, E, nu, p_inner=0.0, p_outer=0.0, nodes=400, continuation_steps=10
+):
     """Deformed radius r(R) as a callable, from solve_bvp (tolerance 1e-10)."""
     n_h = {"sphere": 2, "cylinder": 1}[shape]
     mu, lam = lame(E, nu)
@@ -46,10 +48,12 @@ def radial_solution(shape, inner_radius, outer_radius, E, nu, p_inner=0.0, p_out
     def bc(ya, yb):
         _, _, Pa, _ = stresses(inner_radius, ya[0], ya[1])
         _, _, Pb, _ = stresses(outer_radius, yb[0], yb[1])
-        return np.array([
-            Pa + p_inner * (ya[0] / inner_radius) ** n_h,
-            Pb + p_outer * (yb[0] / outer_radius) ** n_h,
-        ])
+        return np.array(
+            [
+                Pa + p_inner * (ya[0] / inner_radius) ** n_h,
+                Pb + p_outer * (yb[0] / outer_radius) ** n_h,
+            ]
+        )
 
     # continuation in the pressures from the undeformed state
     R = np.linspace(inner_radius, outer_radius, nodes)

@@ -1,13 +1,15 @@
 """Verification set-ups built through nucdeform's own API (shared by the tests)."""
+
 import numpy as np
 import pytest
 
-from nucdeform.bodies import ElasticBody
-from nucdeform.geometry import shell_mesh, tube_mesh
-from nucdeform.loads import FollowerPressure
-from nucdeform.materials import NeoHookean
-from nucdeform.parameters import Actin, MeshSettings, Nucleus, SolverSettings
-from nucdeform.solver import Assembly, Problem, solve
+from nucdeform.mechanics.bodies import ElasticBody
+from nucdeform.mechanics.geometry import shell_mesh, tube_mesh
+from nucdeform.mechanics.loads import FollowerPressure
+from nucdeform.mechanics.materials import NeoHookean
+from nucdeform.mechanics.problem import Assembly, Problem
+from nucdeform.mechanics.solver import solve
+from nucdeform.model.parameters import Actin, MeshSettings, Nucleus, SolverSettings
 
 
 def pressurised_sphere(inner, outer, E, nu, pressure, side, size_um, wall_elements, steps=8):
@@ -24,22 +26,25 @@ def pressurised_sphere(inner, outer, E, nu, pressure, side, size_um, wall_elemen
     axis = mesh.boundary_nodes("axis")
     equator = np.flatnonzero(np.isclose(mesh.points_rz[:, 1], 0.0))
     fixed = np.concatenate([2 * axis + 1, 2 * equator])
-    problem = Problem(Assembly([body], [load]), fixed, lambda t: np.zeros(len(fixed)),
-                      set_load=lambda t: setattr(load, "scale", t))
+    problem = Problem(
+        Assembly([body], [load]), fixed, lambda t: np.zeros(len(fixed)), set_load=lambda t: setattr(load, "scale", t)
+    )
     return body, solve(problem, SolverSettings(initial_steps=steps))
 
 
 def pressurised_cylinder(inner, outer, E, nu, pressure, size_um, wall_elements, steps=8):
     """Thick-walled cylinder in plane strain: axisymmetric ring with u_z = 0 at both ends."""
-    actin = Actin(inner_radius_um=inner, thickness_um=outer - inner, length_um=0.5,
-                  youngs_modulus_kPa=E, poisson_ratio=nu)
+    actin = Actin(
+        inner_radius_um=inner, thickness_um=outer - inner, length_um=0.5, youngs_modulus_kPa=E, poisson_ratio=nu
+    )
     mesh = tube_mesh(actin, MeshSettings(size_um=size_um, actin_wall_elements=wall_elements))
     body = ElasticBody(mesh, NeoHookean(E, nu))
     load = FollowerPressure(body, "inner", pressure, "inside")
     ends = np.concatenate([mesh.boundary_nodes("free_edge"), mesh.boundary_nodes("base")])
     fixed = 2 * ends
-    problem = Problem(Assembly([body], [load]), fixed, lambda t: np.zeros(len(fixed)),
-                      set_load=lambda t: setattr(load, "scale", t))
+    problem = Problem(
+        Assembly([body], [load]), fixed, lambda t: np.zeros(len(fixed)), set_load=lambda t: setattr(load, "scale", t)
+    )
     return body, solve(problem, SolverSettings(initial_steps=steps))
 
 

@@ -1,9 +1,10 @@
 """Command line: bad input exits non-zero before any meshing; configs validate."""
+
 import subprocess
 import sys
 
 from nucdeform.cli import main
-from nucdeform.parameters import Parameters, load_parameters
+from nucdeform.model.parameters import Parameters, load_parameters
 
 
 def test_bad_set_value_exits_nonzero_before_meshing(tmp_path, capsys):
@@ -47,8 +48,8 @@ def test_the_library_never_switches_the_matplotlib_backend():
     import os
     import subprocess
     import sys
-    code = ("import nucdeform.figures, nucdeform.imaging, matplotlib; "
-            "print(matplotlib.get_backend())")
+
+    code = "import nucdeform.io.figures, nucdeform.imaging, matplotlib; print(matplotlib.get_backend())"
     env = {**os.environ, "MPLBACKEND": "svg"}
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.strip().lower() == "svg"
@@ -57,7 +58,10 @@ def test_the_library_never_switches_the_matplotlib_backend():
 def test_importing_nucdeform_loads_no_plotting_cluster_or_imaging_library():
     import subprocess
     import sys
-    code = ("import sys, nucdeform; "
-            "print(sorted(m for m in ('matplotlib', 'dask', 'distributed', 'skimage') if m in sys.modules))")
+
+    code = (
+        "import sys, nucdeform; "
+        "print(sorted(m for m in ('matplotlib', 'dask', 'distributed', 'skimage') if m in sys.modules))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

@@ -1,21 +1,62 @@
-"""Every example runs (as a user would run it), on coarse settings, and prints its result."""
+"""Every example runs as a user would run it (a subprocess, coarse settings), and what it
+prints is checked against something independent of the code that computed it."""
+
+import json
+import re
 import subprocess
 import sys
 from pathlib import Path
 
+import meshio
+import numpy as np
 import pytest
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
-@pytest.mark.parametrize("script, args, expected", [
-    ("paper_case.py", ["0.6"], "c/a = 1.9"),
-    ("fit_modulus.py", [], "E_s = "),
-    ("measure_image.py", [], "for nucdeform fit: c/a = 1.74"),
-])
-def test_example_runs(script, args, expected, tmp_path):
-    extra = [str(tmp_path / "out")] if script in ("fit_modulus.py", "measure_image.py") else []
-    done = subprocess.run([sys.executable, str(EXAMPLES / script), *args, *extra], capture_output=True,
-                          text=True, timeout=600)
+def _run(script: str, *args: str) -> str:
+    done = subprocess.run([sys.executable, str(EXAMPLES / script), *args], capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
-    assert expected in done.stdout
+    return done.stdout
+
+
+def _printed(stdout: str, label: str) -> float:
+    return float(re.search(re.escape(label) + r"\s+([-0-9.e+]+)", stdout).group(1))
+
+
+def test_paper_case_prints_the_shape_its_own_vtu_files_show(tmp_path):
+    out = _run("paper_case.py", "0.6", str(tmp_path))
+    # the deformed shell read back from nucleus.vtu by meshio (not by nucdeform): its
+    # radial and axial extents are the printed semiaxes
+    mesh = meshio.read(tmp_path / "nucleus.vtu")
+    deformed = mesh.points[:, :2] + mesh.point_data["displacement_um"][:, :2]
+    a = deformed[:, 0].max()
+    c = 0.5 * (deformed[:, 1].max() - deformed[:, 1].min())
+    assert _printed(out, "a (equatorial semiaxis)") == pytest.approx(a, rel=1e-3)
+    assert _printed(out, "c (polar semiaxis)") == pytest.approx(c, rel=1e-3)
+    assert _printed(out, "c/a") == pytest.approx(c / a, rel=1e-3)
+    # and the hoop stress is the file's too
+    assert _printed(out, "largest hoop stress in the shell") == pytest.approx(mesh.point_data["stress_tt_kPa"].max(),
+                                                                               abs=0.1)  # fmt: skip
+
+
+def test_fit_modulus_finds_an_E_s_at_which_a_solve_gives_the_observed_aspect_ratio(tmp_path):
+    import nucdeform
+
+    _run("fit_modulus.py", str(tmp_path))
+    fit = json.loads((tmp_path / "fit.json").read_text())
+    # a forward solve at the fitted modulus, on the example's mesh, gives c/a = 2 to within
+    # the interpolation of the sweep's four points (30-120 kPa)
+    check = nucdeform.solve(nucleus__youngs_modulus_kPa=fit["youngs_modulus_kPa"], mesh__size_um=0.6)
+    assert check.quantities.aspect_ratio == pytest.approx(2.0, abs=0.02)
+    low, high = fit["interval_kPa"]
+    assert low < fit["youngs_modulus_kPa"] < high
+
+
+def test_measure_image_recovers_the_synthetic_truth(tmp_path):
+    out = _run("measure_image.py", str(tmp_path))
+    # the script draws nuclei of aspect ratio 2.0 and 1.5 and a band 400 nm wide
+    ratios = sorted(float(v) for v in re.findall(r"aspect ratio ([0-9.]+)", out))
+    assert ratios == pytest.approx([1.5, 2.0], rel=0.02)
+    widths = [float(v) for v in re.findall(r"actin layer FWHM ([0-9.]+) nm", out)]
+    assert len(widths) == 2 and np.all(np.abs(np.array(widths) - 400.0) <= 50.0)  # one 50-nm pixel

@@ -3,19 +3,84 @@
 Implements the model of Fabrikant, Gupta, Shivashankar & Kozlov, Biophys J
 105:1316 (2013): a hollow neo-Hookean nuclear shell and a hollow neo-Hookean
 actin cylinder in frictionless contact, in axisymmetry. Units: um, kPa, nN, fJ.
+
+The API (:mod:`nucdeform.api`): ``solve``, ``engulfment_path``, ``sweep``,
+``fit``, ``measure_nuclei``, ``load``; the parameters (``Parameters`` and
+its sections); the quantities' registry (``QUANTITIES``, ``Quantities``).
+
+The layers, imports flowing downwards only:
+
+- :mod:`nucdeform.cli`, :mod:`nucdeform.api` (top)
+- :mod:`nucdeform.studies`: sweeps, fits, the paper's reference values, reproduce
+- :mod:`nucdeform.io`: result objects and folders, fields, figures
+- :mod:`nucdeform.model`: parameters, quantities, the engulfment scenario, segregated, path
+- :mod:`nucdeform.mechanics`: meshes, materials, bodies, loads, contact, solver
+- :mod:`nucdeform.imaging` (beside the model): measurements on images
+- :mod:`nucdeform.validation` (bottom): the errors and checks of user-set values
+
+``import nucdeform`` loads only the parameters; the rest loads on first use
+(so the command line starts fast and no plotting library is imported until
+something is plotted).
 """
 
-from .parameters import Actin, MeshSettings, Nucleus, Parameters, ParameterError, ParameterTypeError, SolverSettings
+from __future__ import annotations
+
+import importlib
+
+from .model.parameters import (
+    Actin,
+    ContactSettings,
+    MeshSettings,
+    Nucleus,
+    Parameters,
+    PathSettings,
+    SegregatedSettings,
+    SolverSettings,
+    load_parameters,
+)
+from .validation import ParameterError, ParameterTypeError
 
 __version__ = "0.1.0"
 
+# name -> the module that defines it, imported on first access (PEP 562)
+_LAZY = {
+    "solve": "nucdeform.api",
+    "engulfment_path": "nucdeform.api",
+    "sweep": "nucdeform.api",
+    "fit": "nucdeform.api",
+    "measure_nuclei": "nucdeform.api",
+    "load": "nucdeform.api",
+    "FitResult": "nucdeform.api",
+    "Result": "nucdeform.io.results",
+    "BodyFields": "nucdeform.io.fields",
+    "QUANTITIES": "nucdeform.model.quantities",
+    "Quantities": "nucdeform.model.quantities",
+}
+
 __all__ = [
     "Actin",
+    "ContactSettings",
     "MeshSettings",
     "Nucleus",
     "Parameters",
+    "PathSettings",
+    "SegregatedSettings",
+    "SolverSettings",
     "ParameterError",
     "ParameterTypeError",
-    "SolverSettings",
+    "load_parameters",
     "__version__",
+    *_LAZY,
 ]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'nucdeform' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(__all__)

@@ -25,56 +25,22 @@ import sys
 import time
 from pathlib import Path
 
-from .parameters import ParameterError, Parameters, load_parameters
-
-PAPER = {
-    "aspect_ratio": "~2 at E_s ~ 60 kPa, nu_s > 0.3",
-    "actin_thickness_at_contact_nm": "500 at E_s = 50 kPa, 400 at 150 kPa (measured 410 +/- 92)",
-    "actin_thickness_at_base_nm": "750",
-    "indirect_force_nN": "~7.6 at the best fit; ~10 for E_s = 60-100 kPa",
-}
-
-ROWS = [
-    ("equatorial_semiaxis_um", "a (equatorial semiaxis)", "um"),
-    ("polar_semiaxis_um", "c (polar semiaxis)", "um"),
-    ("aspect_ratio", "c/a", ""),
-    ("aspect_ratio_fit", "c/a (ellipse fit)", ""),
-    ("actin_thickness_at_contact_nm", "actin thickness at contact (min)", "nm"),
-    ("actin_thickness_at_base_nm", "actin thickness at base", "nm"),
-    ("energy_nucleus_fJ", "elastic energy, nucleus", "fJ"),
-    ("energy_actin_fJ", "elastic energy, actin", "fJ"),
-    ("energy_total_fJ", "elastic energy, total", "fJ"),
-    ("nucleus_area_ratio", "nucleus outer area / initial", ""),
-    ("max_contact_pressure_kPa", "max contact pressure", "kPa"),
-    ("nucleus_holding_force_nN", "axial force holding the nucleus", "nN"),
-    ("base_reaction_nN", "axial reaction at the base", "nN"),
-    ("max_penetration_nm", "max penetration", "nm"),
-    ("indirect_force_nN", "indirect force estimate (paper's)", "nN"),
-    ("nucleus_cap_inversion_um", "cap pushed in (0: convex caps)", "um"),
-]
-
-SEGREGATED_ROWS = [
-    ("contact_ellipsoid_equatorial_semiaxis_um", "contact ellipsoid a", "um"),
-    ("contact_ellipsoid_polar_semiaxis_um", "contact ellipsoid c", "um"),
-    ("contact_ellipsoid_aspect_ratio", "contact ellipsoid c/a", ""),
-    ("max_contact_pressure_nucleus_kPa", "max contact pressure, nucleus side", "kPa"),
-    ("max_contact_pressure_actin_kPa", "max contact pressure, actin side", "kPa"),
-]
-
-PAPER_SEGREGATED = {"contact_ellipsoid_equatorial_semiaxis_um": "1.72 at E_s = 50 kPa, nu_s = 0.1 (Fig S7)"}
+from .model.parameters import ParameterError, Parameters, load_parameters
+from .model.quantities import FULL_ENGULFMENT_TABLE, SEGREGATED_TABLE
+from .studies import reference
 
 
-def _print_table(q: dict, rows, paper: dict, error: dict | None = None) -> None:
-    """The quantities, their units and the paper's values; with ``error`` (a relative
-    discretisation error per quantity) a column of it."""
+def _print_table(q, names, paper: dict, error: dict | None = None) -> None:
+    """The quantities ``names`` (in order) with their units (from the registry) and the
+    paper's values; with ``error`` (a relative discretisation error per quantity) a
+    column of it."""
     column = f" {'mesh error':>10s}" if error is not None else ""
     print(f"{'quantity':38s} {'value':>12s}  unit {column}  paper")
-    for key, label, unit in rows:
-        if key in q:
-            cell = ""
-            if error is not None:
-                cell = f" {100 * error[key]:9.2g}%" if key in error else f" {'':10s}"
-            print(f"{label:38s} {q[key]:12.4g}  {unit:5s}{cell}  {paper.get(key, '')}")
+    for key, value, unit, label in q.table(names):
+        cell = ""
+        if error is not None:
+            cell = f" {100 * error[key]:9.2g}%" if key in error else f" {'':10s}"
+        print(f"{label:38s} {value:12.4g}  {unit:5s}{cell}  {paper.get(key, '')}")
 
 
 def _overrides(pairs: list[str] | None) -> dict[str, str]:
@@ -96,33 +62,46 @@ def _parameters(args) -> Parameters:
 
 def _add_parameter_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", metavar="FILE", help="TOML file with any subset of the parameters")
-    p.add_argument("--set", action="append", metavar="NAME=VALUE",
-                   help="override one parameter, e.g. --set nucleus.youngs_modulus_kPa=50 (repeatable; "
-                        "units are in the names: um, kPa)")
+    p.add_argument(
+        "--set",
+        action="append",
+        metavar="NAME=VALUE",
+        help="override one parameter, e.g. --set nucleus.youngs_modulus_kPa=50 (repeatable; "
+        "units are in the names: um, kPa)",
+    )
 
 
 def cmd_solve(args) -> int:
     params = _parameters(args)
     if params.method == "segregated":
         if args.check_mesh:
-            raise ParameterError("--check-mesh estimates the coupled solve's discretisation error; "
-                                 "it is not available with method = segregated")
+            raise ParameterError(
+                "--check-mesh estimates the coupled solve's discretisation error; "
+                "it is not available with method = segregated"
+            )
         return _solve_segregated(params, Path(args.out))
-    from .results import run_full_engulfment
+    from .io.results import run_full_engulfment
 
     start = time.perf_counter()
     n = params.nucleus
-    print(f"full engulfment: E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, "
-          f"mesh size {params.mesh.size_um:g} um", file=sys.stderr)
+    print(
+        f"full engulfment: E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, "
+        f"mesh size {params.mesh.size_um:g} um",
+        file=sys.stderr,
+    )
 
     def progress(t, x):
-        print(f"\r  growth path {100 * t:5.1f} %  ({time.perf_counter() - start:6.1f} s)", end="",
-              file=sys.stderr, flush=True)
+        print(
+            f"\r  growth path {100 * t:5.1f} %  ({time.perf_counter() - start:6.1f} s)",
+            end="",
+            file=sys.stderr,
+            flush=True,
+        )
 
     result = run_full_engulfment(params, on_step=progress)
     print(file=sys.stderr)
     if args.check_mesh and result.converged:
-        from .results import check_mesh
+        from .io.results import check_mesh
 
         start = time.perf_counter()
         print(f"checking the mesh: the same cell at mesh size {params.mesh.size_um / 2:g} um", file=sys.stderr)
@@ -134,47 +113,71 @@ def cmd_solve(args) -> int:
         print(f"  {snap['message']}", file=sys.stderr)
     if result.solve.instability is not None:
         print(f"INSTABILITY: {result.solve.message}", file=sys.stderr)
-        print(f"(no full engulfment, so no quantities; the last converged state, growth factor "
-              f"{result.solve.load_factor:.4g}, written to {out / 'nucleus.vtu'}, {out / 'actin.vtu'} and "
-              f"{out / 'cross_section.png'}; where and how in {out / 'result.json'})", file=sys.stderr)
+        print(
+            f"(no full engulfment, so no quantities; the last converged state, growth factor "
+            f"{result.solve.load_factor:.4g}, written to {out / 'nucleus.vtu'}, {out / 'actin.vtu'} and "
+            f"{out / 'cross_section.png'}; where and how in {out / 'result.json'})",
+            file=sys.stderr,
+        )
         return 1
     if not result.converged:
         print(f"NOT CONVERGED: {result.solve.message}", file=sys.stderr)
         print(f"(parameters and solver history written to {out / 'result.json'}; no quantities)", file=sys.stderr)
         return 1
     check = result.discretisation_error
-    _print_table(result.quantities, ROWS, PAPER, check.get("relative_change", {}) if args.check_mesh else None)
+    _print_table(
+        result.quantities,
+        FULL_ENGULFMENT_TABLE,
+        reference.BY_QUANTITY,
+        check.get("relative_change", {}) if args.check_mesh else None,
+    )
     if args.check_mesh:
-        print(f"mesh error: relative change on a mesh half the size ({check['refined_mesh_size_um']:g} um, "
-              f"{check['refined_dofs']} dofs)" + ("" if check.get("refined_converged") else
-                                                  f"; the refined solve failed: {check.get('message')}"))
+        print(
+            f"mesh error: relative change on a mesh half the size ({check['refined_mesh_size_um']:g} um, "
+            f"{check['refined_dofs']} dofs)"
+            + ("" if check.get("refined_converged") else f"; the refined solve failed: {check.get('message')}")
+        )
     if result.quantities["nucleus_cap_inversion_um"] > params.nucleus.shell_thickness_um:
-        print(f"warning: a cap of the hollow shell has buckled inwards (by "
-              f"{result.quantities['nucleus_cap_inversion_um']:.3f} um): c from the extents measures the "
-              "shoulders, not the poles", file=sys.stderr)
+        print(
+            f"warning: a cap of the hollow shell has buckled inwards (by "
+            f"{result.quantities['nucleus_cap_inversion_um']:.3f} um): c from the extents measures the "
+            "shoulders, not the poles",
+            file=sys.stderr,
+        )
     s = result.solve
-    print(f"solver: {s.steps - s.augmentations} load steps ({s.step_cuts} cut), {s.augmentations} contact "
-          f"augmentations, {s.total_newton_iterations} Newton iterations, {s.dofs} dofs, {s.wall_time_s:.1f} s")
+    print(
+        f"solver: {s.steps - s.augmentations} load steps ({s.step_cuts} cut), {s.augmentations} contact "
+        f"augmentations, {s.total_newton_iterations} Newton iterations, {s.dofs} dofs, {s.wall_time_s:.1f} s"
+    )
     print(f"written: {out / 'result.json'}, {out / 'nucleus.vtu'}, {out / 'actin.vtu'}, {out / 'cross_section.png'}")
     return 0
 
 
 def _solve_segregated(params: Parameters, out: Path) -> int:
-    from .results import run_segregated
+    from .io.results import run_segregated
 
     start = time.perf_counter()
     n, seg = params.nucleus, params.segregated
     params.check_method("segregated")
     low, high = params.segregated_semiaxis_range_um()
-    print(f"segregated method: E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, mesh size "
-          f"{params.mesh.size_um:g} um; energy curve on a = {low:g}.."
-          f"{high:g} um ({seg.grid_points} points, then refined)", file=sys.stderr)
+    print(
+        f"segregated method: E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, mesh size "
+        f"{params.mesh.size_um:g} um; energy curve on a = {low:g}.."
+        f"{high:g} um ({seg.grid_points} points, then refined)",
+        file=sys.stderr,
+    )
 
     def progress(point):
-        state = (f"c = {point.polar_semiaxis_um:.4f} um, E_tot = {point.energy_total_fJ:.3f} fJ"
-                 if point.converged else f"failed: {point.message}")
-        print(f"  a = {point.equatorial_semiaxis_um:.4f} um: {state}  ({time.perf_counter() - start:6.1f} s)",
-              file=sys.stderr, flush=True)
+        state = (
+            f"c = {point.polar_semiaxis_um:.4f} um, E_tot = {point.energy_total_fJ:.3f} fJ"
+            if point.converged
+            else f"failed: {point.message}"
+        )
+        print(
+            f"  a = {point.equatorial_semiaxis_um:.4f} um: {state}  ({time.perf_counter() - start:6.1f} s)",
+            file=sys.stderr,
+            flush=True,
+        )
 
     result = run_segregated(params, on_point=progress)
     result.save(out)
@@ -182,12 +185,16 @@ def _solve_segregated(params: Parameters, out: Path) -> int:
         print(f"NOT CONVERGED: {result.equilibrium.message}", file=sys.stderr)
         print(f"(parameters and the energy curve written to {out / 'result.json'}; no quantities)", file=sys.stderr)
         return 1
-    _print_table(result.quantities, ROWS + SEGREGATED_ROWS, {**PAPER, **PAPER_SEGREGATED})
+    _print_table(result.quantities, SEGREGATED_TABLE, reference.BY_QUANTITY_SEGREGATED)
     s = result.solver_summary()
-    print(f"solver: {s['steps']} points of the energy curve, {s['subproblem_solves']} subproblem solves, "
-          f"{s['newton_iterations']} Newton iterations, {s['wall_time_s']:.1f} s")
-    print(f"written: {out / 'result.json'}, {out / 'energy_curve.png'}, {out / 'nucleus.vtu'}, "
-          f"{out / 'actin.vtu'}, {out / 'cross_section.png'}")
+    print(
+        f"solver: {s['steps']} points of the energy curve, {s['subproblem_solves']} subproblem solves, "
+        f"{s['newton_iterations']} Newton iterations, {s['wall_time_s']:.1f} s"
+    )
+    print(
+        f"written: {out / 'result.json'}, {out / 'energy_curve.png'}, {out / 'nucleus.vtu'}, "
+        f"{out / 'actin.vtu'}, {out / 'cross_section.png'}"
+    )
     return 0
 
 
@@ -196,17 +203,21 @@ def cmd_contact_ellipsoid(args) -> int:
 
     import numpy as np
 
-    from .segregated import SegregatedModel
+    from .model.segregated import SegregatedModel
 
     params = _parameters(args)
     a, c = args.a, args.c
     if not params.actin.inner_radius_um < a < params.nucleus.outer_radius_um:
-        raise ParameterError(f"--a = {a!r} um must lie between actin.inner_radius_um = "
-                             f"{params.actin.inner_radius_um!r} and nucleus.outer_radius_um = "
-                             f"{params.nucleus.outer_radius_um!r}")
+        raise ParameterError(
+            f"--a = {a!r} um must lie between actin.inner_radius_um = "
+            f"{params.actin.inner_radius_um!r} and nucleus.outer_radius_um = "
+            f"{params.nucleus.outer_radius_um!r}"
+        )
     if not a <= c < 0.5 * params.actin.length_um:
-        raise ParameterError(f"--c = {c!r} um must lie between --a = {a!r} and half the tube's length "
-                             f"{0.5 * params.actin.length_um!r} um (a prolate ellipsoid inside the tube)")
+        raise ParameterError(
+            f"--c = {c!r} um must lie between --a = {a!r} and half the tube's length "
+            f"{0.5 * params.actin.length_um!r} um (a prolate ellipsoid inside the tube)"
+        )
     model = SegregatedModel(params)
     n, t = model.subproblems(a, c)
     finite = lambda v: None if v is None or not np.isfinite(v) else float(v)
@@ -237,53 +248,65 @@ def cmd_contact_ellipsoid(args) -> int:
 
 
 def cmd_path(args) -> int:
-    from .path import run_engulfment_path, save_path
+    from .io.results import save_path
+    from .model.path import run_engulfment_path
 
     params = _parameters(args)
     start = time.perf_counter()
     n, p = params.nucleus, params.path
-    print(f"engulfment path ({p.direction}, hold: {p.hold}): E_s = {n.youngs_modulus_kPa:g} kPa, "
-          f"nu_s = {n.poisson_ratio:g}, steps of {p.step_um:g} um", file=sys.stderr)
+    print(
+        f"engulfment path ({p.direction}, hold: {p.hold}): E_s = {n.youngs_modulus_kPa:g} kPa, "
+        f"nu_s = {n.poisson_ratio:g}, steps of {p.step_um:g} um",
+        file=sys.stderr,
+    )
 
     def progress(point):
-        print(f"  z_nuc = {point.z_nuc_um:7.3f} um: force {point.direct_force_nN:8.4f} nN, "
-              f"c/a {point.quantities['aspect_ratio']:.3f}  ({time.perf_counter() - start:6.1f} s)",
-              file=sys.stderr, flush=True)
+        print(
+            f"  z_nuc = {point.z_nuc_um:7.3f} um: force {point.direct_force_nN:8.4f} nN, "
+            f"c/a {point.quantities['aspect_ratio']:.3f}  ({time.perf_counter() - start:6.1f} s)",
+            file=sys.stderr,
+            flush=True,
+        )
 
     path = run_engulfment_path(params, on_point=progress)
     out = Path(args.out)
     save_path(path, out, fields=not args.no_fields)
     print(f"path: {path.stop_reason}", file=sys.stderr)
     for snap in path.snaps:
-        print(f"snap-through ({snap['kind']}): z_nuc {snap['z_before_um']:.3f} -> {snap['z_after_um']:.3f} um, "
-              f"holding force {snap['holding_force_before_nN']:.3f} -> {snap['holding_force_after_nN']:.3f} nN, "
-              f"{snap['energy_released_fJ']:.3f} fJ released, largest node jump {snap['largest_jump_um']:.3f} um")
+        print(
+            f"snap-through ({snap['kind']}): z_nuc {snap['z_before_um']:.3f} -> {snap['z_after_um']:.3f} um, "
+            f"holding force {snap['holding_force_before_nN']:.3f} -> {snap['holding_force_after_nN']:.3f} nN, "
+            f"{snap['energy_released_fJ']:.3f} fJ released, largest node jump {snap['largest_jump_um']:.3f} um"
+        )
     if not path.converged:
         print(f"NOT CONVERGED: no position of the path converged ({path.stop_reason})", file=sys.stderr)
         return 1
     s = path.summary
-    rows = [("f_max_nN", "f_max (largest direct force)", "nN", "~7.6 at the best fit; ~10 for E_s = 60-100 kPa"),
-            ("z_at_f_max_um", "z_nuc at f_max", "um", "~1 (mid-penetration)"),
-            ("indirect_force_nN", "indirect estimate (full engulfment)", "nN", "the paper's method"),
-            ("filament_count", "filaments n = f_max / f_filament", "", ""),
-            ("area_per_filament_nm2", "area per filament end", "nm^2", ""),
-            ("filament_density_per_nm2", "filament density", "nm^-2", "~0.0012"),
-            ("shell_2d_modulus_mN_per_m", "2D shell modulus E_s h", "mN/m", "~6")]
+    rows = [
+        ("f_max_nN", "f_max (largest direct force)", "nN", "~7.6 at the best fit; ~10 for E_s = 60-100 kPa"),
+        ("z_at_f_max_um", "z_nuc at f_max", "um", "~1 (mid-penetration)"),
+        ("indirect_force_nN", "indirect estimate (full engulfment)", "nN", "the paper's method"),
+        ("filament_count", "filaments n = f_max / f_filament", "", ""),
+        ("area_per_filament_nm2", "area per filament end", "nm^2", ""),
+        ("filament_density_per_nm2", "filament density", "nm^-2", "~0.0012"),
+        ("shell_2d_modulus_mN_per_m", "2D shell modulus E_s h", "mN/m", "~6"),
+    ]
     print(f"{'quantity':38s} {'value':>12s}  unit   paper")
     for key, label, unit, paper in rows:
         if key in s:
             print(f"{label:38s} {s[key]:12.4g}  {unit:5s}  {paper}")
     if not path.completed:
         print("note: the path stopped before its end (see above); f_max is the largest force before that")
-    print(f"solver: {len(path.points)} positions, {path.newton_iterations} Newton iterations, "
-          f"{path.wall_time_s:.1f} s")
-    print(f"written: {out / 'path.csv'}, {out / 'result.json'}, {out / 'force_vs_position.png'}, "
-          f"{out / 'pressure_profiles.png'}" + ("" if args.no_fields else f", {out / 'path.pvd'}"))
+    print(f"solver: {len(path.points)} positions, {path.newton_iterations} Newton iterations, {path.wall_time_s:.1f} s")
+    print(
+        f"written: {out / 'path.csv'}, {out / 'result.json'}, {out / 'force_vs_position.png'}, "
+        f"{out / 'pressure_profiles.png'}" + ("" if args.no_fields else f", {out / 'path.pvd'}")
+    )
     return 0
 
 
 def cmd_sweep(args) -> int:
-    from .sweeps import parse_grid, run_sweep, sweep_points
+    from .studies.sweeps import parse_grid, run_sweep, sweep_points
 
     overrides = _overrides(args.set)
     if args.method:
@@ -294,8 +317,12 @@ def cmd_sweep(args) -> int:
     grids = [parse_grid(spec) for spec in args.grid]
     total = len(sweep_points(base, grids))  # every point validated before anything runs
     where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{args.workers or os.cpu_count()} worker(s)"
-    print(f"sweep: {total} points on {where}, method {base.method}"
-          + (", with the engulfment path" if args.path else "") + f"; results in {args.out}", file=sys.stderr)
+    print(
+        f"sweep: {total} points on {where}, method {base.method}"
+        + (", with the engulfment path" if args.path else "")
+        + f"; results in {args.out}",
+        file=sys.stderr,
+    )
     start = time.perf_counter()
 
     def progress(record, done, todo):
@@ -305,9 +332,17 @@ def cmd_sweep(args) -> int:
         state = record["status"] + (f" ({record['reason'][:80]})" if record["reason"] else "")
         print(f"  [{done}/{todo}] {grid}: {state}; {elapsed:6.1f} s, ETA {eta:6.1f} s", file=sys.stderr, flush=True)
 
-    summary = run_sweep(base, grids, args.out, workers=args.workers, scheduler=args.scheduler,
-                        follow_path=args.path, retry_failed=args.retry_failed, on_point=progress,
-                        warm_start=args.warm_start)
+    summary = run_sweep(
+        base,
+        grids,
+        args.out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        follow_path=args.path,
+        retry_failed=args.retry_failed,
+        on_point=progress,
+        warm_start=args.warm_start,
+    )
     print(f"sweep: {summary.line()}; table {summary.table}")
     return 0 if summary.failed == 0 else 1
 
@@ -315,7 +350,14 @@ def cmd_sweep(args) -> int:
 def cmd_fit(args) -> int:
     import json as _json
 
-    from .fitting import DirectModel, Observation, SegregatedDirectModel, SweepTable, fit_modulus, read_observations
+    from .studies.fitting import (
+        DirectModel,
+        Observation,
+        SegregatedDirectModel,
+        SweepTable,
+        fit_modulus,
+        read_observations,
+    )
 
     overrides = _overrides(args.set)
     if args.poisson_ratio is not None:
@@ -338,20 +380,38 @@ def cmd_fit(args) -> int:
             raise ParameterError(f"--min-kPa {args.min_kPa!r} and --max-kPa {args.max_kPa!r}: need 0 < min < max")
         direct = SegregatedDirectModel(base) if base.method == "segregated" else DirectModel(base)
         model, bounds, source = direct, (args.min_kPa, args.max_kPa), f"direct solves ({base.method})"
-    print(f"fit: c/a = {observation.aspect_ratio:g} +- {observation.aspect_ratio_sd:g}"
-          + (f", thickness {observation.thickness_nm:g} +- {observation.thickness_sd_nm:g} nm"
-             if observation.thickness_nm is not None else "")
-          + f", nu_s = {nu:g}, E_s in {bounds[0]:g}-{bounds[1]:g} kPa, from {source}", file=sys.stderr)
+    print(
+        f"fit: c/a = {observation.aspect_ratio:g} +- {observation.aspect_ratio_sd:g}"
+        + (
+            f", thickness {observation.thickness_nm:g} +- {observation.thickness_sd_nm:g} nm"
+            if observation.thickness_nm is not None
+            else ""
+        )
+        + f", nu_s = {nu:g}, E_s in {bounds[0]:g}-{bounds[1]:g} kPa, from {source}",
+        file=sys.stderr,
+    )
     try:
         best, interval, message = fit_modulus(observation, model, bounds)
     except (ValueError, RuntimeError) as error:
         print(f"NOT FITTED: {error}", file=sys.stderr)
         return 1
-    data = {"youngs_modulus_kPa": best, "interval_kPa": list(interval), "poisson_ratio": nu, "source": source,
-            "message": message, "observation": observation.__dict__, "method": base.method,
-            "model_points": [{"youngs_modulus_kPa": E, "aspect_ratio": q["aspect_ratio"],
-                              "actin_thickness_at_contact_nm": q["actin_thickness_at_contact_nm"]}
-                             for E, q in sorted(getattr(model, "solved", {}).items())]}
+    data = {
+        "youngs_modulus_kPa": best,
+        "interval_kPa": list(interval),
+        "poisson_ratio": nu,
+        "source": source,
+        "message": message,
+        "observation": observation.__dict__,
+        "method": base.method,
+        "model_points": [
+            {
+                "youngs_modulus_kPa": E,
+                "aspect_ratio": q["aspect_ratio"],
+                "actin_thickness_at_contact_nm": q["actin_thickness_at_contact_nm"],
+            }
+            for E, q in sorted(getattr(model, "solved", {}).items())
+        ],
+    }
     print(f"E_s = {best:.1f} kPa (interval {interval[0]:.1f}-{interval[1]:.1f} kPa) at nu_s = {nu:g}; {message}")
     if args.out:
         out = Path(args.out)
@@ -365,8 +425,8 @@ def _fit_poisson_range(args, base, observation) -> int:
 
     import numpy as np
 
-    from .figures import likelihood_figure
-    from .fitting import DirectModel, SegregatedDirectModel, SweepTable, fit_over_poisson_ratios
+    from .io.figures import likelihood_figure, save_figure
+    from .studies.fitting import DirectModel, SegregatedDirectModel, SweepTable, fit_over_poisson_ratios
 
     parts = args.poisson_range.split(":")
     try:
@@ -393,26 +453,34 @@ def _fit_poisson_range(args, base, observation) -> int:
         print(f"NOT FITTED: {error}", file=sys.stderr)
         return 1
     for row in out["rows"]:
-        print(f"nu_s = {row['poisson_ratio']:.3f}: E_s = {row['youngs_modulus_kPa']:.1f} kPa "
-              f"({row['interval_kPa'][0]:.1f}-{row['interval_kPa'][1]:.1f}), chi2 = {row['chi2_min']:.3f}")
+        print(
+            f"nu_s = {row['poisson_ratio']:.3f}: E_s = {row['youngs_modulus_kPa']:.1f} kPa "
+            f"({row['interval_kPa'][0]:.1f}-{row['interval_kPa'][1]:.1f}), chi2 = {row['chi2_min']:.3f}"
+        )
     best = out["best"]
-    verdict = ("the data identify nu_s" if out["poisson_ratio_identified"]
-               else "the data do not identify nu_s in this range (the misfit's profile is flat to within 1)")
+    verdict = (
+        "the data identify nu_s"
+        if out["poisson_ratio_identified"]
+        else "the data do not identify nu_s in this range (the misfit's profile is flat to within 1)"
+    )
     print(f"best: E_s = {best['youngs_modulus_kPa']:.1f} kPa at nu_s = {best['poisson_ratio']:.3f}; {verdict}")
     if args.out:
         folder = Path(args.out)
         folder.mkdir(parents=True, exist_ok=True)
         (folder / "fit.json").write_text(_json.dumps({**out, "observation": observation.__dict__}, indent=2) + "\n")
-        likelihood_figure(out["surface"], folder / "likelihood.png", best,
-                          title=f"c/a = {observation.aspect_ratio:g} +- {observation.aspect_ratio_sd:g}")
+        figure = likelihood_figure(
+            out["surface"], best=best, title=f"c/a = {observation.aspect_ratio:g} +- {observation.aspect_ratio_sd:g}"
+        )
+        save_figure(figure, folder / "likelihood.png")
     return 0
 
 
 def cmd_reproduce(args) -> int:
-    from .reproduce import reproduce
+    from .studies.reproduce import reproduce
 
-    reproduce(args.out, quick=args.quick, workers=args.workers,
-              log_line=lambda text: print(text, file=sys.stderr, flush=True))
+    reproduce(
+        args.out, quick=args.quick, workers=args.workers, log_line=lambda text: print(text, file=sys.stderr, flush=True)
+    )
     return 0
 
 
@@ -435,6 +503,7 @@ def cmd_validate(args) -> int:
 
 def cmd_measure_nuclei(args) -> int:
     from . import imaging
+    from .io.figures import save_figure
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -442,8 +511,9 @@ def cmd_measure_nuclei(args) -> int:
     for name in args.images:
         try:  # one bad file is reported and the others are still measured
             image = imaging.read_image(name, args.channel, args.pixel_size_um, args.z_step_um)
-            labels, level = imaging.segment_nuclei(image, args.smoothing_um, args.threshold, args.min_size_um,
-                                                   args.keep_border)
+            labels, level = imaging.segment_nuclei(
+                image, args.smoothing_um, args.threshold, args.min_size_um, args.keep_border
+            )
             kind = imaging.NUCLEUS_COLUMNS_3D if image.is_3d else imaging.NUCLEUS_COLUMNS_2D
             if columns is not None and kind != columns:
                 raise imaging.ImageError("a z-stack among 2D images (or the reverse): measure them in separate runs")
@@ -453,12 +523,17 @@ def cmd_measure_nuclei(args) -> int:
             continue
         found = imaging.measure_nuclei(image, labels)
         columns = kind
-        overlay = imaging.nuclei_overlay(image, labels, found, out / f"{Path(name).stem}_nuclei.png")
-        print(f"{name}: {len(found)} nuclei (threshold {level:.4g}, pixel {image.pixel_size_um[1]:.4g} um from "
-              f"{image.metadata['pixel_size_source']}); overlay {overlay}", file=sys.stderr)
+        overlay = save_figure(imaging.nuclei_overlay(image, labels, found), out / f"{Path(name).stem}_nuclei.png", 120)
+        print(
+            f"{name}: {len(found)} nuclei (threshold {level:.4g}, pixel {image.pixel_size_um[1]:.4g} um from "
+            f"{image.metadata['pixel_size_source']}); overlay {overlay}",
+            file=sys.stderr,
+        )
         for row in found:
-            print(f"  nucleus {row['label']}: semiaxes {row['major_semiaxis_um']:.3f} / "
-                  f"{row['minor_semiaxis_um']:.3f} um, aspect ratio {row['aspect_ratio']:.3f}")
+            print(
+                f"  nucleus {row['label']}: semiaxes {row['major_semiaxis_um']:.3f} / "
+                f"{row['minor_semiaxis_um']:.3f} um, aspect ratio {row['aspect_ratio']:.3f}"
+            )
         rows += found
     if columns is None:
         raise imaging.ImageError(f"none of the {len(args.images)} image(s) could be measured")
@@ -472,13 +547,15 @@ def cmd_measure_nuclei(args) -> int:
 
 def cmd_measure_thickness(args) -> int:
     from . import imaging
+    from .io.figures import save_figure
 
     image = imaging.read_image(args.image, args.channel, args.pixel_size_um, need_z_step=False)
     lines = [_line(text) for text in (args.line or [])]
     if args.lines:
         lines += imaging.read_lines(args.lines)
-    widths = imaging.measure_thickness(image, lines, args.width_px, args.background, args.wavelength_nm, args.na,
-                                       args.z_index)
+    widths = imaging.measure_thickness(
+        image, lines, args.width_px, args.background, args.wavelength_nm, args.na, args.z_index
+    )
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     for k, w in enumerate(widths):
@@ -487,7 +564,11 @@ def cmd_measure_thickness(args) -> int:
     if widths[0].diffraction_limit_nm is not None:
         print(f"diffraction limit 0.51 lambda/NA = {widths[0].diffraction_limit_nm:.0f} nm")
     table = imaging.write_rows([w.row(args.image) for w in widths], imaging.THICKNESS_COLUMNS, out / "thickness.csv")
-    figure = imaging.thickness_figure(widths, out / f"{Path(args.image).stem}_profiles.png", Path(args.image).name)
+    figure = save_figure(
+        imaging.thickness_figure(widths, title=Path(args.image).name),
+        out / f"{Path(args.image).stem}_profiles.png",
+        120,
+    )
     print(f"-> {table}, {figure}", file=sys.stderr)
     return 0
 
@@ -507,80 +588,134 @@ def cmd_show(args) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="nucdeform", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("-v", "--verbose", action="store_true", help="log solver steps")
-    sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("solve", help="full-engulfment equilibrium (default: the paper's best fit, "
-                                     "E_s = 60 kPa, nu_s = 0.3; --set method=segregated for the paper's "
-                                     "contact-ellipsoid method)")
+def _solve_parser(sub) -> None:
+    p = sub.add_parser(
+        "solve",
+        help="full-engulfment equilibrium (default: the paper's best fit, "
+        "E_s = 60 kPa, nu_s = 0.3; --set method=segregated for the paper's "
+        "contact-ellipsoid method)",
+    )
     _add_parameter_options(p)
-    p.add_argument("--out", default="nucdeform-out", metavar="DIR",
-                   help="output folder (default: nucdeform-out)")
-    p.add_argument("--check-mesh", action="store_true",
-                   help="also solve on a mesh half the size and report each quantity's relative change "
-                        "(the discretisation error; result.json: discretisation_error); coupled method")
+    p.add_argument("--out", default="nucdeform-out", metavar="DIR", help="output folder (default: nucdeform-out)")
+    p.add_argument(
+        "--check-mesh",
+        action="store_true",
+        help="also solve on a mesh half the size and report each quantity's relative change "
+        "(the discretisation error; result.json: discretisation_error); coupled method",
+    )
     p.set_defaults(func=cmd_solve)
-    p = sub.add_parser("contact-ellipsoid", help="the segregated method's two subproblems at one rigid "
-                                                 "ellipsoid (a, c): energies, wall thickness, contact extents")
+
+
+def _contact_ellipsoid_parser(sub) -> None:
+    p = sub.add_parser(
+        "contact-ellipsoid",
+        help="the segregated method's two subproblems at one rigid "
+        "ellipsoid (a, c): energies, wall thickness, contact extents",
+    )
     _add_parameter_options(p)
     p.add_argument("--a", type=float, required=True, metavar="A", help="equatorial semiaxis (um)")
     p.add_argument("--c", type=float, required=True, metavar="C", help="polar semiaxis (um)")
     p.add_argument("--out", metavar="DIR", help="also write DIR/contact_ellipsoid.json")
     p.set_defaults(func=cmd_contact_ellipsoid)
-    p = sub.add_parser("path", help="the engulfment path: the nucleus moved along the tube, the force on the "
-                                    "bead (nN) against its position (um), f_max and the filament density")
+
+
+def _path_parser(sub) -> None:
+    p = sub.add_parser(
+        "path",
+        help="the engulfment path: the nucleus moved along the tube, the force on the "
+        "bead (nN) against its position (um), f_max and the filament density",
+    )
     _add_parameter_options(p)
     p.add_argument("--out", default="nucdeform-path", metavar="DIR", help="output folder (default: nucdeform-path)")
     p.add_argument("--no-fields", action="store_true", help="do not write the VTU fields of every position")
     p.set_defaults(func=cmd_path)
-    p = sub.add_parser("sweep", help="solve a grid of parameters (resumable; process pool or Dask cluster); "
-                                     "one folder per point and sweep.csv")
+
+
+def _sweep_parser(sub) -> None:
+    p = sub.add_parser(
+        "sweep",
+        help="solve a grid of parameters (resumable; process pool or Dask cluster); one folder per point and sweep.csv",
+    )
     _add_parameter_options(p)
-    p.add_argument("--grid", action="append", metavar="NAME=SPEC",
-                   help="name=start:stop:count (linear) or name=v1,v2,... (repeatable: the cartesian product)")
+    p.add_argument(
+        "--grid",
+        action="append",
+        metavar="NAME=SPEC",
+        help="name=start:stop:count (linear) or name=v1,v2,... (repeatable: the cartesian product)",
+    )
     p.add_argument("--method", choices=["coupled", "segregated"], help="override the method")
     p.add_argument("--path", action="store_true", help="also follow the engulfment path at each point")
     p.add_argument("--out", default="nucdeform-sweep", metavar="DIR", help="output folder (default: nucdeform-sweep)")
     p.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: all cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask distributed cluster, e.g. tcp://host:8786")
     p.add_argument("--retry-failed", action="store_true", help="rerun the points that failed before")
-    p.add_argument("--warm-start", action="store_true",
-                   help="continue each point from its neighbour in E_s (coupled method; 3-4x fewer iterations)")
+    p.add_argument(
+        "--warm-start",
+        action="store_true",
+        help="continue each point from its neighbour in E_s (coupled method; 3-4x fewer iterations)",
+    )
     p.set_defaults(func=cmd_sweep)
-    p = sub.add_parser("fit", help="the shell's Young's modulus (kPa) from an observed aspect ratio "
-                                   "(and optionally the actin thickness, nm); --set method=segregated for the "
-                                   "paper's method")
+
+
+def _fit_parser(sub) -> None:
+    p = sub.add_parser(
+        "fit",
+        help="the shell's Young's modulus (kPa) from an observed aspect ratio "
+        "(and optionally the actin thickness, nm); --set method=segregated for the "
+        "paper's method",
+    )
     _add_parameter_options(p)
     p.add_argument("--aspect-ratio", type=float, help="observed c/a (mean)")
     p.add_argument("--aspect-ratio-sd", type=float, default=0.0, help="its standard deviation (default 0)")
     p.add_argument("--thickness-nm", type=float, help="observed actin thickness at contact (nm)")
     p.add_argument("--thickness-sd-nm", type=float, help="its standard deviation (nm)")
     p.add_argument("--poisson-ratio", type=float, help="the shell's Poisson ratio, fixed (default: the parameters')")
-    p.add_argument("--poisson-range", metavar="LOW:HIGH[:N]",
-                   help="fit at N Poisson ratios (default 4; with --from-sweep: the sweep's own in the range) "
-                        "and say whether the data identify nu_s; writes the chi2 surface (likelihood.png) with --out")
-    p.add_argument("--data", metavar="FILE.csv", action="append",
-                   help="per-cell measurements: aspect_ratio and/or thickness_nm columns, e.g. nucdeform measure's "
-                        "nuclei.csv and thickness.csv (repeatable)")
+    p.add_argument(
+        "--poisson-range",
+        metavar="LOW:HIGH[:N]",
+        help="fit at N Poisson ratios (default 4; with --from-sweep: the sweep's own in the range) "
+        "and say whether the data identify nu_s; writes the chi2 surface (likelihood.png) with --out",
+    )
+    p.add_argument(
+        "--data",
+        metavar="FILE.csv",
+        action="append",
+        help="per-cell measurements: aspect_ratio and/or thickness_nm columns, e.g. nucdeform measure's "
+        "nuclei.csv and thickness.csv (repeatable)",
+    )
     p.add_argument("--from-sweep", metavar="DIR", help="interpolate a finished sweep's table instead of solving")
     p.add_argument("--min-kPa", type=float, default=10.0, help="lowest E_s searched (default 10 kPa)")
     p.add_argument("--max-kPa", type=float, default=200.0, help="highest E_s searched (default 200 kPa)")
     p.add_argument("--out", metavar="DIR", help="write DIR/fit.json")
     p.set_defaults(func=cmd_fit)
-    p = sub.add_parser("reproduce", help="the paper's Fig 4, Fig 5 and Fig S6 and report.md with the headline "
-                                         "numbers of both methods next to the paper's")
+
+
+def _reproduce_parser(sub) -> None:
+    p = sub.add_parser(
+        "reproduce",
+        help="the paper's Fig 4, Fig 5 and Fig S6 and report.md with the headline "
+        "numbers of both methods next to the paper's",
+    )
     p.add_argument("--out", default="nucdeform-reproduce", metavar="DIR", help="output folder")
     p.add_argument("--quick", action="store_true", help="coarse mesh and fewer points (a few minutes)")
     p.add_argument("--workers", type=int, metavar="N", help="local worker processes for the sweep")
     p.set_defaults(func=cmd_reproduce)
-    p = sub.add_parser("measure", help="measurements from fluorescence images (TIFF / OME-TIFF): nuclear aspect "
-                                       "ratios, actin-layer thickness (FWHM); CSVs for nucdeform fit --data")
+
+
+def _measure_parser(sub) -> None:
+    p = sub.add_parser(
+        "measure",
+        help="measurements from fluorescence images (TIFF / OME-TIFF): nuclear aspect "
+        "ratios, actin-layer thickness (FWHM); CSVs for nucdeform fit --data",
+    )
     measure = p.add_subparsers(dest="what", required=True)
     for name in ("nuclei", "thickness"):
-        q = measure.add_parser(name, help="nuclei: segment and measure every nucleus (semiaxes by moments, um)"
-                               if name == "nuclei" else "thickness: FWHM of the layer along lines (nm)")
+        q = measure.add_parser(
+            name,
+            help="nuclei: segment and measure every nucleus (semiaxes by moments, um)"
+            if name == "nuclei"
+            else "thickness: FWHM of the layer along lines (nm)",
+        )
         if name == "nuclei":
             q.add_argument("images", nargs="+", metavar="IMAGE", help="2D images or z-stacks")
         else:
@@ -592,28 +727,60 @@ def build_parser() -> argparse.ArgumentParser:
             q.add_argument("--z-step-um", type=float, help="z step of a stack (um; default: from the metadata)")
             q.add_argument("--smoothing-um", type=float, default=0.1, help="Gaussian smoothing sigma (um, default 0.1)")
             q.add_argument("--threshold", default="otsu", help="otsu (default), li, triangle, or an intensity")
-            q.add_argument("--min-size-um", type=float, default=2.0,
-                           help="drop objects with an equivalent diameter below this (um, default 2)")
+            q.add_argument(
+                "--min-size-um",
+                type=float,
+                default=2.0,
+                help="drop objects with an equivalent diameter below this (um, default 2)",
+            )
             q.add_argument("--keep-border", action="store_true", help="keep nuclei touching the image's border")
             q.set_defaults(func=cmd_measure_nuclei)
         else:
             q.add_argument("--line", action="append", metavar="x0,y0,x1,y1", help="a line in pixels (repeatable)")
             q.add_argument("--lines", metavar="FILE.csv", help="lines from a CSV with columns x0,y0,x1,y1 (pixels)")
             q.add_argument("--width-px", type=float, default=1.0, help="average over this many parallel lines")
-            q.add_argument("--background", type=float,
-                           help="background intensity (default: median of the profile's outer 15%% at both ends)")
+            q.add_argument(
+                "--background",
+                type=float,
+                help="background intensity (default: median of the profile's outer 15%% at both ends)",
+            )
             q.add_argument("--wavelength-nm", type=float, help="emission wavelength (nm), for the diffraction limit")
             q.add_argument("--na", type=float, help="the objective's numerical aperture")
             q.add_argument("--z-index", type=int, help="the plane of a z-stack to measure (0-based)")
             q.set_defaults(func=cmd_measure_thickness)
-    p = sub.add_parser("validate-config", help="check a TOML configuration file against the method it names, and "
-                       "say which settings that method uses")
+
+
+def _validate_config_parser(sub) -> None:
+    p = sub.add_parser(
+        "validate-config",
+        help="check a TOML configuration file against the method it names, and say which settings that method uses",
+    )
     p.add_argument("file")
     p.add_argument("--path", action="store_true", help="also the engulfment path's settings ([path])")
     p.set_defaults(func=cmd_validate)
+
+
+def _show_config_parser(sub) -> None:
     p = sub.add_parser("show-config", help="print the parameters (defaults plus overrides) as TOML")
     _add_parameter_options(p)
     p.set_defaults(func=cmd_show)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="nucdeform", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("-v", "--verbose", action="store_true", help="log solver steps")
+    sub = parser.add_subparsers(dest="command", required=True)
+    _solve_parser(sub)
+    _contact_ellipsoid_parser(sub)
+    _path_parser(sub)
+    _sweep_parser(sub)
+    _fit_parser(sub)
+    _reproduce_parser(sub)
+    _measure_parser(sub)
+    _validate_config_parser(sub)
+    _show_config_parser(sub)
     return parser
 
 
@@ -623,8 +790,9 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("MPLBACKEND", "Agg")
     parser = build_parser()
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
-                        format="%(levelname)s %(name)s: %(message)s")
+    logging.basicConfig(
+        level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s"
+    )
     try:
         return args.func(args)
     except (ParameterError, TypeError) as error:

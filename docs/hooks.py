@@ -1,0 +1,25 @@
+"""mkdocs hooks: the site's front page is the README (one text, not two copies).
+
+The README's links point into docs/ from the repository's root; on the site
+they are relative to docs/ itself.
+"""
+
+from pathlib import Path
+
+README = Path(__file__).resolve().parent.parent / "README.md"
+
+
+def on_page_read_source(page, config):
+    if page.file.src_uri == "index.md":
+        return README.read_text().replace("](docs/", "](")
+    return None
+
+
+def on_page_markdown(markdown, page, config, files):
+    if "{{ quantities_table }}" in markdown:
+        from nucdeform.model.quantities import QUANTITIES
+
+        rows = ["| name | unit | meaning |", "| --- | --- | --- |"]
+        rows += [f"| `{q.name}` | {q.unit or '-'} | {q.description} |" for q in QUANTITIES.values()]
+        markdown = markdown.replace("{{ quantities_table }}", "\n".join(rows))
+    return markdown

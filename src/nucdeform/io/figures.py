@@ -1,0 +1,330 @@
+"""Figures (matplotlib). The backend is the caller's: a notebook keeps its own;
+the command line picks Agg (``MPLBACKEND``, set by :func:`nucdeform.cli.main`).
+
+Every figure function draws into ``ax`` (a new figure when None; a sequence
+of axes for the figures of several panels) and returns the figure;
+:func:`save_figure` writes one to a file and closes it.
+
+``cross_section_figure``: the deformed r-z cross-section of both bodies,
+mirrored about the axis, coloured by the strain-energy density in kPa (like
+the paper's Fig 4).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import matplotlib.tri as mtri
+import numpy as np
+
+__all__ = [
+    "save_figure",
+    "cross_section_figure",
+    "force_position_figure",
+    "pressure_profiles_figure",
+    "figS8_figure",
+    "revolved_figure",
+    "energy_curves_figure",
+    "path_figures",
+    "likelihood_figure",
+    "fig4_figure",
+    "fig5_figure",
+    "quad9_triangles",
+]
+
+# each 9-node quad (VTK order) as 8 triangles around its centre node 8
+_SPLIT = np.array([[0, 4, 8], [4, 1, 8], [1, 5, 8], [5, 2, 8], [2, 6, 8], [6, 3, 8], [3, 7, 8], [7, 0, 8]])
+
+
+def save_figure(fig, path: str | Path, dpi: int = 150) -> Path:
+    """Write ``fig`` to ``path`` (the format from its suffix) and close it."""
+    path = Path(path)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
+def _axes(ax, figsize):
+    """``ax`` and its figure, or a new figure with one axes."""
+    if ax is None:
+        return plt.subplots(figsize=figsize)
+    return ax.figure, ax
+
+
+def _finish(fig, ax, title: str = ""):
+    if title:
+        ax.set_title(title, fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def quad9_triangles(cells: np.ndarray) -> np.ndarray:
+    return cells[:, _SPLIT].reshape(-1, 3)
+
+
+def _draw_energy_density(ax, fields, vmax: float | None = None):
+    """The deformed bodies, mirrored about the axis, coloured by the energy density."""
+    values = [np.maximum(body["energy_density_kPa"], 0.0) for body in fields]
+    if vmax is None:
+        vmax = max(float(np.percentile(v, 99.5)) for v in values)
+    image = None
+    for body, v in zip(fields, values):
+        xy = body.deformed_um
+        tri = quad9_triangles(body.cells)
+        for sign in (1.0, -1.0):
+            triangulation = mtri.Triangulation(sign * xy[:, 0], xy[:, 1], tri)
+            image = ax.tripcolor(triangulation, v, shading="gouraud", cmap="viridis", vmin=0.0, vmax=vmax)
+    ax.set_aspect("equal")
+    return image
+
+
+def cross_section_figure(fields, ax=None, title: str = ""):
+    """The deformed r-z cross-section of the bodies (``fields``: their
+    :class:`~nucdeform.io.fields.BodyFields`), mirrored about the axis and coloured by
+    the strain-energy density (kPa), like the paper's Fig 4."""
+    fig, ax = _axes(ax, (4.5, 8))
+    image = _draw_energy_density(ax, fields)
+    fig.colorbar(image, ax=ax, label="strain energy density (kPa)", shrink=0.7)
+    ax.set_xlabel("r (um)")
+    ax.set_ylabel("z (um)   (free edge at 0, base on the bead at the top)")
+    return _finish(fig, ax, title)
+
+
+def energy_curves_figure(curves: dict[float, list], ax=None, title: str = "", minima: dict[float, float] | None = None):
+    """E_tot against a (the paper's Fig S6): ``curves`` maps E_s (kPa) to curve points
+    (objects with ``equatorial_semiaxis_um`` and ``energy_total_fJ``); ``minima``
+    maps E_s to the equilibrium a (um), marked on its curve."""
+    fig, ax = _axes(ax, (5.5, 4))
+    for modulus, curve in sorted(curves.items()):
+        points = sorted((p.equatorial_semiaxis_um, p.energy_total_fJ) for p in curve if p.converged)
+        if not points:
+            continue
+        a, energy = np.array(points).T
+        (line,) = ax.plot(a, energy, "o-", ms=3, label=f"E_s = {modulus:g} kPa")
+        if minima and modulus in minima:
+            best = int(np.argmin(np.abs(a - minima[modulus])))
+            ax.plot(a[best], energy[best], "*", ms=12, color=line.get_color())
+    ax.set_xlabel("equatorial semiaxis a of the contact ellipsoid (um)")
+    ax.set_ylabel("total elastic energy E_N + E_T (fJ)")
+    ax.legend(fontsize=8)
+    return _finish(fig, ax, title)
+
+
+def force_position_figure(path, ax=None):
+    """Force against the nucleus's position along an engulfment ``path`` (like the
+    paper's Fig S7B), the snaps shaded and the indirect estimate marked."""
+    z = np.array([p.z_nuc_um for p in path.points])
+    force = np.array([p.direct_force_nN for p in path.points])
+    holding = np.array([p.holding_force_nN for p in path.points])
+    fig, ax = _axes(ax, (5.5, 4))
+    # a snap-through is a jump between two equilibria, not a curve: break the line there
+    breaks = [k for k in range(1, len(z)) for snap in path.snaps if abs(snap["z_after_um"] - z[k]) < 1e-9]
+    pieces = np.split(np.arange(len(z)), breaks)
+    for n, piece in enumerate(pieces):
+        ax.plot(
+            z[piece],
+            force[piece],
+            "o-",
+            ms=3,
+            color="tab:blue",
+            label="direct: -(axial reaction of the bead on the base)" if n == 0 else None,
+        )
+    for n, snap in enumerate(path.snaps):
+        ax.axvspan(
+            min(snap["z_before_um"], snap["z_after_um"]),
+            max(snap["z_before_um"], snap["z_after_um"]),
+            color="0.85",
+            zorder=0,
+            label=f"snap-through ({snap['energy_released_fJ']:.2f} fJ released)" if n == 0 else None,
+        )
+    ax.plot(z, holding, "x", ms=4, color="tab:orange", label="holding force on the nucleus")
+    indirect = path.summary.get("indirect_force_nN", np.nan)
+    if np.isfinite(indirect):
+        full = path.points[0] if path.direction == "pull_out" else path.points[-1]
+        ax.plot([full.z_nuc_um], [indirect], "r*", ms=12, label="indirect (paper's), full engulfment")
+    ax.set_xlabel("z_nuc, nucleus centre from the free edge (um)")
+    ax.set_ylabel("axial force (nN)")
+    ax.legend(fontsize=7)
+    return _finish(fig, ax, f"{path.direction}: {path.stop_reason[:70]}")
+
+
+def pressure_profiles_figure(path, ax=None):
+    """Contact-pressure profiles along the tube at up to six positions of an engulfment
+    ``path`` (like the paper's Fig S7A)."""
+    fig, ax = _axes(ax, (5.5, 4))
+    chosen = np.unique(np.linspace(0, len(path.points) - 1, min(6, len(path.points))).round().astype(int))
+    for k in chosen:
+        p = path.points[k]
+        order = np.argsort(p.profile["z_um"])
+        ax.plot(p.profile["z_um"][order], p.profile["pressure_kPa"][order], label=f"z_nuc = {p.z_nuc_um:.2f} um")
+    ax.set_xlabel("z along the tube (um)")
+    ax.set_ylabel("contact pressure (kPa)")
+    ax.legend(fontsize=7)
+    return _finish(fig, ax)
+
+
+def path_figures(path, directory) -> list[Path]:
+    """force_vs_position.png and pressure_profiles.png of an engulfment ``path``."""
+    directory = Path(directory)
+    return [
+        save_figure(force_position_figure(path), directory / "force_vs_position.png"),
+        save_figure(pressure_profiles_figure(path), directory / "pressure_profiles.png"),
+    ]
+
+
+def likelihood_figure(surface: dict, ax=None, best: dict | None = None, title: str = ""):
+    """chi2 over (E_s, nu_s) (the likelihood is exp(-chi2 / 2)), the best fit marked."""
+    E = np.array(surface["youngs_moduli_kPa"])
+    nu = np.array(surface["poisson_ratios"])
+    chi2 = np.array(surface["chi2"])
+    fig, ax = _axes(ax, (5.5, 4))
+    if len(nu) > 1:
+        image = ax.contourf(E, nu, chi2, levels=20, cmap="viridis_r")
+        fig.colorbar(image, ax=ax, label="chi2 (misfit in standard deviations squared)")
+        ax.set_ylabel("nu_s")
+    else:
+        ax.plot(E, chi2[0], "o-")
+        ax.set_ylabel("chi2")
+    if best is not None:
+        ax.plot(
+            [best["youngs_modulus_kPa"]], [best["poisson_ratio"]] if len(nu) > 1 else [best["chi2_min"]], "r*", ms=14
+        )
+    ax.set_xscale("log")
+    ax.set_xlabel("E_s (kPa)")
+    return _finish(fig, ax, title)
+
+
+def fig4_figure(results: dict, ax=None):
+    """The paper's Fig 4: fully engulfed cross-sections side by side (``results`` maps
+    E_s in kPa to a result with ``fields()`` and ``quantities``), one colour scale of
+    the energy density (kPa). ``ax``: one axes per result."""
+    count = max(1, len(results))
+    if ax is None:
+        fig, axes = plt.subplots(1, count, figsize=(3.0 * count, 5.5), squeeze=False)
+        axes = list(axes[0])
+    else:
+        axes = list(ax)
+        fig = axes[0].figure
+    panels = {modulus: result.fields() for modulus, result in results.items()}
+    vmax = max(
+        (float(np.percentile(np.maximum(b["energy_density_kPa"], 0.0), 99.5)) for p in panels.values() for b in p),
+        default=1.0,
+    )
+    image = None
+    for axes_k, (modulus, result) in zip(axes, sorted(results.items())):
+        image = _draw_energy_density(axes_k, panels[modulus], vmax)
+        q = result.quantities
+        axes_k.set_title(f"E_s = {modulus:g} kPa", fontsize=9)
+        axes_k.set_xlabel(f"a = {q['equatorial_semiaxis_um']:.2f} um, c = {q['polar_semiaxis_um']:.2f} um", fontsize=8)
+    if image is not None:
+        fig.colorbar(image, ax=axes, label="strain energy density (kPa)", shrink=0.7)
+    return fig
+
+
+def fig5_figure(rows: list[dict], ax=None, observed_aspect_ratio: float = 2.0):
+    """The paper's Fig 5: semiaxes (A) and c/a (B) against E_s for each nu_s, from a
+    sweep's rows, the observed c/a drawn. ``ax``: two axes."""
+    if ax is None:
+        fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+    else:
+        left, right = ax
+        fig = left.figure
+    ratios = sorted({float(r["nucleus.poisson_ratio"]) for r in rows if r["status"] == "converged"})
+    for nu in ratios:
+        sel = sorted(
+            [
+                (float(r["nucleus.youngs_modulus_kPa"]), r)
+                for r in rows
+                if r["status"] == "converged" and abs(float(r["nucleus.poisson_ratio"]) - nu) < 1e-12
+            ],
+            key=lambda pair: pair[0],
+        )
+        E = np.array([e for e, _ in sel])
+        a = np.array([float(r["equatorial_semiaxis_um"]) for _, r in sel])
+        c = np.array([float(r["polar_semiaxis_um"]) for _, r in sel])
+        (line,) = left.plot(E, a, "o-", ms=3, label=f"a, nu_s = {nu:g}")
+        left.plot(E, c, "s--", ms=3, color=line.get_color(), label=f"c, nu_s = {nu:g}")
+        right.plot(E, c / a, "o-", ms=3, label=f"nu_s = {nu:g}")
+    right.axhline(observed_aspect_ratio, color="k", lw=0.8, ls=":", label=f"observed {observed_aspect_ratio:g}:1")
+    left.set_xlabel("E_s (kPa)")
+    left.set_ylabel("semiaxis (um)")
+    left.legend(fontsize=6)
+    right.set_xlabel("E_s (kPa)")
+    right.set_ylabel("c/a")
+    right.legend(fontsize=7)
+    return _finish(fig, right)
+
+
+def figS8_figure(rows: list[dict], ax=None, best_fit_kPa: float | None = None):
+    """The paper's Fig S8: f_max (and the indirect estimate) and the area per filament end
+    against E_s, from a sweep that followed the engulfment path; the best fit marked."""
+    done = sorted(
+        [
+            (float(r["nucleus.youngs_modulus_kPa"]), r)
+            for r in rows
+            if r["status"] == "converged"
+            and r.get("f_max_nN") not in (None, "")
+            and r.get("path_completed") in (True, "True")
+        ],
+        key=lambda pair: pair[0],
+    )
+    fig, ax = _axes(ax, (5.5, 4))
+    if done:
+        E = np.array([e for e, _ in done])
+        f_max = np.array([float(r["f_max_nN"]) for _, r in done])
+        indirect = np.array([float(r["indirect_force_nN"]) for _, r in done])
+        area = np.array([float(r["area_per_filament_nm2"]) for _, r in done])
+        ax.plot(E, f_max, "o-", label="f_max along the path (direct)")
+        ax.plot(E, indirect, "s--", label="indirect estimate (paper's method)")
+        twin = ax.twinx()
+        twin.plot(E, area, "^:", color="tab:green", label="area per filament end")
+        twin.set_ylabel("area per filament end (nm^2), 1 pN per filament", color="tab:green")
+    if best_fit_kPa is not None:
+        ax.axvline(best_fit_kPa, color="k", lw=0.8, ls=":", label=f"best fit, {best_fit_kPa:.0f} kPa")
+    failed = [r for r in rows if r["status"] != "converged" or r.get("path_completed") not in (True, "True")]
+    title = f"{len(failed)} point(s) whose path did not reach its end (left out)" if failed else ""
+    ax.set_xlabel("E_s (kPa)")
+    ax.set_ylabel("force (nN)")
+    ax.legend(fontsize=7, loc="upper left")
+    return _finish(fig, ax, title)
+
+
+def revolved_figure(body_states, ax=None, title: str = ""):
+    """A 3D view of the axisymmetric state revolved about the axis (like the paper's Fig 6A):
+    the nucleus's outer surface whole, the tube's outer surface cut open by a quarter."""
+    from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the projection)
+
+    if ax is None:  # a 3D axes
+        fig = plt.figure(figsize=(7, 4.5))
+        ax = fig.add_subplot(projection="3d")
+    fig = ax.figure
+    colours = {"nucleus": "tab:blue", "actin": "tab:red"}
+    for body, u in body_states:
+        name = body.mesh.name
+        boundary = "outer"
+        nodes = body.mesh.boundary_nodes(boundary)
+        rz = body.deformed_points_rz(u)[nodes]
+        order = np.argsort(rz[:, 1])
+        r, z = rz[order, 0], rz[order, 1]
+        theta = np.linspace(0.0, 2 * np.pi if name == "nucleus" else 1.5 * np.pi, 60)
+        R, T = np.meshgrid(r, theta)
+        Z = np.meshgrid(z, theta)[0]
+        ax.plot_surface(
+            Z,
+            R * np.cos(T),
+            R * np.sin(T),
+            color=colours.get(name, "0.5"),
+            alpha=0.9 if name == "nucleus" else 0.35,
+            linewidth=0,
+            antialiased=True,
+            shade=True,
+        )
+    ax.set_xlabel("z (um)")
+    ax.set_ylabel("x (um)")
+    ax.set_zlabel("y (um)")
+    ax.set_box_aspect((4, 1.2, 1.2))
+    ax.view_init(elev=20, azim=-60)
+    if title:
+        ax.set_title(title, fontsize=9)
+    return fig

@@ -1,0 +1,442 @@
+"""Result objects of a run, and writing them: JSON, VTU fields, a PNG figure.
+
+``result.json`` holds ``converged``, ``parameters`` (enough to rerun:
+``nucdeform solve --config`` accepts the same values), ``versions``,
+``solver`` and ``quantities`` (units in the names). Fields go to one VTU file
+per body (reference coordinates (r, z, 0) with the displacement as a
+3-component vector, so ParaView's "Warp By Vector" shows the deformed state).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..mechanics.solver import SolveResult
+from ..model.analysis import analyse
+from ..model.engulfment import EngulfmentModel, solve_full_engulfment
+from ..model.parameters import Parameters
+from ..model.path import EngulfmentPath
+from ..model.quantities import PATH_COLUMNS, Quantities
+from ..model.segregated import SegregatedModel, segregated_quantities
+from .fields import BodyFields, body_fields, read_fields, versions, write_body_fields
+from .figures import cross_section_figure, energy_curves_figure, path_figures, save_figure
+
+__all__ = [
+    "Result",
+    "SavedResult",
+    "FullEngulfmentResult",
+    "SegregatedResult",
+    "run_full_engulfment",
+    "engulfment_result",
+    "run_segregated",
+    "check_mesh",
+    "refined_parameters",
+    "discretisation_error",
+    "save_path",
+]
+
+
+BODIES = ("nucleus", "actin")
+
+
+class Result:
+    """What every solve of the fully engulfed state gives, whichever the method.
+
+    ``converged``; ``message`` (the solver's, saying where and why when it did
+    not converge); ``quantities`` (:class:`~nucdeform.model.quantities.Quantities`,
+    empty unless converged); ``parameters``; ``method``; and, where a state
+    exists, its fields. Subclasses provide ``_body_states()`` or ``_fields``.
+
+    Example
+    -------
+    >>> result = nucdeform.solve(nucleus__youngs_modulus_kPa=60)  # doctest: +SKIP
+    >>> result.quantities.aspect_ratio                            # doctest: +SKIP
+    1.93...
+    """
+
+    parameters: Parameters
+    quantities: Quantities
+
+    @property
+    def method(self) -> str:
+        return self.parameters.method
+
+    @property
+    def has_state(self) -> bool:
+        """A converged state, or the last converged state before an instability."""
+        return self.converged
+
+    def fields(self, body: str | None = None) -> BodyFields | list[BodyFields]:
+        """The nodal fields of ``body`` ("nucleus" or "actin") in (r, z); all bodies'
+        when None. Raises where the solve left no state."""
+        if not self.has_state:
+            raise RuntimeError(f"no state to give fields of: {self.message}")
+        every = self._all_fields()
+        if body is None:
+            return every
+        named = {f.body: f for f in every}
+        if body not in named:
+            raise KeyError(f"no body {body!r}; the bodies are {', '.join(named)}")
+        return named[body]
+
+    def _all_fields(self) -> list[BodyFields]:
+        return [body_fields(b, u) for b, u in self.body_states()]
+
+    def plot(self, ax=None, title: str | None = None):
+        """The deformed cross-section coloured by the energy density; returns the figure."""
+        return cross_section_figure(self.fields(), ax=ax, title=_title(self) if title is None else title)
+
+    def to_dataframe(self):
+        """The quantities as a pandas DataFrame: index the names, columns value, unit, description."""
+        try:
+            import pandas as pd
+        except ImportError as error:  # pandas is optional
+            raise ImportError("to_dataframe needs pandas: pip install pandas") from error
+        rows = [(k, v, Quantities.unit(k), Quantities.description(k)) for k, v in self.quantities.items()]
+        return pd.DataFrame(rows, columns=["name", "value", "unit", "description"]).set_index("name")
+
+    @staticmethod
+    def load(directory: str | Path) -> "SavedResult":
+        """A result folder written by ``save`` (or by ``nucdeform solve``) read back."""
+        return SavedResult.load(directory)
+
+
+@dataclass
+class SavedResult(Result):
+    """A result read back from its folder: result.json and the VTU files beside it."""
+
+    directory: Path
+    data: dict[str, Any]
+    parameters: Parameters
+    quantities: Quantities
+
+    @classmethod
+    def load(cls, directory: str | Path) -> "SavedResult":
+        directory = Path(directory)
+        file = directory / "result.json"
+        if not file.exists():
+            raise FileNotFoundError(f"{file} does not exist: not a nucdeform result folder")
+        data = json.loads(file.read_text())
+        if "quantities" not in data:
+            raise ValueError(f"{file} holds no solve of the engulfed state (scenario {data.get('scenario')!r})")
+        parameters = Parameters.from_dict(data["parameters"])
+        values = {k: math.nan if v is None else v for k, v in data["quantities"].items()}
+        return cls(directory, data, parameters, Quantities(values))
+
+    @property
+    def converged(self) -> bool:
+        return bool(self.data["converged"])
+
+    @property
+    def message(self) -> str:
+        return self.data.get("message", "")
+
+    @property
+    def has_state(self) -> bool:
+        return any((self.directory / f"{b}.vtu").exists() for b in BODIES)
+
+    def _all_fields(self) -> list[BodyFields]:
+        return [read_fields(self.directory / f"{b}.vtu") for b in BODIES if (self.directory / f"{b}.vtu").exists()]
+
+
+@dataclass
+class FullEngulfmentResult(Result):
+    """A full-engulfment solve (coupled): converged or not, and, only if converged, its
+    quantities; ``solve`` is the solver's record, ``model`` the bodies and contact."""
+
+    parameters: Parameters
+    solve: SolveResult
+    model: EngulfmentModel
+    quantities: Quantities = field(default_factory=Quantities)
+    profile: dict[str, np.ndarray] = field(default_factory=dict)
+    discretisation_error: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def converged(self) -> bool:
+        return self.solve.converged
+
+    @property
+    def message(self) -> str:
+        return self.solve.message
+
+    @property
+    def has_state(self) -> bool:
+        return self.converged or self.solve.instability is not None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "converged": self.converged,
+            "message": self.solve.message,
+            "scenario": "full_engulfment",
+            "parameters": self.parameters.to_dict(),
+            "versions": versions(),
+            "solver": self.solve.summary(),
+            "instability": self.solve.instability,
+            "state_written": (
+                "converged full engulfment"
+                if self.converged
+                else f"last converged state before the instability, growth factor {self.solve.load_factor:.6g}"
+                if self.solve.instability
+                else None
+            ),
+            "quantities": self.quantities.to_dict() if self.converged else {},
+            **({"discretisation_error": self.discretisation_error} if self.discretisation_error else {}),
+            "contact_profile": {
+                k: v.tolist() if v.dtype == bool else np.round(v, 9).tolist() for k, v in self.profile.items()
+            }
+            if self.converged
+            else {},
+        }
+
+    # ------------------------------------------------------------------ files
+    def save(self, directory: str | Path, fields: bool = True, figure: bool = True) -> Path:
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        (directory / "result.json").write_text(json.dumps(self.to_dict(), indent=2) + "\n")
+        (directory / "parameters.toml").write_text(self.parameters.to_toml())
+        # an instability keeps the last converged state before it: written, and labelled so
+        state_written = self.converged or self.solve.instability is not None
+        if state_written and fields:
+            self.write_fields(directory)
+        if state_written and figure:
+            title = (
+                _title(self)
+                if self.converged
+                else (f"instability: last converged state, growth factor {self.solve.load_factor:.4g} (not engulfed)")
+            )
+            save_figure(self.plot(title=title), directory / "cross_section.png")
+        return directory
+
+    def body_states(self) -> list[tuple]:
+        return list(zip(self.model.assembly.bodies, self.model.assembly.split(self.solve.x)))
+
+    def write_fields(self, directory: Path) -> list[Path]:
+        return write_body_fields(directory, self.body_states())
+
+
+def _title(result) -> str:
+    n = result.parameters.nucleus
+    head = f"{result.parameters.method}, E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}"
+    if not result.converged:
+        return head + ": not converged (last converged state)"
+    q = result.quantities
+    return (
+        f"{head}: a = {q['equatorial_semiaxis_um']:.2f} um, c = {q['polar_semiaxis_um']:.2f} um, "
+        f"c/a = {q['aspect_ratio']:.2f}"
+    )
+
+
+# quantities whose value is a force balance (~0) or a tolerance, not a discretised field:
+# a relative change of them says nothing about the mesh
+_NOT_DISCRETISED = ("nucleus_holding_force_nN", "base_reaction_nN", "max_penetration_nm", "energy_contact_penalty_fJ")
+
+
+def refined_parameters(parameters: Parameters) -> Parameters:
+    """The same cell on a mesh half the size: half the element length, twice the
+    elements through each wall."""
+    m = parameters.mesh
+    return parameters.with_values(
+        {
+            "mesh.size_um": 0.5 * m.size_um,
+            "mesh.nucleus_wall_elements": 2 * m.nucleus_wall_elements,
+            "mesh.actin_wall_elements": 2 * m.actin_wall_elements,
+        }
+    )
+
+
+def discretisation_error(coarse: dict[str, float], fine: dict[str, float]) -> dict[str, float]:
+    """A-posteriori discretisation error of each quantity: |q_fine - q| / |q_fine|,
+    the relative change when the mesh is halved (quantities that are balances or
+    tolerances left out)."""
+    out = {}
+    for key, value in coarse.items():
+        if key in _NOT_DISCRETISED or key not in fine:
+            continue
+        reference = fine[key]
+        if np.isfinite(value) and np.isfinite(reference) and reference != 0:
+            out[key] = float(abs(reference - value) / abs(reference))
+    return out
+
+
+def check_mesh(result: "FullEngulfmentResult", on_step=None) -> "FullEngulfmentResult":
+    """Solve ``result``'s cell again on a mesh half the size and store each quantity's
+    relative change in ``result.discretisation_error`` (with the refined mesh's size,
+    its dofs and, where the refined solve fails, why). Returns the refined result."""
+    refined = run_full_engulfment(refined_parameters(result.parameters), on_step=on_step)
+    info: dict[str, Any] = {
+        "refined_mesh_size_um": refined.parameters.mesh.size_um,
+        "refined_dofs": refined.solve.dofs,
+        "refined_converged": refined.converged,
+    }
+    if result.converged and refined.converged:
+        info["relative_change"] = discretisation_error(result.quantities, refined.quantities)
+    else:
+        info["message"] = refined.solve.message
+    result.discretisation_error = info
+    return refined
+
+
+def run_full_engulfment(parameters: Parameters, on_step=None) -> FullEngulfmentResult:
+    """Solve the full-engulfment growth path and analyse the converged state.
+
+    A path that does not converge gives a result with ``converged = False``,
+    its solver message, and no quantities.
+    """
+    model, solved = solve_full_engulfment(parameters, on_step=on_step)
+    return engulfment_result(parameters, model, solved)
+
+
+def engulfment_result(parameters: Parameters, model: EngulfmentModel, solved: SolveResult) -> FullEngulfmentResult:
+    """The result of a solve of ``model``: analysed where it converged."""
+    result = FullEngulfmentResult(parameters, solved, model)
+    if solved.converged:
+        quantities, result.profile = analyse(model, solved)
+        result.quantities = Quantities(quantities)
+    return result
+
+
+# --------------------------------------------------------------------------- segregated
+@dataclass
+class SegregatedResult(Result):
+    """The paper's segregated method for one E_s: the energy curve, its minimum and the
+    two subproblems' states there. Quantities use the full-engulfment names: the shape
+    is the shell's in its scaffold, the wall the tube's on the ellipsoid."""
+
+    parameters: Parameters
+    equilibrium: Any
+    model: Any
+    quantities: Quantities = field(default_factory=Quantities)
+
+    @property
+    def converged(self) -> bool:
+        return self.equilibrium.converged
+
+    @property
+    def message(self) -> str:
+        return self.equilibrium.message
+
+    def body_states(self) -> list[tuple]:
+        eq = self.equilibrium
+        return [(self.model.nucleus.body, eq.nucleus.x), (self.model.actin.body, eq.actin.x)]
+
+    def solver_summary(self) -> dict[str, Any]:
+        eq, model = self.equilibrium, self.model
+        results = list(model.nucleus.cache.values()) + list(model.actin.cache.values())
+        return {
+            "converged": eq.converged,
+            "message": eq.message,
+            "steps": len(eq.curve),
+            "subproblem_solves": eq.subproblem_solves,
+            "newton_iterations": int(sum(r.newton_iterations for r in results)),
+            "wall_time_s": round(eq.wall_time_s, 3),
+            "dofs": model.nucleus.body.ndof + model.actin.body.ndof,
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        eq = self.equilibrium
+        return {
+            "converged": self.converged,
+            "message": eq.message,
+            "scenario": "full_engulfment",
+            "method": "segregated",
+            "parameters": self.parameters.to_dict(),
+            "versions": versions(),
+            "solver": self.solver_summary(),
+            "quantities": self.quantities.to_dict() if self.converged else {},
+            "segregated": {
+                "coincidence": self.parameters.segregated.coincidence,
+                "curve": [p.to_dict() for p in eq.curve],
+                "nucleus_subproblem": eq.nucleus.summary() if eq.nucleus else None,
+                "actin_subproblem": eq.actin.summary() if eq.actin else None,
+            },
+        }
+
+    def save(self, directory: str | Path, fields: bool = True, figure: bool = True) -> Path:
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        (directory / "result.json").write_text(json.dumps(self.to_dict(), indent=2) + "\n")
+        (directory / "parameters.toml").write_text(self.parameters.to_toml())
+        if figure:
+            E = self.parameters.nucleus.youngs_modulus_kPa
+            minima = {E: self.quantities["contact_ellipsoid_equatorial_semiaxis_um"]} if self.converged else None
+            curve = energy_curves_figure(
+                {E: self.equilibrium.curve},
+                title=f"segregated method, nu_s = {self.parameters.nucleus.poisson_ratio:g}",
+                minima=minima,
+            )
+            save_figure(curve, directory / "energy_curve.png")
+        if self.converged and fields:
+            write_body_fields(directory, self.body_states())
+        if self.converged and figure:
+            save_figure(self.plot(), directory / "cross_section.png")
+        return directory
+
+
+def run_segregated(parameters: Parameters, on_point=None, model=None) -> SegregatedResult:
+    """The segregated method at the parameters' E_s (``model``: a SegregatedModel to reuse)."""
+    model = SegregatedModel(parameters) if model is None else model
+    equilibrium = model.equilibrium(parameters.nucleus.youngs_modulus_kPa, on_point=on_point)
+    result = SegregatedResult(parameters, equilibrium, model)
+    if equilibrium.converged:
+        result.quantities = Quantities(segregated_quantities(model, equilibrium))
+    return result
+
+
+# --------------------------------------------------------------------------- engulfment path
+def save_path(path: EngulfmentPath, directory, fields: bool = True) -> Path:
+    """path.csv, result.json, force_vs_position.png, pressure_profiles.png and, with
+    ``fields``, fields/step_NNN_{nucleus,actin}.vtu with path.pvd (ParaView)."""
+
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    with open(directory / "path.csv", "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=PATH_COLUMNS)
+        writer.writeheader()
+        for row in path.rows():
+            writer.writerow({k: f"{row[k]:.10g}" for k in PATH_COLUMNS})
+    finite = lambda v: None if isinstance(v, float) and not math.isfinite(v) else v
+    data = {
+        "converged": path.converged,
+        "completed": path.completed,
+        "stop_reason": path.stop_reason,
+        "snaps": path.snaps,
+        "scenario": "engulfment_path",
+        "direction": path.direction,
+        "parameters": path.parameters.to_dict(),
+        "versions": versions(),
+        "solver": {
+            "positions": len(path.points),
+            "newton_iterations": path.newton_iterations,
+            "wall_time_s": round(path.wall_time_s, 3),
+            "dofs": path.model.assembly.ndof,
+        },
+        **{k: finite(v) for k, v in path.summary.items()},
+        "path": path.rows(),
+    }
+    (directory / "result.json").write_text(json.dumps(data, indent=2) + "\n")
+    (directory / "parameters.toml").write_text(path.parameters.to_toml())
+    if path.points:
+        path_figures(path, directory)
+    if fields and path.points:
+        folder = directory / "fields"
+        folder.mkdir(exist_ok=True)
+        entries = []
+        bodies = path.model.assembly.bodies
+        for k, point in enumerate(path.points):
+            step = folder / f"step_{k:03d}"
+            step.mkdir(exist_ok=True)
+            for part, pair in enumerate(zip(bodies, path.model.assembly.split(point.x))):
+                (file,) = write_body_fields(step, [pair])
+                entries.append((point.z_nuc_um, file.relative_to(directory), part))
+        lines = ['<?xml version="1.0"?>', '<VTKFile type="Collection" version="0.1">', "<Collection>"]
+        lines += [f'<DataSet timestep="{z:.6f}" part="{part}" file="{name.as_posix()}"/>' for z, name, part in entries]
+        lines += ["</Collection>", "</VTKFile>"]
+        (directory / "path.pvd").write_text("\n".join(lines) + "\n")
+    return directory

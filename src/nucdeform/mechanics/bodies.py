@@ -1,0 +1,145 @@
+"""Axisymmetric hyperelastic bodies: energy, residual and consistent tangent.
+
+A body is a mesh (:mod:`nucdeform.mechanics.geometry`) and a material
+(:mod:`nucdeform.mechanics.materials`). Its internal energy is
+
+    W(u) = int_A psi(F) 2 pi R dA,
+
+with the axisymmetric deformation gradient (FElupe's ``FieldAxisymmetric``,
+components ordered z, r, theta)
+
+    F = [[1 + du_z/dZ, du_z/dR, 0],
+         [du_r/dZ, 1 + du_r/dR, 0],
+         [0, 0, 1 + u_r / R]],
+
+which is MODEL.md's F with the first two rows and columns swapped. The
+residual dW/du and the tangent d^2W/du^2 are FElupe's assembled forms of the
+same integral (2 pi R included). Displacements are flat arrays in FElupe
+order: node by node (u_z, u_r), in um.
+"""
+
+from __future__ import annotations
+
+import felupe as fem
+import numpy as np
+import scipy.sparse as sp
+
+from .geometry import BodyMesh
+from .materials import GrownMaterial, NeoHookean, deformation_determinant
+
+__all__ = ["ElasticBody"]
+
+
+class ElasticBody:
+    """One deformable body, with optional diagonal growth F_g at its quadrature points."""
+
+    def __init__(self, mesh: BodyMesh, material: NeoHookean):
+        self.mesh = mesh
+        self.material = material
+        self.felupe_mesh = fem.Mesh(mesh.felupe_points, mesh.cells, "quad9")
+        self.region = fem.RegionBiQuadraticQuad(self.felupe_mesh)
+        self.displacement = fem.FieldAxisymmetric(self.region, dim=2)
+        self.field = fem.FieldContainer([self.displacement])
+        self.umat = GrownMaterial(material, np.ones((3, *self.region.dV.shape)))
+        self.solid = fem.SolidBody(self.umat, self.field)
+        # 2 pi R dA at each quadrature point (um^3)
+        self.volume_weights = 2.0 * np.pi * self.displacement.radius * self.region.dV
+        # shape-function derivatives at the element's own nodes (9, 9, 2), for the
+        # inversion check at the nodes (quadratic elements can fold at an edge while
+        # det F stays positive at every Gauss point)
+        element = fem.BiQuadraticQuad()
+        self._node_gradients = np.array([element.gradient(point) for point in element.points])
+        self._reference_node_jacobians = self._node_jacobians(mesh.felupe_points)
+
+    # ------------------------------------------------------------------ sizes
+    @property
+    def ndof(self) -> int:
+        return 2 * self.mesh.npoints
+
+    @property
+    def quadrature_radius_um(self) -> np.ndarray:
+        return self.displacement.radius
+
+    @property
+    def nodal_volumes_um3(self) -> np.ndarray:
+        """int N_a 2 pi R dA per node (um^3): the volume each node stands for (all > 0
+        for these elements), summing to the body's volume."""
+        h = self.region.h[..., 0]  # (9 nodes, q)
+        local = np.einsum("aq,qc->ca", h, self.volume_weights)
+        volumes = np.zeros(self.mesh.npoints)
+        np.add.at(volumes, self.mesh.cells.ravel(), local.ravel())
+        return volumes
+
+    def set_material(self, material: NeoHookean) -> None:
+        """Replace the material (a continuation in the moduli)."""
+        self.material = material
+        self.umat.material = material
+        self.umat.elastic = material.felupe()
+
+    def set_growth(self, growth: np.ndarray) -> None:
+        """Diagonal growth (g_zz, g_rr, g_tt) of shape (3, q, c)."""
+        self.umat.growth = np.asarray(growth, dtype=float)
+
+    # ------------------------------------------------------------------ kinematics
+    def _load(self, u: np.ndarray) -> None:
+        self.displacement.values[:] = np.asarray(u, dtype=float).reshape(-1, 2)
+
+    def deformation_gradient(self, u: np.ndarray) -> np.ndarray:
+        """F at the quadrature points, shape (3, 3, q, c), FElupe order (z, r, theta)."""
+        self._load(u)
+        return self.field.extract()[0]
+
+    def _node_jacobians(self, points_zr: np.ndarray) -> np.ndarray:
+        """det d(z, r)/d(xi, eta) at the 9 nodes of every element, shape (cells, 9)."""
+        x = points_zr[self.mesh.cells]  # (c, 9 nodes, 2)
+        J = np.einsum("pak,caj->cpjk", self._node_gradients, x)  # (c, 9 points, 2, 2)
+        return J[..., 0, 0] * J[..., 1, 1] - J[..., 0, 1] * J[..., 1, 0]
+
+    def min_jacobian(self, u: np.ndarray) -> float:
+        """Smallest det F over the quadrature points and, in the r-z plane, over the
+        elements' nodes (elastic part; growth has det > 0)."""
+        at_gauss = float(deformation_determinant(self.deformation_gradient(u)).min())
+        deformed = self.mesh.felupe_points + np.asarray(u, dtype=float).reshape(-1, 2)
+        at_nodes = float((self._node_jacobians(deformed) / self._reference_node_jacobians).min())
+        return min(at_gauss, at_nodes)
+
+    # ------------------------------------------------------------------ energy
+    def energy_density(self, u: np.ndarray) -> np.ndarray:
+        """psi per unit stress-free volume (kPa) at the quadrature points; inf where det F <= 0."""
+        F = self.deformation_gradient(u)
+        return self.umat.material.strain_energy_density(self.umat.elastic_deformation(F))
+
+    def energy(self, u: np.ndarray) -> float:
+        """Internal energy W(u) in fJ; +inf if any det F <= 0 (at a Gauss point or an
+        element's node), so that a line search never accepts a folded element."""
+        F = self.deformation_gradient(u)
+        psi = self.umat.strain_energy_density(F)
+        deformed = self.mesh.felupe_points + np.asarray(u, dtype=float).reshape(-1, 2)
+        if np.any(self._node_jacobians(deformed) <= 0.0):
+            return np.inf
+        return float(np.sum(psi * self.volume_weights))
+
+    def gradient(self, u: np.ndarray) -> np.ndarray:
+        """Residual dW/du (nN), flat, FElupe order."""
+        self._load(u)
+        return np.asarray(self.solid.assemble.vector(self.field).todense()).ravel()
+
+    def hessian(self, u: np.ndarray) -> sp.csr_matrix:
+        """Consistent tangent d^2W/du^2 (nN/um), sparse."""
+        self._load(u)
+        return self.solid.assemble.matrix(self.field).tocsr()
+
+    # ------------------------------------------------------------------ stresses
+    def cauchy_stress(self, u: np.ndarray) -> np.ndarray:
+        """Cauchy stress (kPa) at the quadrature points, (3, 3, q, c), order (z, r, theta)."""
+        F = self.deformation_gradient(u)
+        P = self.umat.gradient([F, np.zeros(0)])[0]
+        return np.einsum("iJ...,kJ...->ik...", P, F) / deformation_determinant(F)
+
+    def project_to_nodes(self, values: np.ndarray) -> np.ndarray:
+        """Least-squares projection of quadrature values (..., q, c) to the nodes."""
+        return fem.project(values, self.region)
+
+    def deformed_points_rz(self, u: np.ndarray) -> np.ndarray:
+        """Deformed node coordinates (r, z), um."""
+        return self.mesh.points_rz + BodyMesh.to_rz(u)

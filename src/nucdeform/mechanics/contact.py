@@ -1,0 +1,549 @@
+"""Frictionless contact in axisymmetry: an augmented-Lagrangian penalty on the signed gap.
+
+Formulation (node-to-surface, one pass)
+---------------------------------------
+Slave points are the nodes s of one body's boundary (in the full-engulfment
+scenario the tube's inner surface), each with the tributary area of the
+surface of revolution in the reference state,
+
+    A_s = int N_s 2 pi R dS   (um^2, positive for quadratic edges).
+
+The master is a curve x(t) in the r-z plane, the generating curve of a
+surface of revolution, either
+
+- :class:`SplineSurface`: the deformed boundary of another body, as the
+  uniform Catmull-Rom spline through its nodes. It interpolates the nodes and
+  is C1: the closest-point gap of a point near it is then C1 on both sides.
+  (The finite elements' own quadratic edges meet at kinks; a penetrating
+  point near a convex kink has two projections and its gap a kink, which
+  made Newton's method crawl.) Each span depends on four consecutive nodes;
+  at an end on the axis the curve is continued by the mirror image (r -> -r)
+  of the next node, so it meets the axis at a right angle, elsewhere by
+  linear extrapolation. The spline differs from the quadratic edges by
+  O(h^3 kappa^2) (measured in the tests).
+- :class:`RigidEllipse`: the ellipse r = a sin(theta), z = z0 - c cos(theta),
+  a rigid scaffold (for the segregated method).
+
+The signed gap of a slave point p is its distance to the closest point
+x(t) of the curve, positive on the allowed side: with n the unit normal
+(rot90 of the tangent x_t, times the side's sign),
+
+    g = n . (p - x(t)),   (p - x(t)) . x_t(t) = 0.
+
+With the curve linear in the master's nodal positions y_j,
+x(t) = sum_j w_j(t) o y_j (component-wise weights, so that the mirror ghost
+fits), and for a variation dX = (dp, dy_j):
+
+    D dX = dp - sum_j w_j o dy_j,      (the relative motion)
+    T dX = x_t . D dX,    Nd dX = n . sum_j w_j' o dy_j,
+    dg/dX = n . D,
+    d2g/dX2 = -(T Nd^T + Nd T^T)/m - kappa/(m L^2) T T^T - g/m Nd Nd^T,
+
+with L = |x_t|, kappa = n . x_tt and m = L^2 - g kappa (implicit
+differentiation of the closest-point condition). Beyond a free end of the
+curve the nearest point is the end x_e and g = +-|p - x_e|, with
+d2g/dX2 = D^T (I - u u^T) D / |p - x_e| (u the unit vector to p, times sign).
+
+Energy (augmented Lagrangian)
+-----------------------------
+With multipliers lambda_s (kPa, zero at first) and the shifted gap
+g~ = g - lambda/eps,
+
+    Pi_c = sum_s A_s e(g~_s),     p_s = -e'(g~_s)   (the contact pressure, kPa),
+
+and a penalty ramp made twice differentiable over a width delta (so that
+Newton's method does not cycle when a point enters or leaves contact):
+
+    e(g) = eps/2 g^2 + eps delta^2 / 6        g <= -delta,
+    e(g) = eps (delta - g)^3 / (12 delta)     -delta < g < delta,
+    e(g) = 0                                  g >= delta,
+
+i.e. p = lambda - eps g in contact. The load path is followed with a soft
+penalty eps (fast Newton convergence); at its end the Uzawa update
+lambda <- p, each followed by a new equilibrium, drives the penetration, and
+the gap wherever a pressure is carried, to zero (to a tolerance) at fixed eps: the answer does not depend on eps.
+Residual and tangent are the exact first and second derivatives of Pi_c for
+a fixed choice of nearest span.
+
+Why this formulation (measured on the default full-engulfment case,
+``benchmarks/full_engulfment.py``): soft penalty + augmentation, 73
+Newton iterations, 2.1 s; the same spline with a stiff plain penalty
+(1e4 kPa/um), 284 iterations, 24 s; a plain penalty against the elements'
+quadratic edges (this package's first version), 335 iterations (57 s under
+a profiler); the IPC barrier probe of STACK.md (FElupe + ipctk), 500-1500
+iterations at 3k dofs. The answer is the same to 1e-4 whichever penalty is
+used (tested).
+
+Two passes
+----------
+One pass keeps the slave's nodes out of the master's curve, but not the
+master's nodes out of the slave's surface: a sharp fold of the master can
+pierce the slave between its nodes. That is what stopped the full
+engulfment in a narrow tube (inner radius 0.7 um, default cell): at growth
+factor 0.94 the hollow shell's equator, squeezed by 1.1 um, formed a
+ridge that slid between the tube's inner nodes and went through the wall
+(11 fJ "released" by the overlap, then an inverted tube element). So the
+full-engulfment scenario adds a second pass by default
+(``contact.passes = 2``): the nucleus's outer nodes against the C1 spline
+through the tube's inner nodes, augmented together with the first
+(:func:`joint_augmentation`), so that both overlaps end below the
+tolerance. The contact force on a body is the sum over the passes
+(:func:`contact_force_nN`). On the paper's case the second pass moves c/a by
+6e-4 (relative) and the energies by 0.02 %, below the discretisation error
+(README, mesh convergence).
+
+Action equals reaction by construction:
+Pi_c depends only on differences of positions, so its forces on the two
+bodies sum to zero.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from .bodies import ElasticBody
+from .geometry import BodyMesh, EdgeQuadrature
+from .problem import Augmentation
+
+__all__ = [
+    "AugmentedLagrangianContact",
+    "SplineSurface",
+    "RigidEllipse",
+    "Projection",
+    "tributary_areas",
+    "joint_augmentation",
+    "contact_force_nN",
+]
+
+_ROT = np.array([[0.0, -1.0], [1.0, 0.0]])  # rot90 in (r, z): (a, b) -> (-b, a)
+_MIRROR = np.array([-1.0, 1.0])  # r -> -r
+
+
+def tributary_areas(points_rz: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """A_s = int N_s 2 pi R dS on the reference surface of revolution, per node (um^2)."""
+    x = points_rz[edges]  # (e, 3, 2)
+    r = np.einsum("ea,aq->eq", x[..., 0], EdgeQuadrature.N)
+    tangent = np.einsum("eak,aq->eqk", x, EdgeQuadrature.dN)
+    ds = np.linalg.norm(tangent, axis=-1)
+    local = np.einsum("aq,eq,eq,q->ea", EdgeQuadrature.N, 2 * np.pi * r, ds, EdgeQuadrature.weights)
+    areas = np.zeros(len(points_rz))
+    np.add.at(areas, edges.ravel(), local.ravel())
+    return areas
+
+
+@dataclass
+class Projection:
+    """Closest points of slave points on a master curve, and how they move with it.
+
+    ``nodes`` (s, J) are the master nodes the closest point depends on, with
+    component-wise weights ``weights`` and their t-derivatives ``dweights``,
+    (s, J, 2) in (r, z); J = 0 for a rigid master. ``end_point`` marks points
+    whose nearest point is a free end of the curve.
+    """
+
+    gap: np.ndarray
+    point: np.ndarray
+    tangent: np.ndarray
+    second: np.ndarray
+    normal: np.ndarray
+    nodes: np.ndarray
+    weights: np.ndarray
+    dweights: np.ndarray
+    end_point: np.ndarray
+    location: np.ndarray  # curve parameter of the closest point (span index + t, or theta)
+
+
+def _catmull_rom(t: np.ndarray):
+    """Uniform Catmull-Rom basis on a span, t in [0, 1]: b, b', b'' of shape t.shape + (4,)."""
+    t2, t3 = t * t, t * t * t
+    b = np.stack([-t3 + 2 * t2 - t, 3 * t3 - 5 * t2 + 2, -3 * t3 + 4 * t2 + t, t3 - t2], axis=-1) / 2
+    db = np.stack([-3 * t2 + 4 * t - 1, 9 * t2 - 10 * t, -9 * t2 + 8 * t + 1, 3 * t2 - 2 * t], axis=-1) / 2
+    ddb = np.stack([-6 * t + 4, 18 * t - 10, -18 * t + 8, 6 * t - 2], axis=-1) / 2
+    return b, db, ddb
+
+
+def _closest_on_curve(p, evaluate, t0, lower, upper, iterations=12):
+    """Newton on (p - x(t)) . x_t(t) = 0 for each candidate, t clamped to [lower, upper].
+
+    ``evaluate(t)`` returns x, x_t, x_tt with shape t.shape + (2,); p broadcasts."""
+    t = np.clip(t0, lower, upper)
+    for _ in range(iterations):
+        x, xt, xtt = evaluate(t)
+        rho = p - x
+        f = np.sum(rho * xt, axis=-1)
+        df = -np.sum(xt * xt, axis=-1) + np.sum(rho * xtt, axis=-1)
+        step = np.where(df < 0, -f / np.where(df < 0, df, -1.0), 0.0)
+        t = np.clip(t + step, lower, upper)
+    return t
+
+
+class SplineSurface:
+    """The C1 Catmull-Rom curve through the nodes of a body's boundary chain (a deformable master).
+
+    ``normal_sign`` = +1 when rot90 of the chain's direction points to the
+    side where the slave belongs (the shell's outer chain runs from the +z
+    pole to the -z pole, and rot90 points outwards).
+    """
+
+    def __init__(self, body: ElasticBody, boundary: str, normal_sign: float = 1.0):
+        self.body = body
+        self.bodies = (body,)
+        self.sign = float(normal_sign)
+        self.nodes = body.mesh.boundaries[boundary].nodes
+        ref = body.mesh.points_rz[self.nodes]
+        n = len(self.nodes)
+        if n < 3:
+            raise ValueError(f"boundary {boundary!r} has {n} nodes; a spline surface needs at least 3")
+        scale = float(np.ptp(ref, axis=0).max())
+        # extended chain [ghost, y_0 .. y_{n-1}, ghost] as component-wise combinations of the nodes
+        P = np.zeros((n + 2, n, 2))
+        P[np.arange(1, n + 1), np.arange(n)] = 1.0
+        self.free_start = abs(ref[0, 0]) > 1e-9 * scale
+        self.free_end = abs(ref[-1, 0]) > 1e-9 * scale
+        for ghost, end, next_ in ((0, 0, 1), (n + 1, n - 1, n - 2)):
+            if abs(ref[end, 0]) <= 1e-9 * scale:
+                P[ghost, next_] = _MIRROR
+            else:
+                P[ghost, end], P[ghost, next_] = 2.0, -1.0
+        self.extension = P
+        spans = np.arange(n - 1)
+        self.span_nodes = np.clip(spans[:, None] + np.arange(-1, 3)[None], 0, n - 1)  # (n-1, 4) real nodes
+        # Q[i, k, j, c]: weight of span node j in extended row i + k, component c
+        Q = np.zeros((n - 1, 4, 4, 2))
+        for i in spans:
+            for j, node in enumerate(self.span_nodes[i]):
+                if j > 0 and node in self.span_nodes[i][:j]:
+                    continue  # a clipped duplicate: its weight sits on the first copy
+                Q[i, :, j] = P[i : i + 4, node]
+        self.span_weights = Q
+
+    def positions(self, u: np.ndarray) -> np.ndarray:
+        """Deformed chain nodes (n, 2), (r, z)."""
+        return self.body.mesh.points_rz[self.nodes] + BodyMesh.to_rz(u)[self.nodes]
+
+    def project(self, p: np.ndarray, u: np.ndarray) -> Projection:
+        y = self.positions(u)
+        n = len(y)
+        extended = np.einsum("ijc,jc->ic", self.extension, y)
+        control = np.stack([extended[i : i + n - 1] for i in range(4)], axis=1)  # (n-1, 4, 2)
+        # candidate spans: both spans at each of the two nearest nodes
+        distance = np.linalg.norm(p[:, None] - y[None], axis=-1)
+        nearest = np.argpartition(distance, 1, axis=1)[:, :2]
+        cand = np.clip(np.concatenate([nearest - 1, nearest], axis=1), 0, n - 2)  # (s, 4)
+        C = control[cand]  # (s, 4, 4, 2)
+
+        def evaluate(t):
+            b, db, ddb = _catmull_rom(t)
+            return (
+                np.einsum("skq,skqc->skc", b, C),
+                np.einsum("skq,skqc->skc", db, C),
+                np.einsum("skq,skqc->skc", ddb, C),
+            )
+
+        t = _closest_on_curve(p[:, None], evaluate, np.full(cand.shape, 0.5), 0.0, 1.0)
+        x, _, _ = evaluate(t)
+        best = np.argmin(np.linalg.norm(p[:, None] - x, axis=-1), axis=1)
+        rows = np.arange(len(p))
+        span, t = cand[rows, best], t[rows, best]
+        b, db, ddb = _catmull_rom(t)
+        Cs = control[span]
+        point = np.einsum("sq,sqc->sc", b, Cs)
+        tangent = np.einsum("sq,sqc->sc", db, Cs)
+        second = np.einsum("sq,sqc->sc", ddb, Cs)
+        Q = self.span_weights[span]  # (s, 4 rows, 4 nodes, 2)
+        weights = np.einsum("sq,sqjc->sjc", b, Q)
+        dweights = np.einsum("sq,sqjc->sjc", db, Q)
+        end_point = ((span == 0) & (t <= 0.0) & self.free_start) | ((span == n - 2) & (t >= 1.0) & self.free_end)
+        return _finish(
+            p,
+            point,
+            tangent,
+            second,
+            self.sign,
+            self.nodes[self.span_nodes[span]],
+            weights,
+            dweights,
+            end_point,
+            span + t,
+        )
+
+
+class RigidEllipse:
+    """A rigid ellipsoid of revolution: r = a sin(theta), z = z0 - c cos(theta), theta in [0, pi].
+
+    ``side`` is where the slave belongs: ``"inside"`` (a scaffold around the
+    nucleus) or ``"outside"`` (a scaffold expanding the tube). The semiaxes
+    and centre may be changed between solves (a load path).
+    """
+
+    bodies: tuple = ()
+
+    def __init__(
+        self, equatorial_semiaxis_um: float, polar_semiaxis_um: float, centre_z_um: float, side: str = "inside"
+    ):
+        if side not in ("inside", "outside"):
+            raise ValueError(f"side must be 'inside' or 'outside', got {side!r}")
+        if equatorial_semiaxis_um <= 0 or polar_semiaxis_um <= 0:
+            raise ValueError(
+                f"the ellipse's semiaxes must be > 0 um, got a = {equatorial_semiaxis_um!r}, c = {polar_semiaxis_um!r}"
+            )
+        self.equatorial_semiaxis_um = float(equatorial_semiaxis_um)
+        self.polar_semiaxis_um = float(polar_semiaxis_um)
+        self.centre_z_um = float(centre_z_um)
+        # theta grows from the -z pole along r > 0: rot90 of the tangent points to the axis (inside)
+        self.sign = 1.0 if side == "inside" else -1.0
+
+    def _evaluate(self, theta):
+        a, c = self.equatorial_semiaxis_um, self.polar_semiaxis_um
+        s, k = np.sin(theta), np.cos(theta)
+        x = np.stack([a * s, self.centre_z_um - c * k], axis=-1)
+        xt = np.stack([a * k, c * s], axis=-1)
+        xtt = np.stack([-a * s, c * k], axis=-1)
+        return x, xt, xtt
+
+    def project(self, p: np.ndarray) -> Projection:
+        grid = np.linspace(0.0, np.pi, 65)
+        x, _, _ = self._evaluate(grid)
+        start = grid[np.argmin(np.linalg.norm(p[:, None] - x[None], axis=-1), axis=1)]
+        theta = _closest_on_curve(p, self._evaluate, start, 0.0, np.pi)
+        point, tangent, second = self._evaluate(theta)
+        s = len(p)
+        empty = np.zeros((s, 0, 2))
+        return _finish(
+            p,
+            point,
+            tangent,
+            second,
+            self.sign,
+            np.zeros((s, 0), dtype=int),
+            empty,
+            empty,
+            np.zeros(s, dtype=bool),
+            theta,
+        )
+
+
+def _finish(p, point, tangent, second, sign, nodes, weights, dweights, end_point, location) -> Projection:
+    normal = sign * (tangent @ _ROT.T) / np.linalg.norm(tangent, axis=1)[:, None]
+    gap = np.sum(normal * (p - point), axis=1)
+    if np.any(end_point):
+        dist = np.linalg.norm(p - point, axis=1)
+        gap = np.where(end_point, np.sign(gap) * dist, gap)
+    return Projection(gap, point, tangent, second, normal, nodes, weights, dweights, end_point, location)
+
+
+def _gap_derivatives(p: np.ndarray, pr: Projection):
+    """dg/dX (s, 2 + 2J) and d2g/dX2 (s, 2 + 2J, 2 + 2J), X = (p, y_0, ..., y_{J-1}) in (r, z)."""
+    s, J = pr.nodes.shape
+    eye = np.broadcast_to(np.eye(2), (s, 2, 2))
+    # D: (s, 2, 2 + 2J), the relative motion p - x; DT: the motion of the tangent x_t
+    D = np.concatenate([eye] + [-eye * pr.weights[:, j, None, :] for j in range(J)], axis=2)
+    DT = np.concatenate([np.zeros((s, 2, 2))] + [eye * pr.dweights[:, j, None, :] for j in range(J)], axis=2)
+    n, xt = pr.normal, pr.tangent
+    G = np.einsum("sk,skX->sX", n, D)
+    T = np.einsum("sk,skX->sX", xt, D)
+    Nd = np.einsum("sk,skX->sX", n, DT)
+    L2 = np.sum(xt * xt, axis=1)
+    kappa = np.sum(n * pr.second, axis=1)
+    m = L2 - pr.gap * kappa
+    outer = lambda u, v: u[:, :, None] * v[:, None, :]
+    H = (
+        -(outer(T, Nd) + outer(Nd, T)) / m[:, None, None]
+        - (kappa / (m * L2))[:, None, None] * outer(T, T)
+        - (pr.gap / m)[:, None, None] * outer(Nd, Nd)
+    )
+    if np.any(pr.end_point):
+        i = np.flatnonzero(pr.end_point)
+        e = p[i] - pr.point[i]
+        dist = np.linalg.norm(e, axis=1)
+        sign = np.sign(pr.gap[i])
+        unit = e / dist[:, None]
+        G[i] = sign[:, None] * np.einsum("sk,skX->sX", unit, D[i])
+        B = sign[:, None, None] * (np.eye(2)[None] - outer(unit, unit)) / dist[:, None, None]
+        H[i] = np.einsum("skX,skl,slY->sXY", D[i], B, D[i])
+    return G, H
+
+
+class AugmentedLagrangianContact:
+    """Contact of a slave boundary's nodes with a master surface (:class:`SplineSurface`
+    or :class:`RigidEllipse`), by an augmented-Lagrangian penalty.
+
+    ``penalty_kPa_per_um`` is eps, ``smoothing_um`` delta, ``weight`` the share of
+    the slave's area this pass carries. ``bodies`` lists
+    the slave body, then the master's body if it has one: the energy,
+    gradient and Hessian take one displacement vector per body.
+    """
+
+    def __init__(
+        self,
+        slave: ElasticBody,
+        slave_boundary: str,
+        master: SplineSurface | RigidEllipse,
+        penalty_kPa_per_um: float,
+        smoothing_um: float = 1e-5,
+        weight: float = 1.0,
+    ):
+        self.slave, self.master = slave, master
+        self.bodies = (slave,) + tuple(master.bodies)
+        self.penalty = float(penalty_kPa_per_um)
+        self.delta = float(smoothing_um)
+        self.slave_edges = slave.mesh.boundaries[slave_boundary].edges
+        self.slave_nodes = slave.mesh.boundaries[slave_boundary].nodes
+        # ``weight``: the share of the contact this pass carries (1/2 each for two passes,
+        # so that together they are as stiff as one)
+        self.areas_um2 = weight * tributary_areas(slave.mesh.points_rz, self.slave_edges)[self.slave_nodes]
+        # augmented-Lagrangian multipliers (kPa): the pressure carried at zero gap
+        self.multipliers_kPa = np.zeros(len(self.slave_nodes))
+
+    # ---------------------------------------------------------------- geometry
+    def slave_points(self, u_slave: np.ndarray) -> np.ndarray:
+        return self.slave.mesh.points_rz[self.slave_nodes] + BodyMesh.to_rz(u_slave)[self.slave_nodes]
+
+    def state(self, u_slave: np.ndarray, *u_master: np.ndarray) -> Projection:
+        """Closest points and gaps (um) of the slave nodes."""
+        return self.master.project(self.slave_points(u_slave), *u_master)
+
+    # ---------------------------------------------------------------- penalty ramp
+    def ramp(self, g: np.ndarray, order: int) -> np.ndarray:
+        """e(g) (order 0, fJ/um^2), e'(g) (1, kPa), e''(g) (2, kPa/um)."""
+        eps, delta = self.penalty, self.delta
+        deep, soft = g <= -delta, (g > -delta) & (g < delta)
+        out = np.zeros_like(g)
+        if order == 0:
+            out[deep] = 0.5 * eps * g[deep] ** 2 + eps * delta**2 / 6
+            out[soft] = eps * (delta - g[soft]) ** 3 / (12 * delta)
+        elif order == 1:
+            out[deep] = eps * g[deep]
+            out[soft] = -eps * (delta - g[soft]) ** 2 / (4 * delta)
+        else:
+            out[deep] = eps
+            out[soft] = eps * (delta - g[soft]) / (2 * delta)
+        return out
+
+    def shifted_gap(self, gap: np.ndarray) -> np.ndarray:
+        """g - lambda / eps: the gap the penalty ramp sees (augmented Lagrangian)."""
+        return gap - self.multipliers_kPa / self.penalty
+
+    def pressure_kPa(self, u_slave, *u_master) -> np.ndarray:
+        """Contact pressure at the slave nodes, -e'(g - lambda/eps) (kPa), per reference area."""
+        return -self.ramp(self.shifted_gap(self.state(u_slave, *u_master).gap), 1)
+
+    def penetration_um(self, u_slave, *u_master) -> float:
+        """The largest overlap, max(0, -min g) (um)."""
+        return float(max(0.0, -self.state(u_slave, *u_master).gap.min()))
+
+    def violation_um(self, u_slave, *u_master) -> float:
+        """The largest violation of the contact conditions (um): an overlap, or a
+        gap at a point that carries pressure (p > 0 needs g = 0)."""
+        gap = self.state(u_slave, *u_master).gap
+        pressure = -self.ramp(self.shifted_gap(gap), 1)
+        loaded_gap = float(gap[pressure > 0].max(initial=0.0))
+        return max(0.0, -float(gap.min()), loaded_gap)
+
+    def augmentation(self, assembly, settings) -> Augmentation:
+        """The solver's augmentation of this contact inside ``assembly`` (its bodies'
+        displacements taken from the stacked state), with ``settings``' tolerance
+        (:class:`nucdeform.model.parameters.ContactSettings`)."""
+        return joint_augmentation([self], assembly, settings)
+
+    def stiffen(self, factor: float = 2.0) -> None:
+        """Raise the penalty eps by ``factor``; the multipliers keep the pressures they carry."""
+        self.penalty *= float(factor)
+
+    def augment(self, u_slave, *u_master, relaxation: float = 1.0) -> None:
+        """One Uzawa update of the multipliers, lambda <- lambda + w (p - lambda) with
+        p = -e'(g - lambda/eps) (w = 1: the plain update); :meth:`undo` reverts it."""
+        self._previous_multipliers = self.multipliers_kPa.copy()
+        pressure = self.pressure_kPa(u_slave, *u_master)
+        self.multipliers_kPa = self.multipliers_kPa + relaxation * (pressure - self.multipliers_kPa)
+
+    def undo(self) -> None:
+        """Back to the multipliers before the last update."""
+        self.multipliers_kPa = self._previous_multipliers.copy()
+
+    # ---------------------------------------------------------------- energy
+    def energy(self, u_slave, *u_master) -> float:
+        g = self.shifted_gap(self.state(u_slave, *u_master).gap)
+        return float(np.sum(self.areas_um2 * self.ramp(g, 0)))
+
+    def _active(self, u_slave, u_master):
+        """Active slaves: shifted gap, dg/dX, d2g/dX2 and the global dofs of X."""
+        p = self.slave_points(u_slave)
+        pr = self.master.project(p, *u_master)
+        shifted = self.shifted_gap(pr.gap)
+        active = np.flatnonzero(shifted < self.delta)
+        sub = Projection(*(getattr(pr, f)[active] for f in Projection.__dataclass_fields__))
+        G, H = _gap_derivatives(p[active], sub)
+        nodes_s = self.slave_nodes[active]
+        ns = self.slave.ndof
+        # X in (r, z) order; FElupe dofs of node k: 2k (z), 2k + 1 (r)
+        columns = [2 * nodes_s + 1, 2 * nodes_s]
+        for j in range(sub.nodes.shape[1]):
+            columns += [ns + 2 * sub.nodes[:, j] + 1, ns + 2 * sub.nodes[:, j]]
+        return active, shifted[active], G, H, np.stack(columns, axis=1)
+
+    def _ndof(self) -> int:
+        return sum(b.ndof for b in self.bodies)
+
+    def _split(self, vector):
+        offsets = np.cumsum([0] + [b.ndof for b in self.bodies])
+        return [vector[offsets[i] : offsets[i + 1]] for i in range(len(self.bodies))]
+
+    def gradient(self, u_slave, *u_master) -> list[np.ndarray]:
+        active, g, G, _, dofs = self._active(u_slave, u_master)
+        coeff = self.areas_um2[active] * self.ramp(g, 1)
+        out = np.zeros(self._ndof())
+        np.add.at(out, dofs.ravel(), (coeff[:, None] * G).ravel())
+        return self._split(out)
+
+    def hessian(self, u_slave, *u_master) -> list[list[sp.spmatrix]]:
+        active, g, G, H, dofs = self._active(u_slave, u_master)
+        A = self.areas_um2[active]
+        K = (A * self.ramp(g, 2))[:, None, None] * G[:, :, None] * G[:, None, :] + (A * self.ramp(g, 1))[
+            :, None, None
+        ] * H
+        n = self._ndof()
+        rows = np.broadcast_to(dofs[:, :, None], K.shape).ravel()
+        cols = np.broadcast_to(dofs[:, None, :], K.shape).ravel()
+        full = sp.coo_matrix((K.ravel(), (rows, cols)), shape=(n, n)).tocsr()
+        offsets = np.cumsum([0] + [b.ndof for b in self.bodies])
+        blocks = range(len(self.bodies))
+        return [[full[offsets[i] : offsets[i + 1], offsets[j] : offsets[j + 1]] for j in blocks] for i in blocks]
+
+
+def joint_augmentation(contacts, assembly, settings) -> Augmentation:
+    """One augmentation of several contacts inside ``assembly``: every update moves all
+    their multipliers, and the violation is the largest of theirs (so the two passes
+    of a two-pass contact both meet ``settings.penetration_tolerance_nm``)."""
+    contacts = list(contacts)
+
+    def update(x, relaxation=1.0):
+        for contact in contacts:
+            contact.augment(*assembly.term_states(contact, x), relaxation=relaxation)
+
+    def each(method):
+        return lambda: [getattr(contact, method)() for contact in contacts]
+
+    return Augmentation(
+        violation=lambda x: max(c.violation_um(*assembly.term_states(c, x)) for c in contacts),
+        update=update,
+        tolerance_um=1e-3 * settings.penetration_tolerance_nm,
+        max_updates=settings.max_augmentations,
+        stiffen=each("stiffen"),
+        undo=each("undo"),
+    )
+
+
+def contact_force_nN(contacts, assembly, x: np.ndarray, body: ElasticBody) -> np.ndarray:
+    """The total contact force (nN) the ``contacts`` exert on ``body``'s nodes in the
+    stacked state ``x``, -dPi_c/du summed over the contacts, in FElupe's dof order
+    (2 k: z, 2 k + 1: r of node k)."""
+    force = np.zeros(body.ndof)
+    for contact in contacts:
+        if any(b is body for b in contact.bodies):
+            gradients = contact.gradient(*assembly.term_states(contact, x))
+            force -= gradients[[b is body for b in contact.bodies].index(True)]
+    return force

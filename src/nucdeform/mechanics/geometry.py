@@ -1,0 +1,301 @@
+"""Structured bi-quadratic meshes of the two bodies in the r-z half plane.
+
+Coordinates
+-----------
+Users see points as (r, z): ``BodyMesh.points_rz[:, 0]`` is the radius,
+``[:, 1]`` the axial coordinate. FElupe's axisymmetric field takes the
+*second* coordinate as the radius (its component 0 is axial, component 1
+radial), so the mesh handed to FElupe has the columns swapped:
+``BodyMesh.felupe_points = points_rz[:, ::-1]`` = (z, r). Displacement
+vectors inside the solver are in FElupe order, node by node (u_z, u_r); use
+:func:`BodyMesh.to_rz` to read them as (u_r, u_z).
+
+Elements are 9-node Lagrange quadrilaterals in VTK node order (corners
+counter-clockwise, then edge midpoints, then the centre), oriented so that
+their Jacobian is positive in FElupe's (z, r) coordinates.
+
+Named boundaries are ordered chains of 3-node edges (start, middle, end):
+
+- nucleus: ``outer``, ``inner``, ``axis`` (both polar cuts, r = 0);
+- tube: ``inner`` (r = R_i), ``outer``, ``base`` (z = L, on the bead),
+  ``free_edge`` (z = 0), and ``lumen``, the free edge from the outer corner
+  inwards followed by the inner surface (the contact surface of a path).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+__all__ = ["BodyMesh", "Boundary", "EdgeQuadrature", "shell_mesh", "tube_mesh", "graded_coordinates"]
+
+
+class Nucleus(Protocol):
+    """The shell's radii (um); :class:`nucdeform.model.parameters.Nucleus` is one."""
+
+    inner_radius_um: float
+    outer_radius_um: float
+
+
+class Actin(Protocol):
+    """The tube's shape (um); :class:`nucdeform.model.parameters.Actin` is one."""
+
+    inner_radius_um: float
+    thickness_um: float
+    length_um: float
+    free_edge_radius_um: float
+
+
+class MeshSettings(Protocol):
+    """The resolution; :class:`nucdeform.model.parameters.MeshSettings` is one."""
+
+    size_um: float
+    nucleus_wall_elements: int
+    actin_wall_elements: int
+    actin_grading: float
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """An ordered chain of quadratic edges.
+
+    ``edges[k] = (start, middle, end)`` node indices; ``nodes`` are the distinct
+    nodes in chain order.
+    """
+
+    name: str
+    edges: np.ndarray
+
+    @property
+    def nodes(self) -> np.ndarray:
+        chain = self.edges.ravel()
+        _, first = np.unique(chain, return_index=True)
+        return chain[np.sort(first)]
+
+
+@dataclass(frozen=True)
+class BodyMesh:
+    """Nodes (r, z) in um, 9-node cells, and named boundaries."""
+
+    name: str
+    points_rz: np.ndarray
+    cells: np.ndarray
+    boundaries: dict[str, Boundary] = field(default_factory=dict)
+
+    @property
+    def npoints(self) -> int:
+        return len(self.points_rz)
+
+    @property
+    def felupe_points(self) -> np.ndarray:
+        """Points in FElupe's axisymmetric order (z, r)."""
+        return np.ascontiguousarray(self.points_rz[:, ::-1])
+
+    @staticmethod
+    def to_rz(values_felupe: np.ndarray) -> np.ndarray:
+        """(npoints, 2) values in FElupe order (z, r) -> (r, z)."""
+        return np.asarray(values_felupe).reshape(-1, 2)[:, ::-1]
+
+    def boundary_nodes(self, name: str) -> np.ndarray:
+        return self.boundaries[name].nodes
+
+
+# --------------------------------------------------------------------------- helpers
+_GAUSS_XI = np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)])
+_GAUSS_W = np.array([5.0, 8.0, 5.0]) / 9.0
+
+
+class EdgeQuadrature:
+    """Quadratic edge shape functions at 3 Gauss points (exact for the polynomials of
+    degree <= 5 the edge integrals of loads and contact produce): N (3 nodes x 3 points), dN/dxi."""
+
+    xi = _GAUSS_XI
+    weights = _GAUSS_W
+    N = np.stack([_GAUSS_XI * (_GAUSS_XI - 1) / 2, 1 - _GAUSS_XI**2, _GAUSS_XI * (_GAUSS_XI + 1) / 2])
+    dN = np.stack([_GAUSS_XI - 0.5, -2 * _GAUSS_XI, _GAUSS_XI + 0.5])
+
+
+def graded_coordinates(
+    start: float, stop: float, fine_start: float, fine_stop: float, size: float, grading: float
+) -> np.ndarray:
+    """Element edge coordinates on [start, stop]: uniform ``size`` on the fine
+    zone, growing geometrically by ``grading`` per element outside it."""
+    fine_start, fine_stop = max(start, fine_start), min(stop, fine_stop)
+    n_fine = max(1, math.ceil((fine_stop - fine_start) / size - 1e-9))
+    fine = np.linspace(fine_start, fine_stop, n_fine + 1)
+    h = (fine_stop - fine_start) / n_fine
+
+    def outward(length: float) -> np.ndarray:
+        # offsets of element edges with lengths h g, h g^2, ... filling `length`
+        if length <= 1e-12:
+            return np.zeros(0)
+        sizes: list[float] = []
+        current = h
+        while sum(sizes) + current * grading < length - 1e-12:
+            current *= grading
+            sizes.append(current)
+        rest = length - sum(sizes)
+        if sizes and rest < 0.5 * sizes[-1]:
+            sizes[-1] += rest
+        else:
+            sizes.append(rest)
+        return np.cumsum(sizes)
+
+    below = fine_start - outward(fine_start - start)[::-1]
+    above = fine_stop + outward(stop - fine_stop)
+    return np.unique(np.concatenate([below, fine, above]).round(12))
+
+
+def _quadratic_nodes(edges: np.ndarray) -> np.ndarray:
+    """Element edge coordinates -> node coordinates with midpoints."""
+    mid = 0.5 * (edges[:-1] + edges[1:])
+    out = np.empty(2 * len(edges) - 1)
+    out[0::2], out[1::2] = edges, mid
+    return out
+
+
+def _structured_quad9(nx: int, ny: int) -> tuple[np.ndarray, np.ndarray]:
+    """Cells of an (2nx+1) x (2ny+1) node grid, node id = i * (2ny+1) + j.
+
+    Returns cells (nx*ny, 9) and the grid of node ids (2nx+1, 2ny+1).
+    """
+    ids = np.arange((2 * nx + 1) * (2 * ny + 1)).reshape(2 * nx + 1, 2 * ny + 1)
+    cells = []
+    for a in range(nx):
+        for b in range(ny):
+            i, j = 2 * a, 2 * b
+            cells.append(
+                [
+                    ids[i, j],
+                    ids[i + 2, j],
+                    ids[i + 2, j + 2],
+                    ids[i, j + 2],
+                    ids[i + 1, j],
+                    ids[i + 2, j + 1],
+                    ids[i + 1, j + 2],
+                    ids[i, j + 1],
+                    ids[i + 1, j + 1],
+                ]
+            )
+    return np.array(cells, dtype=np.int64), ids
+
+
+def _orient(cells: np.ndarray, points_felupe: np.ndarray) -> np.ndarray:
+    """Flip cells whose Jacobian is negative in FElupe's (z, r) coordinates."""
+    x = points_felupe[cells[:, :4]]
+    # signed area of the corner quadrilateral (shoelace)
+    area = 0.5 * np.sum(
+        x[:, :, 0] * np.roll(x[:, :, 1], -1, axis=1) - np.roll(x[:, :, 0], -1, axis=1) * x[:, :, 1], axis=1
+    )
+    flip = area < 0
+    flipped = cells.copy()
+    # reverse the orientation: swap corners 1<->3 and edge midpoints 4<->7, 5<->6
+    flipped[flip] = cells[flip][:, [0, 3, 2, 1, 7, 6, 5, 4, 8]]
+    return flipped
+
+
+def _chain(ids_line: np.ndarray) -> np.ndarray:
+    """Node ids along a grid line (odd length) -> (n, 3) quadratic edges."""
+    n = (len(ids_line) - 1) // 2
+    return np.stack([ids_line[0 : 2 * n : 2], ids_line[1 : 2 * n : 2], ids_line[2::2]], axis=1)
+
+
+# --------------------------------------------------------------------------- bodies
+def shell_mesh(nucleus: Nucleus, settings: MeshSettings, centre_z_um: float = 0.0) -> BodyMesh:
+    """The nuclear shell as a half annulus in the r-z plane.
+
+    Polar angle theta in [0, pi] from the +z pole; the poles lie on the axis
+    (r = 0). ``ceil(pi R_o / size_um)`` elements along the arc (at least 8),
+    ``nucleus_wall_elements`` through the wall.
+    """
+    n_arc = max(8, math.ceil(math.pi * nucleus.outer_radius_um / settings.size_um))
+    n_wall = settings.nucleus_wall_elements
+    radii = np.linspace(nucleus.inner_radius_um, nucleus.outer_radius_um, 2 * n_wall + 1)
+    theta = np.linspace(0.0, math.pi, 2 * n_arc + 1)
+    rho, th = np.meshgrid(radii, theta, indexing="ij")
+    r = rho * np.sin(th)
+    r[:, [0, -1]] = 0.0  # exactly on the axis
+    z = centre_z_um + rho * np.cos(th)
+    points = np.stack([r.ravel(), z.ravel()], axis=1)
+    cells, ids = _structured_quad9(n_wall, n_arc)
+    cells = _orient(cells, points[:, ::-1])
+    boundaries = {
+        "outer": Boundary("outer", _chain(ids[-1, :])),
+        "inner": Boundary("inner", _chain(ids[0, :])),
+        "axis": Boundary("axis", np.concatenate([_chain(ids[:, 0]), _chain(ids[:, -1])])),
+    }
+    return BodyMesh("nucleus", points, cells, boundaries)
+
+
+def _free_edge_curve(s: np.ndarray, inner: float, thickness: float, radius: float) -> np.ndarray:
+    """The rounded free edge at wall coordinate s in [0, 1], uniform in arc length:
+    a quarter circle of ``radius`` at each corner, flat (z = 0) between them."""
+    quarter = 0.5 * np.pi * radius
+    flat = thickness - 2 * radius
+    arc = s * (2 * quarter + flat)
+    phi = np.clip(arc / radius, 0.0, 0.5 * np.pi)  # inner fillet, centre (inner + radius, radius)
+    inner_fillet = np.stack([inner + radius * (1 - np.cos(phi)), radius * (1 - np.sin(phi))], axis=-1)
+    psi = np.clip((arc - quarter - flat) / radius, 0.0, 0.5 * np.pi)  # outer fillet
+    outer_fillet = np.stack([inner + thickness - radius * (1 - np.sin(psi)), radius * (1 - np.cos(psi))], axis=-1)
+    straight = np.stack([inner + radius + (arc - quarter), np.zeros_like(arc)], axis=-1)
+    where = lambda mask: mask[..., None]
+    return np.where(where(arc <= quarter), inner_fillet, np.where(where(arc >= quarter + flat), outer_fillet, straight))
+
+
+def _round_free_edge(rr, zz, inner, thickness, radius, z_edges):
+    """Map the rectangle's nodes below the first element edge at z >= 2 radius so that
+    the free edge follows :func:`_free_edge_curve` (a linear blend towards that edge)."""
+    z_blend = float(z_edges[np.searchsorted(z_edges, 2 * radius - 1e-12)])
+    s = (rr - inner) / thickness
+    edge = _free_edge_curve(s, inner, thickness, radius)
+    eta = zz / z_blend
+    below = zz < z_blend
+    r_new = np.where(below, (1 - eta) * edge[..., 0] + eta * rr, rr)
+    z_new = np.where(below, (1 - eta) * edge[..., 1] + eta * z_blend, zz)
+    return r_new, z_new
+
+
+def tube_mesh(
+    actin: Actin,
+    settings: MeshSettings,
+    fine_zone_um: tuple[float, float] | None = None,
+    inner_radius_um: float | None = None,
+    thickness_um: float | None = None,
+) -> BodyMesh:
+    """The actin tube as a rectangle R_i <= r <= R_o, 0 <= z <= L, its free edge
+    optionally rounded (``actin.free_edge_radius_um``).
+
+    z = 0 is the free edge, z = L the base on the bead. Elements of size
+    ``size_um`` along z inside ``fine_zone_um`` (default: the whole tube),
+    growing by ``actin_grading`` outside it; ``actin_wall_elements`` through
+    the wall. ``inner_radius_um`` and ``thickness_um`` override the actin's
+    (used by growth paths, where the tube is meshed in a stress-free state
+    that clears the nucleus).
+    """
+    inner = actin.inner_radius_um if inner_radius_um is None else inner_radius_um
+    thickness = actin.thickness_um if thickness_um is None else thickness_um
+    length = actin.length_um
+    z0, z1 = fine_zone_um if fine_zone_um is not None else (0.0, length)
+    z_edges = graded_coordinates(0.0, length, z0, z1, settings.size_um, settings.actin_grading)
+    n_wall = settings.actin_wall_elements
+    r_nodes = np.linspace(inner, inner + thickness, 2 * n_wall + 1)
+    z_nodes = _quadratic_nodes(z_edges)
+    rr, zz = np.meshgrid(r_nodes, z_nodes, indexing="ij")
+    if actin.free_edge_radius_um > 0:
+        rr, zz = _round_free_edge(rr, zz, inner, thickness, actin.free_edge_radius_um, z_edges)
+    points = np.stack([rr.ravel(), zz.ravel()], axis=1)
+    cells, ids = _structured_quad9(n_wall, len(z_edges) - 1)
+    cells = _orient(cells, points[:, ::-1])
+    boundaries = {
+        "inner": Boundary("inner", _chain(ids[0, :])),
+        "outer": Boundary("outer", _chain(ids[-1, :])),
+        "free_edge": Boundary("free_edge", _chain(ids[:, 0])),
+        "base": Boundary("base", _chain(ids[:, -1])),
+        # the free edge from the outer corner to the inner one, then the inner surface:
+        # what a nucleus leaving or entering the tube can touch
+        "lumen": Boundary("lumen", np.concatenate([_chain(ids[::-1, 0]), _chain(ids[0, :])])),
+    }
+    return BodyMesh("actin", points, cells, boundaries)

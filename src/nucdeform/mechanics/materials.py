@@ -1,0 +1,124 @@
+"""The compressible neo-Hookean law of the paper (supplement, eq. 1).
+
+    psi(F) = mu/2 (I1 - 3) - mu ln J + lambda/2 (ln J)^2,
+    I1 = tr(F^T F),  J = det F,
+    mu = E / (2 (1 + nu)),  lambda = E nu / ((1 + nu)(1 - 2 nu)),
+
+in kPa (= fJ/um^3). The first Piola-Kirchhoff stress and its derivative come
+from FElupe's ``NeoHookeCompressible``, whose energy is the same law *without*
+the constant -3 mu/2 (its ``function`` returns mu/2 I1 - mu ln J + ...): the
+constant changes no stress, but every energy nucdeform reports uses the
+formula above so that the undeformed state has zero energy (checked in
+``tests/test_materials.py``).
+
+Growth (for "shrink-fit" paths) enters multiplicatively, F = F_e F_g, with a
+diagonal F_g in the (z, r, theta) frame of FElupe's axisymmetric kinematics:
+
+    psi_g(F) = det(F_g) psi(F F_g^-1),
+    P = det(F_g) P_e(F_e) F_g^-T,  A_iJkL = det(F_g) A_e,iJkL / (g_J g_L).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import felupe as fem
+import numpy as np
+
+__all__ = ["lame_parameters", "NeoHookean", "GrownMaterial", "deformation_determinant"]
+
+
+def deformation_determinant(F: np.ndarray) -> np.ndarray:
+    """det F for F of shape (3, 3, ...)."""
+    return (
+        F[0, 0] * (F[1, 1] * F[2, 2] - F[1, 2] * F[2, 1])
+        - F[0, 1] * (F[1, 0] * F[2, 2] - F[1, 2] * F[2, 0])
+        + F[0, 2] * (F[1, 0] * F[2, 1] - F[1, 1] * F[2, 0])
+    )
+
+
+def lame_parameters(youngs_modulus_kPa: float, poisson_ratio: float) -> tuple[float, float]:
+    """Lamé constants (mu, lambda) in kPa from E (kPa) and nu.
+
+    mu = E / (2 (1 + nu)),  lambda = E nu / ((1 + nu)(1 - 2 nu))  (MODEL.md).
+    """
+    mu = youngs_modulus_kPa / (2.0 * (1.0 + poisson_ratio))
+    lmbda = youngs_modulus_kPa * poisson_ratio / ((1.0 + poisson_ratio) * (1.0 - 2.0 * poisson_ratio))
+    return mu, lmbda
+
+
+@dataclass(frozen=True)
+class NeoHookean:
+    """Compressible neo-Hookean solid with Young's modulus (kPa) and Poisson ratio."""
+
+    youngs_modulus_kPa: float
+    poisson_ratio: float
+
+    @property
+    def shear_modulus_kPa(self) -> float:
+        return lame_parameters(self.youngs_modulus_kPa, self.poisson_ratio)[0]
+
+    @property
+    def lame_lambda_kPa(self) -> float:
+        return lame_parameters(self.youngs_modulus_kPa, self.poisson_ratio)[1]
+
+    def felupe(self) -> fem.NeoHookeCompressible:
+        return fem.NeoHookeCompressible(mu=self.shear_modulus_kPa, lmbda=self.lame_lambda_kPa)
+
+    def strain_energy_density(self, F: np.ndarray) -> np.ndarray:
+        """psi(F) in kPa, for F of shape (3, 3, ...); +inf where det F <= 0."""
+        mu, lmbda = self.shear_modulus_kPa, self.lame_lambda_kPa
+        J = deformation_determinant(F)
+        I1 = np.einsum("ij...,ij...->...", F, F)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            lnJ = np.log(np.where(J > 0, J, np.nan))
+        psi = 0.5 * mu * (I1 - 3.0) - mu * lnJ + 0.5 * lmbda * lnJ**2
+        return np.where(J > 0, psi, np.inf)
+
+    def first_piola_kirchhoff(self, F: np.ndarray) -> np.ndarray:
+        """P = mu (F - F^-T) + lambda ln J F^-T, kPa."""
+        return self.felupe().gradient([F, np.zeros(0)])[0]
+
+    def cauchy_stress(self, F: np.ndarray) -> np.ndarray:
+        """sigma = P F^T / J, kPa."""
+        P = self.first_piola_kirchhoff(F)
+        return np.einsum("iJ...,kJ...->ik...", P, F) / deformation_determinant(F)
+
+
+class GrownMaterial:
+    """A neo-Hookean material with a diagonal growth tensor F_g per quadrature point.
+
+    Quacks like a FElupe constitutive material (``gradient``/``hessian`` on
+    ``[F, statevars]``) so that ``felupe.SolidBody`` assembles it.
+    ``growth`` has shape (3, q, c): the diagonal (g_zz, g_rr, g_tt); all ones
+    means no growth.
+    """
+
+    def __init__(self, material: NeoHookean, growth: np.ndarray):
+        self.material = material
+        self.elastic = material.felupe()
+        self.growth = np.asarray(growth, dtype=float)
+        self.x = [np.eye(3), np.zeros(0)]
+
+    @property
+    def growth_determinant(self) -> np.ndarray:
+        return np.prod(self.growth, axis=0)
+
+    def elastic_deformation(self, F: np.ndarray) -> np.ndarray:
+        return F / self.growth[None, :, ...]
+
+    def strain_energy_density(self, F: np.ndarray) -> np.ndarray:
+        """det(F_g) psi(F F_g^-1): energy per unit volume of the mesh's reference."""
+        return self.growth_determinant * self.material.strain_energy_density(self.elastic_deformation(F))
+
+    def gradient(self, x, **kwargs):
+        F, statevars = x[0], x[-1]
+        P = self.elastic.gradient([self.elastic_deformation(F), statevars])[0]
+        return [P * (self.growth_determinant / self.growth[None, :, ...]), statevars]
+
+    def hessian(self, x, **kwargs):
+        F, statevars = x[0], x[-1]
+        A = self.elastic.hessian([self.elastic_deformation(F), statevars])[0]
+        g = self.growth
+        scale = self.growth_determinant / (g[None, :, None, None] * g[None, None, None, :])
+        return [A * scale]

@@ -1,0 +1,172 @@
+"""What the solver minimises: bodies and energy terms assembled into one state.
+
+The state x (um) stacks the displacements of all bodies. An
+:class:`Assembly` sums the bodies' strain energies and the terms' potentials
+(pressure, contact) into E(x) (fJ) with its gradient (nN) and Hessian; a
+:class:`Problem` adds the load path (prescribed values and loads as functions
+of the load factor t), linear constraints and an optional augmented-Lagrangian
+:class:`Augmentation`. :mod:`nucdeform.mechanics.solver` minimises it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Protocol, Sequence
+
+import numpy as np
+import scipy.sparse as sp
+
+from .bodies import ElasticBody
+
+__all__ = ["Term", "Assembly", "LinearConstraint", "Augmentation", "Problem"]
+
+
+class Term(Protocol):
+    """An energy term acting on some bodies (pressure potential, contact...)."""
+
+    bodies: tuple[ElasticBody, ...]
+
+    def energy(self, *u: np.ndarray) -> float: ...
+
+    def gradient(self, *u: np.ndarray) -> list[np.ndarray]: ...
+
+    def hessian(self, *u: np.ndarray) -> list[list[sp.spmatrix]]: ...
+
+
+class Assembly:
+    """Bodies stacked into one state vector, plus energy terms coupling them."""
+
+    def __init__(self, bodies: Sequence[ElasticBody], terms: Sequence[Term] = ()):
+        self.bodies = list(bodies)
+        self.terms = list(terms)
+        sizes = [b.ndof for b in self.bodies]
+        self.offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
+        self.ndof = int(self.offsets[-1])
+
+    def index(self, body: ElasticBody) -> int:
+        for i, b in enumerate(self.bodies):
+            if b is body:
+                return i
+        raise KeyError(f"body {body.mesh.name!r} is not part of this assembly")
+
+    def slice(self, body: ElasticBody) -> slice:
+        i = self.index(body)
+        return slice(self.offsets[i], self.offsets[i + 1])
+
+    def split(self, x: np.ndarray) -> list[np.ndarray]:
+        return [x[self.offsets[i] : self.offsets[i + 1]] for i in range(len(self.bodies))]
+
+    def term_states(self, term: Term, x: np.ndarray) -> list[np.ndarray]:
+        """The displacements of ``term``'s bodies in the stacked state ``x``, in its order."""
+        return [x[self.slice(b)] for b in term.bodies]
+
+    def body_energies(self, x: np.ndarray) -> list[float]:
+        return [b.energy(u) for b, u in zip(self.bodies, self.split(x))]
+
+    def energy(self, x: np.ndarray) -> float:
+        total = sum(self.body_energies(x))
+        if not np.isfinite(total):
+            return np.inf
+        return float(total + sum(t.energy(*self.term_states(t, x)) for t in self.terms))
+
+    def internal_force(self, x: np.ndarray) -> np.ndarray:
+        return np.concatenate([b.gradient(u) for b, u in zip(self.bodies, self.split(x))])
+
+    def gradient(self, x: np.ndarray) -> np.ndarray:
+        return self.gradient_and_internal_force(x)[0]
+
+    def gradient_and_internal_force(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """dE/dx and the bodies' internal forces alone (one assembly of each body)."""
+        internal = self.internal_force(x)
+        g = internal.copy()
+        for t in self.terms:
+            for b, gb in zip(t.bodies, t.gradient(*self.term_states(t, x))):
+                g[self.slice(b)] += gb
+        return g, internal
+
+    def hessian(self, x: np.ndarray) -> sp.csr_matrix:
+        K = sp.block_diag([b.hessian(u) for b, u in zip(self.bodies, self.split(x))], format="csr")
+        for t in self.terms:
+            blocks = t.hessian(*self.term_states(t, x))
+            idx = [self.index(b) for b in t.bodies]
+            for bi, row in zip(idx, blocks):
+                for bj, block in zip(idx, row):
+                    K = K + _embed(block, self.offsets[bi], self.offsets[bj], self.ndof)
+        return K.tocsr()
+
+    def admissible(self, x: np.ndarray) -> bool:
+        return all(b.min_jacobian(u) > 0 for b, u in zip(self.bodies, self.split(x)))
+
+
+def _embed(block: sp.spmatrix, row0: int, col0: int, n: int) -> sp.csr_matrix:
+    block = block.tocoo()
+    return sp.csr_matrix((block.data, (block.row + row0, block.col + col0)), shape=(n, n))
+
+
+@dataclass
+class LinearConstraint:
+    """sum_i weights_i x[dofs_i] = value(t); its multiplier is the constraint force (nN)."""
+
+    name: str
+    dofs: np.ndarray
+    weights: np.ndarray
+    value: Callable[[float], float] = lambda t: 0.0
+
+
+@dataclass
+class Augmentation:
+    """Augmented-Lagrangian updates of a penalty term at the end of a load path.
+
+    ``violation(x)`` is the largest constraint violation (um) of state x
+    (for contact: a penetration, or a gap where a pressure is carried);
+    ``update(x)`` moves the term's multipliers to the forces it carries at x.
+    After each update the state is re-solved at the same load, until the
+    violation is at most ``tolerance_um``. Where an update does not cut the
+    violation to a quarter (the penalty is soft against the bodies, so the
+    Uzawa iteration contracts slowly), ``stiffen()`` first raises the penalty.
+    Where the re-solve after an update fails (a large jump of the contact
+    forces), the update is undone and made again relaxed, by 1/2, 1/4, 1/8.
+    """
+
+    violation: Callable[[np.ndarray], float]
+    update: Callable[..., None]  # update(x, relaxation=1.0)
+    tolerance_um: float
+    max_updates: int
+    stiffen: Callable[[], None] = lambda: None
+    undo: Callable[[], None] = lambda: None
+
+
+@dataclass
+class Problem:
+    """What to minimise and under which conditions, as functions of the load factor t.
+
+    ``set_load(t)`` updates loads and growth inside the assembly's bodies and
+    terms; ``prescribed(t)`` returns the values of ``fixed_dofs``.
+    """
+
+    assembly: Assembly
+    fixed_dofs: np.ndarray
+    prescribed: Callable[[float], np.ndarray]
+    set_load: Callable[[float], None] = lambda t: None
+    constraints: list[LinearConstraint] = field(default_factory=list)
+    augmentation: Augmentation | None = None
+
+    def __post_init__(self) -> None:
+        self.fixed_dofs = np.asarray(self.fixed_dofs, dtype=int)
+        mask = np.ones(self.assembly.ndof, dtype=bool)
+        mask[self.fixed_dofs] = False
+        self.free_dofs = np.flatnonzero(mask)
+
+    def constraint_matrix(self) -> sp.csr_matrix:
+        """Constraints restricted to the free dofs, shape (m, n_free)."""
+        position = -np.ones(self.assembly.ndof, dtype=int)
+        position[self.free_dofs] = np.arange(len(self.free_dofs))
+        rows, cols, vals = [], [], []
+        for k, c in enumerate(self.constraints):
+            p = position[c.dofs]
+            if np.any(p < 0):
+                raise ValueError(f"constraint {c.name!r} acts on a prescribed dof")
+            rows += [k] * len(p)
+            cols += list(p)
+            vals += list(c.weights)
+        return sp.csr_matrix((vals, (rows, cols)), shape=(len(self.constraints), len(self.free_dofs)))

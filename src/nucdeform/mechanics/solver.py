@@ -1,0 +1,494 @@
+"""Energy minimisation by Newton's method with a line search, and load stepping.
+
+The state x (um) stacks the displacements of all bodies. The total potential
+
+    E(x) = sum_bodies W_b(x_b) + sum_terms Pi_t(x)      (fJ)
+
+(terms: pressure potentials, contact) is minimised over the free degrees of
+freedom with the prescribed ones held at their values, subject to optional
+linear constraints ``c . x = value`` (enforced exactly with Lagrange
+multipliers; their multipliers are the constraint forces, nN).
+
+One load step (load factor t -> t + dt):
+
+1. *Predictor.* Prescribed values and loads move to t + dt; the free dofs
+   follow the tangent: K_ff dx_f = -(g_f + K_fp dx_p). Where that folds an
+   element, the last state is used, with the prescribed values and the
+   constraints met by the smallest change.
+2. *Newton.* K_ff dx_f = -g_f, then a backtracking line search on E along
+   dx: the first alpha in 1, 1/2, 1/4, ... with det F > 0 everywhere and
+   E(x + alpha dx) <= E(x) + 1e-4 alpha g.dx (Armijo). A trial point with
+   det F <= 0 anywhere has E = +inf and is rejected, so no NaN is ever
+   produced.
+3. *Convergence:* ||g_f|| <= rtol * ||f_int|| + atol, with f_int the
+   bodies' internal forces (the force scale of the problem, nN).
+
+A step whose predictor is inadmissible, whose line search fails or whose
+Newton iterations run out is cut in half and retried, down to
+``min_step_fraction``; after a converged step the next step grows by 1.5
+(at most ``max_step_fraction``). Where the cuts reach ``min_step_fraction``
+(no nearby equilibrium: a limit point), :func:`relax_past_limit` moves the
+load on by ``relaxation_step`` and lets Newton run for up to
+``relaxation_iterations``: a state that settles is a snap (recorded in
+``SolveResult.snaps``, the path goes on), one that lost stability (an
+indefinite tangent) and jumped without settling is an instability
+(``SolveResult.instability``, the message starts with "instability", the
+last converged state kept). A path that cannot be completed otherwise returns a
+:class:`SolveResult` with ``converged = False`` and a message saying at which
+load factor, iteration and residual it stopped.
+
+At the end of the path an optional :class:`Augmentation` (the contact's
+augmented Lagrangian) updates its multipliers and re-solves at t = 1 until
+the contact's constraint violation is below its tolerance; these re-solves are recorded as
+further entries (t = 1) in ``load_factors`` and ``newton_iterations``.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .problem import Assembly, Problem
+from .settings import SolverSettings
+
+__all__ = ["SolverSettings", "SolveResult", "StepFailure", "solve", "newton", "relax_past_limit"]
+
+log = logging.getLogger(__name__)
+
+# Armijo's sufficient-decrease constant: accept a step that achieves this fraction of the
+# decrease the gradient predicts; 1e-4 is the textbook value (Nocedal & Wright, 3.1), loose
+# enough that Newton's full step is taken near the solution
+ARMIJO = 1e-4
+# the line search halves the step (bisection keeps det F > 0 reachable from an admissible x)
+# and gives up below this step length
+BACKTRACK = 0.5
+MIN_LINE_STEP = 1e-8
+# after a converged load step the next grows by this factor, after a failed one it is halved:
+# a cautious growth, since a step twice too long costs a failed Newton solve
+STEP_GROWTH = 1.5
+STEP_CUT = 0.5
+# an augmentation that leaves more than this share of the previous violation contracts too
+# slowly (a soft penalty against the bodies): the penalty is stiffened first
+SLOW_CONTRACTION = 0.25
+# a multiplier update whose re-solve fails is retried relaxed by these factors: the Uzawa
+# step's jump in the contact forces shrinks with it
+UPDATE_RELAXATIONS = (1.0, 0.5, 0.25, 0.125)
+
+
+@dataclass
+class SolveResult:
+    """Outcome of a load path. ``x`` is the last converged state (um)."""
+
+    converged: bool
+    message: str
+    x: np.ndarray
+    load_factor: float
+    load_factors: list[float] = field(default_factory=list)
+    newton_iterations: list[int] = field(default_factory=list)
+    residual_history: list[list[float]] = field(default_factory=list)
+    step_cuts: int = 0
+    wall_time_s: float = 0.0
+    dofs: int = 0
+    multipliers_nN: dict[str, float] = field(default_factory=dict)
+    violation_history_um: list[float] = field(default_factory=list)
+    snaps: list[dict] = field(default_factory=list)
+    instability: dict | None = None
+    failed_newton_iterations: int = 0  # spent in steps that were cut, and in relaxations that failed
+
+    @property
+    def augmentations(self) -> int:
+        return max(0, len(self.violation_history_um) - 1)
+
+    @property
+    def steps(self) -> int:
+        return len(self.load_factors)
+
+    @property
+    def total_newton_iterations(self) -> int:
+        return int(sum(self.newton_iterations))
+
+    def summary(self) -> dict:
+        return {
+            "converged": self.converged,
+            "message": self.message,
+            "steps": self.steps,
+            "step_cuts": self.step_cuts,
+            "newton_iterations": self.total_newton_iterations,
+            "newton_iterations_per_step": list(self.newton_iterations),
+            "failed_newton_iterations": self.failed_newton_iterations,
+            "augmentations": self.augmentations,
+            "contact_violation_history_nm": [1e3 * p for p in self.violation_history_um],
+            "wall_time_s": round(self.wall_time_s, 3),
+            "dofs": self.dofs,
+            "snaps": self.snaps,
+            "instability": self.instability,
+        }
+
+
+class StepFailure(Exception):
+    """A load step that did not converge (the step is cut and retried).
+
+    ``x`` is Newton's last iterate, ``indefinite_iterations`` how many of its
+    iterations met a tangent that is not positive definite along the Newton
+    direction (the state was losing stability)."""
+
+    def __init__(self, message: str, x: np.ndarray | None = None, indefinite_iterations: int = 0, iterations: int = 0):
+        super().__init__(message)
+        self.x = x
+        self.indefinite_iterations = indefinite_iterations
+        self.iterations = iterations
+
+
+@dataclass
+class _Newton:
+    x: np.ndarray
+    iterations: int
+    residuals: list[float]
+    multipliers: np.ndarray
+    indefinite_iterations: int = 0
+
+
+def _solve_saddle(K_ff: sp.spmatrix, rhs: np.ndarray, C: sp.spmatrix | None, c_rhs: np.ndarray | None):
+    """Solve [K C^T; C 0] [dx; lam] = [rhs; c_rhs] (plain K dx = rhs without constraints)."""
+    if C is None or C.shape[0] == 0:
+        lu = spla.splu(K_ff.tocsc())
+        return lu.solve(rhs), np.zeros(0)
+    m = C.shape[0]
+    A = sp.bmat([[K_ff, C.T], [C, None]], format="csc")
+    sol = spla.splu(A).solve(np.concatenate([rhs, c_rhs]))
+    return sol[:-m], sol[-m:]
+
+
+def _descent_direction(K, g_free, C, t, iteration):
+    """Newton direction; where the tangent is not positive definite along it
+    (buckling-prone states of the thin shell), a Levenberg-Marquardt shift
+    K + mu diag(K), mu = 1e-6, 1e-5, ..., until the direction goes downhill
+    with positive curvature."""
+    diag = sp.diags(np.abs(K.diagonal()) + 1e-12)
+    c_rhs = np.zeros(C.shape[0]) if C is not None else None
+    for mu in [0.0] + [10.0**k for k in range(-6, 3)]:
+        A = K if mu == 0.0 else K + mu * diag
+        try:
+            dx, _ = _solve_saddle(A, -g_free, C, c_rhs)
+        except RuntimeError as error:  # singular factorisation
+            if mu == 0.0:
+                continue
+            raise StepFailure(f"t = {t:.6g}, iteration {iteration}: singular tangent ({error})") from None
+        slope = float(g_free @ dx)
+        # the unshifted Newton step must see positive curvature (else it heads
+        # for a saddle); a shifted one only needs to go downhill
+        if slope < 0 and (mu > 0 or float(dx @ (K @ dx)) > 0):
+            if mu > 0:
+                log.debug("t = %.6g, iteration %d: tangent shifted by mu = %.0e", t, iteration, mu)
+            return dx, slope, mu > 0
+    raise StepFailure(f"t = {t:.6g}, iteration {iteration}: no descent direction found")
+
+
+def newton(
+    problem: Problem, x: np.ndarray, settings: SolverSettings, t: float, max_iterations: int | None = None
+) -> _Newton:
+    """Newton iterations with line search at fixed load factor; raises StepFailure
+    (carrying the last iterate). ``max_iterations``: default solver.max_newton_iterations."""
+    asm, free = problem.assembly, problem.free_dofs
+    C = problem.constraint_matrix() if problem.constraints else None
+    residuals: list[float] = []
+    energy = asm.energy(x)
+    multipliers = np.zeros(len(problem.constraints))
+    indefinite = 0
+    max_iterations = settings.max_newton_iterations if max_iterations is None else max_iterations
+    for iteration in range(max_iterations + 1):
+        g, internal = asm.gradient_and_internal_force(x)
+        g_free = g[free]
+        if C is not None:
+            # multipliers by least squares: the constrained residual is g_f - C^T lam
+            multipliers = spla.lsqr(C.T, g_free, atol=1e-14, btol=1e-14)[0]
+            g_free = g_free - C.T @ multipliers
+        norm = float(np.linalg.norm(g_free))
+        residuals.append(norm)
+        scale = float(np.linalg.norm(internal))
+        if norm <= settings.residual_tolerance * scale + settings.absolute_tolerance_nN:
+            return _Newton(x, iteration, residuals, multipliers, indefinite)
+        if iteration == max_iterations:
+            break
+        K = asm.hessian(x)[free][:, free]
+        try:
+            dx_free, slope, shifted = _descent_direction(K, g_free, C, t, iteration)
+        except StepFailure as failure:
+            raise StepFailure(str(failure), x, indefinite, iteration) from None
+        indefinite += shifted
+        dx = np.zeros_like(x)
+        dx[free] = dx_free
+        alpha, accepted = 1.0, False
+        while alpha >= MIN_LINE_STEP:
+            trial = x + alpha * dx
+            e_trial = asm.energy(trial)
+            tolerance = 1e-12 * max(abs(energy), 1e-30)
+            if np.isfinite(e_trial) and e_trial <= energy + ARMIJO * alpha * slope + tolerance:
+                accepted = True
+                break
+            alpha *= BACKTRACK
+        if not accepted:
+            # energy differences at round-off: accept the full step if the residual drops
+            trial = x + dx
+            if asm.admissible(trial):
+                g_trial = asm.gradient(trial)[free]
+                if C is not None:
+                    g_trial = g_trial - C.T @ spla.lsqr(C.T, g_trial, atol=1e-14, btol=1e-14)[0]
+                if np.linalg.norm(g_trial) < norm:
+                    accepted, e_trial = True, asm.energy(trial)
+        if not accepted:
+            raise StepFailure(
+                f"t = {t:.6g}, iteration {iteration}: line search failed (residual {norm:.3e} nN)",
+                x,
+                indefinite,
+                iteration,
+            )
+        log.debug("t = %.6g, iteration %d: residual %.3e, alpha %.3g", t, iteration, norm, alpha)
+        x, energy = trial, e_trial
+    raise StepFailure(
+        f"t = {t:.6g}: no convergence in {max_iterations} Newton iterations "
+        f"(residual {residuals[-1]:.3e} nN; last residuals " + ", ".join(f"{r:.2e}" for r in residuals[-6:]) + ")",
+        x,
+        indefinite,
+        max_iterations,
+    )
+
+
+def _predict(problem: Problem, x: np.ndarray, t_new: float) -> np.ndarray:
+    """Tangent predictor: prescribed values and loads at t_new, free dofs follow linearly."""
+    asm, free, fixed = problem.assembly, problem.free_dofs, problem.fixed_dofs
+    K = asm.hessian(x)
+    problem.set_load(t_new)
+    g = asm.gradient(x)
+    dx = np.zeros_like(x)
+    dx[fixed] = problem.prescribed(t_new) - x[fixed]
+    rhs = -(g[free] + K[free][:, fixed] @ dx[fixed])
+    C = problem.constraint_matrix() if problem.constraints else None
+    c_rhs = None
+    if C is not None:
+        c_rhs = np.array([c.value(t_new) - float(c.weights @ x[c.dofs]) for c in problem.constraints])
+    dx[free], _ = _solve_saddle(K[free][:, free], rhs, C, c_rhs)
+    return x + dx
+
+
+def _zero_order_predictor(problem: Problem, x: np.ndarray, t_new: float) -> np.ndarray:
+    """Prescribed values at t_new and the constraints met by the smallest change,
+    dx = C^T (C C^T)^-1 (value - C x); the rest of the state unchanged."""
+    trial = x.copy()
+    trial[problem.fixed_dofs] = problem.prescribed(t_new)
+    if problem.constraints:
+        C = problem.constraint_matrix()
+        free = problem.free_dofs
+        residual = np.array([c.value(t_new) - float(c.weights @ trial[c.dofs]) for c in problem.constraints])
+        CC = (C @ C.T).toarray()
+        trial[free] += C.T @ np.linalg.solve(CC, residual)
+    return trial
+
+
+# A relaxation past a limit point moves the load factor by ~1e-3: on a stable branch
+# that moves no node by more than ~1e-2 um (du/dt ~ 2 um over the growth path);
+# a move beyond SNAP_JUMP_UM is a jump to another branch.
+SNAP_JUMP_UM = 0.05
+
+
+def _largest_move(asm: Assembly, x0: np.ndarray, x1: np.ndarray) -> tuple[float, str, np.ndarray]:
+    """The largest nodal move between two states (um), the body it is in, and where that
+    node was in x0 (deformed r, z)."""
+    best = (0.0, "", np.zeros(2))
+    for body, u0, u1 in zip(asm.bodies, asm.split(x0), asm.split(x1)):
+        move = np.linalg.norm((u1 - u0).reshape(-1, 2), axis=1)
+        k = int(np.argmax(move))
+        if move[k] > best[0]:
+            best = (float(move[k]), body.mesh.name, body.deformed_points_rz(u0)[k])
+    return best
+
+
+def relax_past_limit(problem: Problem, x: np.ndarray, t: float, t_past: float, settings: SolverSettings):
+    """Past a load factor where no nearby equilibrium is found (step cuts exhausted),
+    move the load on to ``t_past`` and let Newton's method relax the state for up to
+    ``solver.relaxation_iterations`` iterations.
+
+    Returns (the converged step, a record of the snap) when it settles, or
+    (None, a record) when it does not: an ``"instability"`` when the state was
+    losing stability (an indefinite tangent) and the relaxation released energy
+    and changed shape, a ``"failure"`` otherwise. Records say where (body and
+    deformed r, z of the node that moved most), the load factors, the largest
+    move (um) and the elastic energy change (fJ)."""
+    asm = problem.assembly
+    problem.set_load(t)
+    energy_before = asm.energy(x)
+    problem.set_load(t_past)
+    start = _zero_order_predictor(problem, x, t_past)
+    try:
+        step = newton(problem, start, settings, t_past, max_iterations=settings.relaxation_iterations)
+        after, indefinite, reason, iterations = step.x, step.indefinite_iterations, "", step.iterations
+    except StepFailure as failure:
+        step, indefinite, reason, iterations = None, failure.indefinite_iterations, str(failure), failure.iterations
+        after = failure.x if failure.x is not None else start
+    energy_after = asm.energy(after)
+    move, body, where = _largest_move(asm, x, after)
+    record = {
+        "load_factor_before": t,
+        "load_factor_after": t_past,
+        "largest_jump_um": move,
+        "body": body,
+        "where_r_um": float(where[0]),
+        "where_z_um": float(where[1]),
+        "energy_change_fJ": float(energy_after - energy_before),
+        "indefinite_iterations": int(indefinite),
+        "iterations": int(iterations),
+    }
+    place = f"{body} near (r, z) = ({where[0]:.3f}, {where[1]:.3f}) um"
+    if step is not None:
+        if move > SNAP_JUMP_UM:
+            record.update(
+                kind="snap",
+                message=(
+                    f"snap at load factor {t:.6g}: past a limit point the state jumped to another equilibrium "
+                    f"(largest move {move:.3f} um, {place}; "
+                    f"elastic energy change {energy_after - energy_before:+.3f} fJ)"
+                ),
+            )
+        else:
+            record.update(
+                kind="hard_step",
+                message=(
+                    f"hard step at load factor {t:.6g}: no equilibrium within the step cuts, relaxed on the same "
+                    f"branch (largest move {move:.3f} um, {place})"
+                ),
+            )
+        problem.set_load(t_past)
+        return step, record
+    problem.set_load(t)
+    # lost stability (an indefinite tangent on the way) and left the branch (a jump of
+    # the shape): an instability; the energy change also holds the load step's work
+    if indefinite > 0 and move > SNAP_JUMP_UM:
+        record.update(
+            kind="instability",
+            message=(
+                f"instability at load factor {t:.6g}: the equilibrium loses stability there (the tangent is not "
+                f"positive definite in {indefinite} relaxation iterations); relaxing past it moved the {place} "
+                f"by {move:.3f} um (elastic energy change {energy_after - energy_before:+.3f} fJ) towards a state "
+                f"this model cannot reach ({reason}). The last converged state is kept"
+            ),
+        )
+    else:
+        record.update(kind="failure", message=reason or "no equilibrium found")
+    return None, record
+
+
+def solve(
+    problem: Problem,
+    settings: SolverSettings,
+    x0: np.ndarray | None = None,
+    on_step: Callable[[float, np.ndarray], None] | None = None,
+) -> SolveResult:
+    """Follow the load factor t from 0 to 1 with adaptive steps."""
+    start = time.perf_counter()
+    asm = problem.assembly
+    x = np.zeros(asm.ndof) if x0 is None else np.array(x0, dtype=float)
+    problem.set_load(0.0)
+    x[problem.fixed_dofs] = problem.prescribed(0.0)
+    result = SolveResult(False, "", x.copy(), 0.0, dofs=asm.ndof)
+
+    def record(step: _Newton, t: float) -> None:
+        result.x, result.load_factor = step.x.copy(), t
+        result.load_factors.append(t)
+        result.newton_iterations.append(step.iterations)
+        result.residual_history.append(step.residuals)
+        result.multipliers_nN = {c.name: float(m) for c, m in zip(problem.constraints, step.multipliers)}
+
+    def finish(converged: bool, message: str) -> SolveResult:
+        result.converged, result.message = converged, message
+        result.wall_time_s = time.perf_counter() - start
+        return result
+
+    try:
+        first = newton(problem, x, settings, 0.0)
+    except StepFailure as failure:
+        return finish(False, f"initial state: {failure}")
+    x = first.x
+    t, dt = 0.0, min(1.0 / settings.initial_steps, settings.max_step_fraction)
+    while t < 1.0 - 1e-12:
+        t_new = min(1.0, t + dt)
+        try:
+            trial = _predict(problem, x, t_new)
+            if not asm.admissible(trial):
+                # the tangent's extrapolation folds an element (a soft mode near a
+                # limit point): start Newton from the last state instead
+                trial = _zero_order_predictor(problem, x, t_new)
+            if not asm.admissible(trial):
+                raise StepFailure(f"t = {t_new:.6g}: both predictors invert an element (det F <= 0)")
+            step = newton(problem, trial, settings, t_new)
+        except (StepFailure, RuntimeError) as failure:
+            result.step_cuts += 1
+            result.failed_newton_iterations += getattr(failure, "iterations", 0)
+            log.info("step to t = %.6g failed (%s); cutting", t_new, failure)
+            dt *= STEP_CUT
+            problem.set_load(t)
+            if dt >= settings.min_step_fraction:
+                continue
+            stop = (
+                f"stopped at load factor {t:.6g}: {failure}; "
+                f"step below solver.min_step_fraction = {settings.min_step_fraction}"
+            )
+            if settings.relaxation_iterations == 0:
+                return finish(False, stop)
+            relaxed, event = relax_past_limit(problem, x, t, min(1.0, t + settings.relaxation_step), settings)
+            if relaxed is None:
+                result.failed_newton_iterations += event["iterations"]
+                if event["kind"] == "instability":
+                    result.instability = event
+                    return finish(False, event["message"])
+                return finish(False, stop + f"; relaxing past it did not settle either ({event['message']})")
+            result.snaps.append(event)
+            log.info(event["message"])
+            step, t_new = relaxed, event["load_factor_after"]
+            dt = settings.relaxation_step
+        x, t = step.x, t_new
+        record(step, t)
+        log.debug("t = %.6g converged in %d iterations", t, step.iterations)
+        if on_step is not None:
+            on_step(t, x)
+        dt = min(STEP_GROWTH * dt, settings.max_step_fraction)
+    message = f"converged in {result.steps} steps, {result.total_newton_iterations} Newton iterations"
+    if problem.augmentation is None:
+        return finish(True, message)
+    aug = problem.augmentation
+    for update in range(aug.max_updates + 1):
+        violation = aug.violation(x)
+        result.violation_history_um.append(violation)
+        if violation <= aug.tolerance_um:
+            return finish(True, message + f", {update} augmentations (contact violation {1e3 * violation:.3g} nm)")
+        if update == aug.max_updates:
+            break
+        if update > 0 and violation > SLOW_CONTRACTION * result.violation_history_um[-2]:
+            aug.stiffen()
+        reason = ""
+        for relaxation in UPDATE_RELAXATIONS:
+            aug.update(x, relaxation)
+            try:
+                step = newton(problem, x, settings, 1.0)
+                break
+            except StepFailure as failure:
+                aug.undo()
+                reason = str(failure)
+                log.info("augmentation %d with relaxation %g failed (%s)", update + 1, relaxation, reason)
+        else:
+            return finish(
+                False,
+                f"augmentation {update + 1} at load factor 1: {reason} (also with the update relaxed down to 1/8)",
+            )
+        x = step.x
+        record(step, 1.0)
+    return finish(
+        False,
+        f"the contact violation is still {1e3 * violation:.3g} nm after "
+        f"{aug.max_updates} augmentations (tolerance {1e3 * aug.tolerance_um:.3g} nm)",
+    )

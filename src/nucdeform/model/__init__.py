@@ -1,0 +1,10 @@
+"""The model of the paper on top of the mechanics.
+
+The validated parameters (:mod:`.parameters`), the registry of reported
+quantities with their units (:mod:`.quantities`), the fully engulfed state by
+the shrink-fit growth path (:mod:`.engulfment`), the quantities of a state
+(:mod:`.analysis`), the paper's segregated contact-ellipsoid method
+(:mod:`.segregated`) and the engulfment path (:mod:`.path`).
+
+Imports only from :mod:`nucdeform.mechanics` and :mod:`nucdeform.validation`.
+"""

@@ -1,0 +1,294 @@
+"""Load paths that reach the model's states.
+
+Full engulfment by growth ("shrink-fit")
+----------------------------------------
+Pushing the hollow shell into the tube makes its front cap snap through
+(STACK.md), so the fully engulfed state is reached by growth instead. The
+tube is meshed with its inner radius at R_n + clearance (it clears the
+nucleus) and the same wall thickness; a growth map moves its stress-free
+state to the true one. A mesh point at radius R has the stress-free radius
+
+    rho_s(R) = R - s (R_n + clearance - R_i),   s: 0 -> 1 (the load factor),
+
+so F_g = diag(1, 1, rho_s / R) in (z, r, theta) and the tube's energy is
+int det(F_g) psi(F F_g^-1) dV, exactly the energy relative to the true
+stress-free tube at s = 1.
+
+Boundary conditions (physical configuration):
+- nucleus: u_r = 0 on the axis; held axially at the tube's mid-length by one
+  linear constraint, its volume-weighted mean axial displacement = 0 (a
+  Lagrange multiplier: its value is the holding force, nN, the membrane's
+  reaction, spread over the nucleus as a uniform body force);
+- tube: base (z = L, on the bead) clamped at its physical radius at every
+  step, u_z = 0 and r = rho_s(R); free edge and outer surface free;
+- contact between the nucleus's outer and the tube's inner surface, in two
+  passes (:mod:`nucdeform.mechanics.contact`).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..mechanics.bodies import ElasticBody
+from ..mechanics.contact import AugmentedLagrangianContact, SplineSurface, joint_augmentation
+from ..mechanics.geometry import shell_mesh, tube_mesh
+from ..mechanics.materials import NeoHookean
+from ..mechanics.problem import Assembly, LinearConstraint, Problem
+from ..mechanics.solver import SolveResult, solve
+from .parameters import Parameters
+
+__all__ = [
+    "EngulfmentModel",
+    "build_full_engulfment",
+    "solve_full_engulfment",
+    "volume_mean_axial_displacement",
+    "cap_inversion_um",
+    "cap_inverted",
+    "continue_full_engulfment",
+    "grown_problem",
+]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class EngulfmentModel:
+    """The two bodies, their contact, and the load path's problem."""
+
+    parameters: Parameters
+    nucleus: ElasticBody
+    actin: ElasticBody
+    contact: AugmentedLagrangianContact
+    problem: Problem
+    centre_z_um: float
+    growth_shift_um: float
+    contacts: tuple[AugmentedLagrangianContact, ...] = ()  # every pass; ``contact`` is the first
+
+    def __post_init__(self) -> None:
+        if not self.contacts:
+            self.contacts = (self.contact,)
+
+    @property
+    def assembly(self) -> Assembly:
+        return self.problem.assembly
+
+
+# the name of the constraint that holds the nucleus (its multiplier is the holding force);
+# every hold (mean position, a cap's position along the path) carries it
+HOLD = "nucleus_hold"
+
+
+def _tube_growth(body: ElasticBody, shift_um: float, s: float) -> np.ndarray:
+    R = body.quadrature_radius_um
+    ones = np.ones_like(R)
+    return np.stack([ones, ones, (R - s * shift_um) / R])
+
+
+def volume_mean_axial_displacement(
+    body: ElasticBody, value: Callable[[float], float] = lambda t: 0.0
+) -> LinearConstraint:
+    """The body's volume-weighted mean axial displacement, sum_a V_a u_z,a / V = value(t).
+
+    Its multiplier is the axial force that holds the body, spread over it as a
+    uniform body force (weighting each node by its volume; equal node weights
+    would load the small polar nodes as much as the equatorial ones and dent
+    the poles)."""
+    volumes = body.nodal_volumes_um3
+    return LinearConstraint(HOLD, 2 * np.arange(body.mesh.npoints), volumes / volumes.sum(), value)
+
+
+def build_full_engulfment(
+    parameters: Parameters,
+    supports: tuple[str, ...] = ("base",),
+    contact_boundary: str = "inner",
+    fine_zone_um: tuple[float, float] | None = None,
+    nucleus_centre_z_um: float | None = None,
+) -> EngulfmentModel:
+    """Meshes, bodies, contact and boundary conditions of the growth path.
+
+    ``supports``: the tube's boundaries clamped at their physical radius, the
+    base on the bead by default; ``("base", "free_edge")`` clamps both ends (a
+    set-up symmetric about the mid-length, used to test the solve).
+    ``contact_boundary``: the tube's surface that touches the nucleus,
+    ``"inner"``, or ``"lumen"`` (the free edge too, for a nucleus leaving the
+    tube). ``fine_zone_um``: the axial range meshed at ``mesh.size_um``
+    (default: 1.6 nuclear radii either side of the mid-length).
+    ``nucleus_centre_z_um``: where the nucleus sits (default: the mid-length;
+    a path into the tube starts with it outside the free edge).
+    """
+    nuc, act, mesh = parameters.nucleus, parameters.actin, parameters.mesh
+    middle = 0.5 * act.length_um
+    centre = middle if nucleus_centre_z_um is None else float(nucleus_centre_z_um)
+    clearance = parameters.contact.growth_clearance_um
+    mesh_inner = nuc.outer_radius_um + clearance
+    shift = mesh_inner - act.inner_radius_um
+    nucleus_mesh = shell_mesh(nuc, mesh, centre_z_um=centre)
+    # fine elements where the elongated nucleus can reach (1.6 x its radius either side)
+    half = 1.6 * nuc.outer_radius_um
+    zone = (middle - half, middle + half) if fine_zone_um is None else fine_zone_um
+    tube = tube_mesh(act, mesh, fine_zone_um=zone, inner_radius_um=mesh_inner)
+    nucleus = ElasticBody(nucleus_mesh, NeoHookean(nuc.youngs_modulus_kPa, nuc.poisson_ratio))
+    actin = ElasticBody(tube, NeoHookean(act.youngs_modulus_kPa, act.poisson_ratio))
+    # slave: the tube's inner nodes; master: the spline through the nucleus's outer
+    # nodes, convex as seen from the tube, so that the closest point is unique
+    two_pass = parameters.contact.passes == 2 and contact_boundary == "inner"
+    weight = 0.5 if two_pass else 1.0  # two passes, each with half the area: as stiff as one
+    contact = AugmentedLagrangianContact(
+        actin,
+        contact_boundary,
+        SplineSurface(nucleus, "outer"),
+        parameters.contact.penalty_kPa_per_um,
+        parameters.contact.smoothing_um,
+        weight,
+    )
+    contacts = [contact]
+    if two_pass:
+        # the second pass: the nucleus's outer nodes kept out of the tube (rot90 of the
+        # inner chain, which runs along +z, points into the lumen)
+        contacts.append(
+            AugmentedLagrangianContact(
+                nucleus,
+                "outer",
+                SplineSurface(actin, "inner"),
+                parameters.contact.penalty_kPa_per_um,
+                parameters.contact.smoothing_um,
+                weight,
+            )
+        )
+    assembly = Assembly([nucleus, actin], contacts)
+    offset = assembly.offsets[1]
+
+    axis = nucleus_mesh.boundary_nodes("axis")
+    unknown = set(supports) - {"base", "free_edge"}
+    if unknown or not supports:
+        raise ValueError(f"supports must be a non-empty choice of 'base' and 'free_edge', got {supports!r}")
+    base = np.concatenate([tube.boundary_nodes(name) for name in supports])
+    fixed = np.concatenate([2 * axis + 1, offset + 2 * base + 1, offset + 2 * base])
+    n_axis, n_base = len(axis), len(base)
+
+    def prescribed(t: float) -> np.ndarray:
+        return np.concatenate([np.zeros(n_axis), np.full(n_base, -t * shift), np.zeros(n_base)])
+
+    def set_load(t: float) -> None:
+        actin.set_growth(_tube_growth(actin, shift, t))
+
+    holding = volume_mean_axial_displacement(nucleus)
+    augmentation = joint_augmentation(contacts, assembly, parameters.contact)
+    problem = Problem(assembly, fixed, prescribed, set_load, [holding], augmentation)
+    return EngulfmentModel(parameters, nucleus, actin, contact, problem, centre, shift, tuple(contacts))
+
+
+def cap_inversion_um(model: EngulfmentModel, x: np.ndarray) -> tuple[float, float]:
+    """How far each pole of the nucleus's outer surface (+z, then -z) lies inside the
+    surface's axial extreme (um): 0 for a convex or flattened cap, about the dimple's
+    depth for a cap pushed in."""
+    u_nucleus = x[model.assembly.slice(model.nucleus)]
+    z = model.nucleus.deformed_points_rz(u_nucleus)[model.nucleus.mesh.boundary_nodes("outer"), 1]
+    # the outer chain runs from the +z pole (first node) to the -z pole (last)
+    return float(z.max() - z[0]), float(z[-1] - z.min())
+
+
+def cap_inverted(model: EngulfmentModel, x: np.ndarray) -> bool:
+    """A cap pushed in by more than the shell's thickness (a squeezed cap flattens and
+    may dimple by a few nm; an inverted, buckled one lies deeper)."""
+    return max(cap_inversion_um(model, x)) > model.parameters.nucleus.shell_thickness_um
+
+
+def solve_full_engulfment(
+    parameters: Parameters, on_step: Callable[[float, np.ndarray], None] | None = None
+) -> tuple[EngulfmentModel, SolveResult]:
+    """Follow the growth path to the fully engulfed equilibrium.
+
+    Returns the model and the solver's result; check ``result.converged``
+    (the analysis refuses a state that did not converge). Where the path stops
+    after the hollow shell's cap has buckled inwards (:func:`cap_inverted`),
+    the stop is reported as that instability (``result.instability``), with
+    the load factor of the last converged state.
+    """
+    model = build_full_engulfment(parameters)
+    inverted_at: list[float] = []
+
+    def step(t: float, x: np.ndarray) -> None:
+        if not inverted_at and cap_inverted(model, x):
+            inverted_at.append(t)
+        if on_step is not None:
+            on_step(t, x)
+
+    result = solve(model.problem, parameters.solver, on_step=step)
+    if not result.converged and result.instability is None and inverted_at:
+        depth = max(cap_inversion_um(model, result.x))
+        message = (
+            f"instability: the hollow shell's cap buckled inwards during the growth (inverted by "
+            f"{depth:.3f} um at load factor {result.load_factor:.6g}, more than the shell's thickness "
+            f"{parameters.nucleus.shell_thickness_um:.3g} um, first at load factor {inverted_at[0]:.6g}); "
+            f"past load factor {result.load_factor:.6g} no equilibrium was found ({result.message}). "
+            "The last converged state is kept"
+        )
+        result.instability = {
+            "kind": "instability",
+            "cause": "cap_inversion",
+            "message": message,
+            "load_factor_before": result.load_factor,
+            "first_inverted_load_factor": inverted_at[0],
+            "cap_inversion_um": depth,
+            "body": "nucleus",
+        }
+        result.message = message
+    if not result.converged:
+        log.warning("full engulfment did not converge: %s", result.message)
+    return model, result
+
+
+def grown_problem(
+    model: EngulfmentModel,
+    constraints: list[LinearConstraint] | None = None,
+    set_load: Callable[[float], None] = lambda t: None,
+) -> Problem:
+    """The model's problem with the tube fully grown (its supports at their final
+    values), optionally other constraints (a moving hold) and another load."""
+    base = model.problem
+    fixed_values = base.prescribed(1.0)
+    return Problem(
+        model.assembly,
+        base.fixed_dofs,
+        lambda t: fixed_values,
+        set_load,
+        base.constraints if constraints is None else constraints,
+        base.augmentation,
+    )
+
+
+def continue_full_engulfment(
+    model: EngulfmentModel, x: np.ndarray, parameters: Parameters, settings=None
+) -> SolveResult:
+    """From the converged full engulfment ``x`` of ``model``, the one for ``parameters``,
+    which may differ from the model's only in the nucleus's moduli: E_s and nu_s are
+    moved linearly along the load factor (the tube fully grown, the nucleus held),
+    with the contact's multipliers carried over. ``model`` is updated in place."""
+    old, new = model.parameters, parameters
+    if (
+        old.with_values(
+            {
+                "nucleus.youngs_modulus_kPa": new.nucleus.youngs_modulus_kPa,
+                "nucleus.poisson_ratio": new.nucleus.poisson_ratio,
+            }
+        )
+        != new
+    ):
+        raise ValueError("a continuation changes only nucleus.youngs_modulus_kPa and nucleus.poisson_ratio")
+    (E0, nu0), (E1, nu1) = ((p.nucleus.youngs_modulus_kPa, p.nucleus.poisson_ratio) for p in (old, new))
+    model.problem.set_load(1.0)
+
+    def set_load(t: float) -> None:
+        model.nucleus.set_material(NeoHookean(E0 + t * (E1 - E0), nu0 + t * (nu1 - nu0)))
+
+    result = solve(grown_problem(model, set_load=set_load), settings or new.solver, x0=x)
+    if result.converged:
+        model.parameters = new
+    else:
+        set_load(0.0)
+    return result

@@ -1,0 +1,594 @@
+"""Model parameters: frozen, validated dataclasses with units in every name.
+
+Units follow MODEL.md: lengths in micrometres (um), moduli in kPa, so forces
+come out in nN and energies in fJ.
+
+Every parameter has a dotted name used by the CLI (``--set``) and by TOML
+configuration files, e.g. ``nucleus.youngs_modulus_kPa`` or ``mesh.size_um``.
+Validation happens at construction: a value that makes no sense raises
+:class:`ParameterError` (a ``ValueError``) or :class:`ParameterTypeError`
+(a ``TypeError``) naming the parameter, its value and the allowed range,
+before anything is meshed or solved.
+
+Example
+-------
+>>> p = Parameters().with_values({"nucleus.youngs_modulus_kPa": "50"})
+>>> p.nucleus.youngs_modulus_kPa
+50.0
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, Mapping
+
+from ..mechanics.geometry import graded_coordinates
+from ..mechanics.settings import SolverSettings
+from ..validation import (
+    ParameterError,
+    ParameterTypeError,
+    count,
+    in_range,
+    number,
+    poisson_ratio,
+    positive,
+    set_field,
+)
+
+__all__ = [
+    "ParameterError",
+    "ParameterTypeError",
+    "Nucleus",
+    "Actin",
+    "MeshSettings",
+    "ContactSettings",
+    "SolverSettings",
+    "SegregatedSettings",
+    "PathSettings",
+    "Parameters",
+    "load_parameters",
+]
+
+METHODS = ("coupled", "segregated")
+
+
+# --------------------------------------------------------------------------- bodies
+@dataclass(frozen=True)
+class Nucleus:
+    """The nuclear shell: a hollow sphere of compressible neo-Hookean material.
+
+    Defaults are the paper's geometry and its best-fit moduli (E_s ~ 60 kPa,
+    nu_s ~ 0.3).
+    """
+
+    inner_radius_um: float = 2.7
+    outer_radius_um: float = 2.8
+    youngs_modulus_kPa: float = 60.0
+    poisson_ratio: float = 0.3
+
+    def __post_init__(self) -> None:
+        p = "nucleus."
+        set_field(self, "inner_radius_um", positive(p + "inner_radius_um", self.inner_radius_um))
+        set_field(self, "outer_radius_um", positive(p + "outer_radius_um", self.outer_radius_um))
+        if not self.inner_radius_um < self.outer_radius_um:
+            raise ParameterError(
+                f"nucleus.inner_radius_um = {self.inner_radius_um!r} must be smaller than "
+                f"nucleus.outer_radius_um = {self.outer_radius_um!r}"
+            )
+        set_field(self, "youngs_modulus_kPa", positive(p + "youngs_modulus_kPa", self.youngs_modulus_kPa))
+        set_field(self, "poisson_ratio", poisson_ratio(p + "poisson_ratio", self.poisson_ratio))
+
+    @property
+    def shell_thickness_um(self) -> float:
+        return self.outer_radius_um - self.inner_radius_um
+
+
+@dataclass(frozen=True)
+class Actin:
+    """The polymerised actin layer: a hollow cylinder (tube).
+
+    The tube runs along z from its free edge (z = 0) to its base on the bead
+    (z = length_um), as in the paper's supplement (base at z = 12 um).
+    ``free_edge_radius_um`` rounds both corners of the free edge with arcs of
+    that radius (0: a square edge; thickness / 2: a semicircular edge).
+    """
+
+    inner_radius_um: float = 1.0
+    thickness_um: float = 0.75
+    length_um: float = 12.0
+    youngs_modulus_kPa: float = 10.0
+    poisson_ratio: float = 0.4
+    free_edge_radius_um: float = 0.0
+
+    def __post_init__(self) -> None:
+        p = "actin."
+        set_field(self, "inner_radius_um", positive(p + "inner_radius_um", self.inner_radius_um))
+        set_field(self, "thickness_um", positive(p + "thickness_um", self.thickness_um))
+        set_field(self, "length_um", positive(p + "length_um", self.length_um))
+        set_field(self, "youngs_modulus_kPa", positive(p + "youngs_modulus_kPa", self.youngs_modulus_kPa))
+        set_field(self, "poisson_ratio", poisson_ratio(p + "poisson_ratio", self.poisson_ratio))
+        radius = number(p + "free_edge_radius_um", self.free_edge_radius_um)
+        set_field(self, "free_edge_radius_um", in_range(p + "free_edge_radius_um", radius, 0.0, self.thickness_um / 2))
+
+    @property
+    def outer_radius_um(self) -> float:
+        return self.inner_radius_um + self.thickness_um
+
+    @property
+    def base_area_um2(self) -> float:
+        """Area of the ring on which the tube rests on the bead, pi (R_o^2 - R_i^2)."""
+        return math.pi * (self.outer_radius_um**2 - self.inner_radius_um**2)
+
+
+# --------------------------------------------------------------------------- numerics
+@dataclass(frozen=True)
+class MeshSettings:
+    """Mesh resolution: one size plus the number of elements through each wall.
+
+    Elements are 9-node (bi-quadratic) quadrilaterals. ``size_um`` is the target
+    element length along the surfaces (the nucleus's arc and the tube's length);
+    refining means lowering it. The tube is graded: ``size_um`` holds within
+    the middle where the nucleus sits, elements grow by ``actin_grading`` per
+    element towards the ends.
+
+    Guards (checked with the cell, before any meshing, by
+    :meth:`Parameters.check_mesh`): ``size_um`` may not exceed
+    ``MAX_SIZE_FRACTION`` of the smallest length of the cell (the shell's
+    outer radius, the tube's inner radius, its wall), where the mesh stops
+    resolving the geometry; and a mesh whose estimated size exceeds
+    ``max_dofs`` degrees of freedom is refused with its estimated memory and
+    time (raise ``max_dofs`` to run it anyway).
+    """
+
+    size_um: float = 0.3
+    nucleus_wall_elements: int = 2
+    actin_wall_elements: int = 4
+    actin_grading: float = 1.15
+    max_dofs: int = 200_000
+
+    def __post_init__(self) -> None:
+        p = "mesh."
+        set_field(self, "size_um", positive(p + "size_um", self.size_um))
+        set_field(self, "max_dofs", count(p + "max_dofs", self.max_dofs, 1))
+        for name in ("nucleus_wall_elements", "actin_wall_elements"):
+            set_field(self, name, count(p + name, getattr(self, name), 1))
+        grading = number(p + "actin_grading", self.actin_grading)
+        set_field(self, "actin_grading", in_range(p + "actin_grading", grading, 1.0, 2.0))
+
+
+@dataclass(frozen=True)
+class ContactSettings:
+    """Frictionless contact by an augmented-Lagrangian penalty (see :mod:`nucdeform.mechanics.contact`).
+
+    ``penalty_kPa_per_um``: contact pressure per unit penetration while the
+    load path is followed (a soft penalty keeps Newton's method fast; at
+    100 kPa/um a pressure of 1 kPa penetrates 10 nm).
+    ``penetration_tolerance_nm``: at the end of the path the multipliers are
+    updated (Uzawa) until no point penetrates by more than this.
+    ``max_augmentations``: the most multiplier updates before giving up.
+    ``smoothing_um``: the width over which the penalty ramp is rounded (C2)
+    around zero gap.
+    ``growth_clearance_um``: the radial gap between the nucleus and the tube's
+    inner surface in the stress-free state the tube is meshed in, before its
+    growth to the true radius (the "shrink-fit" path).
+    ``passes``: 2 (default) keeps the tube's inner nodes out of the nucleus
+    and the nucleus's outer nodes out of the tube; 1 only the first (a fold
+    of the shell can then pierce the tube between its nodes, see
+    :mod:`nucdeform.mechanics.contact`). The engulfment path uses one pass.
+    """
+
+    penalty_kPa_per_um: float = 100.0
+    penetration_tolerance_nm: float = 0.1
+    max_augmentations: int = 30
+    smoothing_um: float = 1.0e-5
+    growth_clearance_um: float = 0.05
+    passes: int = 2
+
+    def __post_init__(self) -> None:
+        p = "contact."
+        passes = count(p + "passes", self.passes, 1)
+        if passes > 2:
+            raise ParameterError(f"contact.passes = {passes!r} is not allowed: it must be 1 or 2")
+        set_field(self, "passes", passes)
+        for name in ("penalty_kPa_per_um", "penetration_tolerance_nm", "smoothing_um", "growth_clearance_um"):
+            set_field(self, name, positive(p + name, getattr(self, name)))
+        set_field(self, "max_augmentations", count(p + "max_augmentations", self.max_augmentations, 0))
+
+
+COINCIDENCE = ("contact_extent", "contact_force")
+
+
+@dataclass(frozen=True)
+class SegregatedSettings:
+    """The paper's segregated contact-ellipsoid method (see :mod:`nucdeform.model.segregated`).
+
+    The total energy E_tot(a) is computed on ``grid_points`` equatorial
+    semiaxes a from ``equatorial_semiaxis_min_um`` to
+    ``equatorial_semiaxis_max_um``, its minimum refined by a bracketing
+    minimiser to ``equatorial_semiaxis_tolerance_um``. For each a the contact
+    ellipsoid's polar semiaxis c is found to ``polar_semiaxis_tolerance_um``
+    by the ``coincidence`` condition: ``"contact_extent"`` (the default: the
+    axial extents of contact on the shell and on the tube are equal) or
+    ``"contact_force"`` (the total normal forces the two bodies exert on the
+    ellipsoid are equal). ``tip_clearance_um``: the ellipsoid's tips stay
+    this far inside the tube's ends (c <= L/2 - clearance).
+
+    The range of a defaults (``None``) to one derived from the geometry,
+    strictly between the tube's inner radius R_i and the nucleus's outer
+    radius R_n: R_i + (R_n - R_i)/9 to R_n - (R_n - R_i)/9, the paper's
+    1.2-2.6 um for its cell (:meth:`Parameters.segregated_semiaxis_range_um`).
+    These settings are checked against the cell only when the segregated
+    method runs (:meth:`Parameters.check_method`).
+    """
+
+    equatorial_semiaxis_min_um: float | None = None
+    equatorial_semiaxis_max_um: float | None = None
+    grid_points: int = 8
+    equatorial_semiaxis_tolerance_um: float = 5e-3
+    polar_semiaxis_tolerance_um: float = 2e-3
+    coincidence: str = "contact_extent"
+    tip_clearance_um: float = 0.5
+
+    def __post_init__(self) -> None:
+        p = "segregated."
+        for name in ("equatorial_semiaxis_tolerance_um", "polar_semiaxis_tolerance_um", "tip_clearance_um"):
+            set_field(self, name, positive(p + name, getattr(self, name)))
+        for name in ("equatorial_semiaxis_min_um", "equatorial_semiaxis_max_um"):
+            if getattr(self, name) is not None:
+                set_field(self, name, positive(p + name, getattr(self, name)))
+        if (
+            None not in (self.equatorial_semiaxis_min_um, self.equatorial_semiaxis_max_um)
+            and not self.equatorial_semiaxis_min_um < self.equatorial_semiaxis_max_um
+        ):
+            raise ParameterError(
+                f"segregated.equatorial_semiaxis_min_um = {self.equatorial_semiaxis_min_um!r} must be smaller "
+                f"than segregated.equatorial_semiaxis_max_um = {self.equatorial_semiaxis_max_um!r}"
+            )
+        set_field(self, "grid_points", count(p + "grid_points", self.grid_points, 3))
+        if not isinstance(self.coincidence, str) or self.coincidence not in COINCIDENCE:
+            raise ParameterError(
+                f"segregated.coincidence = {self.coincidence!r} is not allowed: it must be one of {COINCIDENCE}"
+            )
+
+
+DIRECTIONS = ("pull_out", "push_in")
+HOLDS = ("near_pole", "far_pole", "mean_position")
+ON_INSTABILITY = ("jump", "stop")
+
+
+@dataclass(frozen=True)
+class PathSettings:
+    """The engulfment path (see :mod:`nucdeform.model.path`).
+
+    ``direction``: ``"pull_out"`` (from full engulfment towards the free edge
+    until the nucleus has left the tube, the direction of the paper's Fig S7)
+    or ``"push_in"`` (from outside the free edge into the tube).
+    ``step_um``: the move of the nucleus between recorded positions.
+    ``filament_force_pN``: the force one actin filament end supplies.
+    ``hold``: where the nucleus is held (the axial force that holds it is
+    the same wherever it acts: global equilibrium): ``"near_pole"`` (the
+    default: the cap of its outer surface within ``hold_cap_angle_deg`` of
+    the pole towards the bead, whose area-weighted mean axial position is
+    prescribed: the shell is held in tension), ``"far_pole"`` (the same cap
+    at the pole away from the bead, where the plasma membrane touches it: the
+    hollow shell's cap buckles under that compressive hold, see
+    :mod:`nucdeform.model.path`) or ``"mean_position"`` (its volume-weighted mean
+    axial position, i.e. a uniform body force).
+    ``on_instability``: ``"jump"`` (default: where the continuation finds no
+    nearby equilibrium, the nucleus is moved on by ``jump_step_um`` and the
+    state relaxed by up to ``jump_iterations`` Newton iterations to the
+    equilibrium it snaps to; the snap is recorded with where it happened and
+    the energy it released, and the path goes on from there) or ``"stop"``
+    (the path ends at the instability).
+    """
+
+    direction: str = "pull_out"
+    step_um: float = 0.2
+    filament_force_pN: float = 1.0
+    hold: str = "near_pole"
+    hold_cap_angle_deg: float = 30.0
+    on_instability: str = "jump"
+    jump_step_um: float = 0.01
+    jump_iterations: int = 1500
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.direction, str) or self.direction not in DIRECTIONS:
+            raise ParameterError(f"path.direction = {self.direction!r} is not allowed: it must be one of {DIRECTIONS}")
+        if not isinstance(self.hold, str) or self.hold not in HOLDS:
+            raise ParameterError(f"path.hold = {self.hold!r} is not allowed: it must be one of {HOLDS}")
+        if not isinstance(self.on_instability, str) or self.on_instability not in ON_INSTABILITY:
+            raise ParameterError(
+                f"path.on_instability = {self.on_instability!r} is not allowed: it must be one of {ON_INSTABILITY}"
+            )
+        set_field(self, "jump_step_um", positive("path.jump_step_um", self.jump_step_um))
+        set_field(self, "jump_iterations", count("path.jump_iterations", self.jump_iterations, 1))
+        angle = positive("path.hold_cap_angle_deg", self.hold_cap_angle_deg)
+        set_field(self, "hold_cap_angle_deg", in_range("path.hold_cap_angle_deg", angle, 0.0, 90.0))
+        set_field(self, "step_um", positive("path.step_um", self.step_um))
+        set_field(self, "filament_force_pN", positive("path.filament_force_pN", self.filament_force_pN))
+
+
+# --------------------------------------------------------------------------- mesh guards
+# The largest element size, as a fraction of the cell's smallest length
+# min(R_n, R_i, wall): measured by benchmarks/mesh_limit.py on three cells
+# spanning the box of plausible cells (README, "Any cell"), against a mesh
+# four times finer: at 1 x L_min c/a moves by at most 1.1 % and the wall at
+# contact by at most 1.2 %; at 2 x L_min the wall moves by up to 5.3 %.
+# (``nucdeform solve --check-mesh`` measures the error of a given mesh.)
+MAX_SIZE_FRACTION = 1.0
+# Measured by the same benchmark on the paper's cell (2,000-11,000 dofs): a
+# full-engulfment solve takes 2.5-4.7 ms per dof, and its peak memory is
+# ~150 MiB (the imports) plus ~4 kB per dof.
+SECONDS_PER_DOF = 4e-3
+BASE_MEBIBYTES = 150.0
+MEBIBYTES_PER_DOF = 4e-3
+
+
+def estimated_dofs(nucleus: Nucleus, actin: Actin, mesh: MeshSettings) -> int:
+    """Degrees of freedom of the full-engulfment meshes (nucleus and tube), from the
+    same element counts as :mod:`nucdeform.mechanics.geometry`, without meshing."""
+    n_arc = max(8, math.ceil(math.pi * nucleus.outer_radius_um / mesh.size_um))
+    shell_nodes = (2 * mesh.nucleus_wall_elements + 1) * (2 * n_arc + 1)
+    middle, half = 0.5 * actin.length_um, 1.6 * nucleus.outer_radius_um
+    zone = min(actin.length_um, 2 * half)
+    n_fine = max(1, math.ceil(zone / mesh.size_um - 1e-9))
+    wall_nodes = 2 * mesh.actin_wall_elements + 1
+    if 2 * wall_nodes * (2 * n_fine + 1) > 10**9:
+        # absurdly fine: the fine zone alone says enough (its coordinates are not built)
+        return 2 * (shell_nodes + wall_nodes * (2 * n_fine + 1))
+    edges = graded_coordinates(0.0, actin.length_um, middle - half, middle + half, mesh.size_um, mesh.actin_grading)
+    return 2 * (shell_nodes + wall_nodes * (2 * (len(edges) - 1) + 1))
+
+
+# --------------------------------------------------------------------------- all
+_SECTIONS = ("nucleus", "actin", "mesh", "contact", "solver", "segregated", "path")
+_TOP_LEVEL = ("method",)
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """Everything a run needs: bodies, mesh, solver, and the method.
+
+    ``method`` is ``"coupled"`` (the exact two-body contact solve) or
+    ``"segregated"`` (the paper's contact-ellipsoid approximation).
+    """
+
+    nucleus: Nucleus = field(default_factory=Nucleus)
+    actin: Actin = field(default_factory=Actin)
+    mesh: MeshSettings = field(default_factory=MeshSettings)
+    contact: ContactSettings = field(default_factory=ContactSettings)
+    solver: SolverSettings = field(default_factory=SolverSettings)
+    segregated: SegregatedSettings = field(default_factory=SegregatedSettings)
+    path: PathSettings = field(default_factory=PathSettings)
+    method: str = "coupled"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.method, str):
+            raise ParameterTypeError(f"method must be a string, got {self.method!r}")
+        if self.method not in METHODS:
+            raise ParameterError(f"method = {self.method!r} is not allowed: it must be one of {METHODS}")
+        if self.actin.length_um <= 2.0 * self.nucleus.outer_radius_um:
+            raise ParameterError(
+                f"actin.length_um = {self.actin.length_um!r} is too short: the tube must be longer "
+                f"than the nucleus's diameter 2 x nucleus.outer_radius_um = "
+                f"{2.0 * self.nucleus.outer_radius_um!r} um to engulf it"
+            )
+        if self.actin.inner_radius_um >= self.nucleus.outer_radius_um:
+            raise ParameterError(
+                f"actin.inner_radius_um = {self.actin.inner_radius_um!r} must be smaller than "
+                f"nucleus.outer_radius_um = {self.nucleus.outer_radius_um!r}: otherwise the tube "
+                "does not touch the nucleus and there is nothing to compute"
+            )
+        self.check_mesh()
+
+    # ------------------------------------------------------------ mesh guards
+    def smallest_length_um(self) -> tuple[float, str]:
+        """The cell's smallest length that the mesh must resolve, and its name."""
+        lengths = {
+            "nucleus.outer_radius_um": self.nucleus.outer_radius_um,
+            "actin.inner_radius_um": self.actin.inner_radius_um,
+            "actin.thickness_um": self.actin.thickness_um,
+        }
+        name = min(lengths, key=lengths.get)
+        return lengths[name], name
+
+    def check_mesh(self) -> None:
+        """Refuse a mesh too coarse to resolve the cell, or too large for the machine."""
+        length, name = self.smallest_length_um()
+        largest = MAX_SIZE_FRACTION * length
+        if self.mesh.size_um > largest:
+            raise ParameterError(
+                f"mesh.size_um = {self.mesh.size_um!r} is too coarse for this cell: it must be <= {largest:.3g} um "
+                f"({MAX_SIZE_FRACTION:g} x its smallest length, {name} = {length!r} um), where the mesh "
+                "still resolves the geometry"
+            )
+        dofs = estimated_dofs(self.nucleus, self.actin, self.mesh)
+        if dofs > self.mesh.max_dofs:
+            raise ParameterError(
+                f"mesh.size_um = {self.mesh.size_um!r} gives an estimated {dofs:,} degrees of freedom, more than "
+                f"mesh.max_dofs = {self.mesh.max_dofs:,}: about "
+                f"{(BASE_MEBIBYTES + MEBIBYTES_PER_DOF * dofs) / 1024:.1f} GiB of memory "
+                f"and {SECONDS_PER_DOF * dofs / 60:.0f} min for one solve on this machine. Check the value "
+                "(0.1-0.3 um resolves the paper's cell), or raise mesh.max_dofs to run it anyway"
+            )
+
+    # ------------------------------------------------------------ per method
+    def segregated_semiaxis_range_um(self) -> tuple[float, float]:
+        """The segregated method's range of a (um): the settings, or where they are
+        ``None`` R_i + (R_n - R_i)/9 and R_n - (R_n - R_i)/9."""
+        inner, outer = self.actin.inner_radius_um, self.nucleus.outer_radius_um
+        margin = (outer - inner) / 9.0
+        seg = self.segregated
+        low = inner + margin if seg.equatorial_semiaxis_min_um is None else seg.equatorial_semiaxis_min_um
+        high = outer - margin if seg.equatorial_semiaxis_max_um is None else seg.equatorial_semiaxis_max_um
+        return low, high
+
+    def settings_used(self, method: str | None = None, path: bool = False) -> tuple[str, ...]:
+        """The sections a run of ``method`` (default: this one's) reads; ``path``: an engulfment path too."""
+        method = self.method if method is None else method
+        used = ("nucleus", "actin", "mesh", "contact", "solver")
+        return used + (("segregated",) if method == "segregated" else ()) + (("path",) if path else ())
+
+    def check_method(self, method: str | None = None) -> None:
+        """Check the settings only ``method`` (default: this one's) uses against the cell:
+        raises :class:`ParameterError` naming the setting. The coupled method has none
+        beyond those checked at construction."""
+        method = self.method if method is None else method
+        if method != "segregated":
+            return
+        seg = self.segregated
+        low, high = self.segregated_semiaxis_range_um()
+        if not low < high:
+            raise ParameterError(
+                f"segregated.equatorial_semiaxis_min_um = {low!r} must be smaller than "
+                f"segregated.equatorial_semiaxis_max_um = {high!r}"
+            )
+        if 0.5 * self.actin.length_um - seg.tip_clearance_um <= high:
+            raise ParameterError(
+                f"segregated.tip_clearance_um = {seg.tip_clearance_um!r} leaves no room for a prolate contact "
+                f"ellipsoid: L/2 - clearance must exceed segregated.equatorial_semiaxis_max_um = {high!r} um"
+            )
+        if not (self.actin.inner_radius_um < low and high < self.nucleus.outer_radius_um):
+            raise ParameterError(
+                f"the segregated method's range of a, [{low!r}, {high!r}] um (segregated.equatorial_semiaxis_min_um, "
+                f"segregated.equatorial_semiaxis_max_um), must lie strictly between actin.inner_radius_um = "
+                f"{self.actin.inner_radius_um!r} and nucleus.outer_radius_um = {self.nucleus.outer_radius_um!r}"
+            )
+
+    # ------------------------------------------------------------ dict / dotted names
+    def to_dict(self) -> dict[str, Any]:
+        """Nested plain dict (sections -> name -> value), JSON/TOML ready."""
+        out: dict[str, Any] = {name: getattr(self, name) for name in _TOP_LEVEL}
+        for section in _SECTIONS:
+            out[section] = dataclasses.asdict(getattr(self, section))
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "Parameters":
+        """Build from a nested dict; unknown names are errors."""
+        return cls().with_values(_flatten(data))
+
+    @staticmethod
+    def names() -> list[str]:
+        """All dotted parameter names."""
+        out = list(_TOP_LEVEL)
+        for section in _SECTIONS:
+            out += [f"{section}.{f.name}" for f in fields(_SECTION_TYPES[section])]
+        return out
+
+    def get(self, name: str) -> Any:
+        """Value of a dotted parameter name."""
+        section, _, key = name.rpartition(".")
+        _check_name(name)
+        return getattr(getattr(self, section), key) if section else getattr(self, key)
+
+    def with_values(self, values: Mapping[str, Any]) -> "Parameters":
+        """A copy with some dotted parameters replaced.
+
+        String values (from the command line) are parsed to the field's type;
+        everything is validated as at construction.
+        """
+        sections = {s: dataclasses.asdict(getattr(self, s)) for s in _SECTIONS}
+        top = {name: getattr(self, name) for name in _TOP_LEVEL}
+        for name, value in values.items():
+            _check_name(name)
+            section, _, key = name.rpartition(".")
+            if section:
+                current = sections[section][key]
+                sections[section][key] = _parse_like(name, value, current)
+            else:
+                top[key] = value
+        built = {s: _SECTION_TYPES[s](**sections[s]) for s in _SECTIONS}
+        return Parameters(**built, **top)
+
+    # ------------------------------------------------------------ TOML
+    def to_toml(self) -> str:
+        """TOML text that :func:`load_parameters` reads back to an equal object."""
+        data = self.to_dict()
+        lines = [f"{name} = {_toml_value(data[name])}" for name in _TOP_LEVEL]
+        for section in _SECTIONS:
+            lines.append("")
+            lines.append(f"[{section}]")
+            # a None setting is derived from the cell: absent in TOML, said in a comment
+            lines += [
+                f"{k} = {_toml_value(v)}" if v is not None else f"# {k}: absent, derived from the cell"
+                for k, v in data[section].items()
+            ]
+        return "\n".join(lines) + "\n"
+
+    def save_toml(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.write_text(self.to_toml())
+        return path
+
+
+_SECTION_TYPES = {
+    "nucleus": Nucleus,
+    "actin": Actin,
+    "mesh": MeshSettings,
+    "contact": ContactSettings,
+    "solver": SolverSettings,
+    "segregated": SegregatedSettings,
+    "path": PathSettings,
+}
+
+
+def _check_name(name: str) -> None:
+    if name not in Parameters.names():
+        raise ParameterError(f"unknown parameter {name!r}; known parameters: {', '.join(Parameters.names())}")
+
+
+def _flatten(data: Mapping[str, Any]) -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in data.items():
+        if isinstance(value, Mapping):
+            if key not in _SECTIONS:
+                raise ParameterError(f"unknown section [{key}]; known sections: {', '.join(_SECTIONS)}")
+            for sub, subvalue in value.items():
+                flat[f"{key}.{sub}"] = subvalue
+        else:
+            flat[key] = value
+    return flat
+
+
+def _parse_like(name: str, value: Any, current: Any) -> Any:
+    """Parse a command-line string to the type of the current value."""
+    if not isinstance(value, str):
+        return value
+    text = value.strip()
+    if current is None or isinstance(current, (int, float)) and not isinstance(current, bool):
+        if current is None and text.lower() in ("none", "auto", ""):
+            return None
+        try:
+            parsed = float(text)
+        except ValueError:
+            raise ParameterTypeError(f"{name} must be a number, got {value!r}") from None
+        return int(parsed) if isinstance(current, int) and parsed.is_integer() else parsed
+    return text
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    raise TypeError(f"cannot write {value!r} to TOML")
+
+
+def load_parameters(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Parameters:
+    """Read a TOML file (any subset of the parameters) and apply overrides."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ParameterError(f"configuration file {str(path)!r} does not exist") from None
+    except tomllib.TOMLDecodeError as error:
+        raise ParameterError(f"configuration file {str(path)!r} is not valid TOML: {error}") from None
+    params = Parameters.from_dict(data)
+    return params.with_values(overrides) if overrides else params

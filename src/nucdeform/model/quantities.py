@@ -1,0 +1,292 @@
+"""Every reported quantity: its name, unit and meaning, in one place.
+
+A quantity's name carries its unit as a suffix (``_um``, ``_nN``, ``_fJ``,
+``_kPa``, ``_nm``; none for ratios), and the same name is the key in
+``result.json``, the column in the CSV files, the row of the CLI's table and
+the attribute of :class:`Quantities` in Python. Nothing else in the package
+spells a unit or a description of a quantity.
+
+Example
+-------
+>>> QUANTITIES["aspect_ratio"].label
+'c/a'
+>>> q = Quantities({"equatorial_semiaxis_um": 1.5, "polar_semiaxis_um": 2.9})
+>>> q.polar_semiaxis_um, q.unit("polar_semiaxis_um")
+(2.9, 'um')
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+
+__all__ = [
+    "Quantity",
+    "QUANTITIES",
+    "Quantities",
+    "UnknownQuantityError",
+    "FULL_ENGULFMENT_TABLE",
+    "SEGREGATED_TABLE",
+    "SWEEP_COLUMNS",
+    "PATH_SUMMARY",
+    "PATH_COLUMNS",
+]
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """A reported quantity: ``name`` (with its unit's suffix), ``unit`` ("" for a
+    ratio or a count), ``label`` (a short name for tables) and ``description``."""
+
+    name: str
+    unit: str
+    label: str
+    description: str
+
+
+def _registry(*quantities: Quantity) -> dict[str, Quantity]:
+    return {q.name: q for q in quantities}
+
+
+QUANTITIES: dict[str, Quantity] = _registry(
+    # --- the nucleus's shape (its outer surface, deformed)
+    Quantity(
+        "equatorial_semiaxis_um",
+        "um",
+        "a (equatorial semiaxis)",
+        "half the largest radial extent, 2a, of the nucleus's outer surface",
+    ),
+    Quantity(
+        "polar_semiaxis_um", "um", "c (polar semiaxis)", "half the axial extent, 2c, of the nucleus's outer surface"
+    ),
+    Quantity("aspect_ratio", "", "c/a", "polar over equatorial semiaxis of the nucleus's outer surface"),
+    Quantity(
+        "equatorial_semiaxis_fit_um",
+        "um",
+        "a (ellipse fit)",
+        "equatorial semiaxis of the least-squares ellipse through the outer surface",
+    ),
+    Quantity(
+        "polar_semiaxis_fit_um",
+        "um",
+        "c (ellipse fit)",
+        "polar semiaxis of the least-squares ellipse through the outer surface",
+    ),
+    Quantity("aspect_ratio_fit", "", "c/a (ellipse fit)", "c/a of the least-squares ellipse"),
+    Quantity(
+        "nucleus_area_ratio",
+        "",
+        "nucleus outer area / initial",
+        "area of the deformed outer surface over that of the undeformed sphere",
+    ),
+    Quantity("nucleus_centre_z_um", "um", "nucleus centre z", "axial position of the nucleus's centre, deformed"),
+    Quantity(
+        "nucleus_cap_inversion_um",
+        "um",
+        "cap pushed in (0: convex caps)",
+        "how far the more inverted pole lies inside the shell's convex hull along the axis",
+    ),
+    # --- the actin tube
+    Quantity(
+        "actin_thickness_at_contact_nm",
+        "nm",
+        "actin thickness at contact (min)",
+        "smallest radial wall thickness of the tube where it touches the nucleus",
+    ),
+    Quantity("actin_thickness_at_base_nm", "nm", "actin thickness at base", "wall thickness at the tube's base"),
+    # --- energies
+    Quantity("energy_nucleus_fJ", "fJ", "elastic energy, nucleus", "strain energy stored in the nuclear shell"),
+    Quantity("energy_actin_fJ", "fJ", "elastic energy, actin", "strain energy stored in the actin tube"),
+    Quantity("energy_total_fJ", "fJ", "elastic energy, total", "nucleus plus actin strain energy"),
+    Quantity(
+        "energy_contact_penalty_fJ",
+        "fJ",
+        "contact penalty energy",
+        "energy left in the augmented-Lagrangian contact terms (a measure of the remaining overlap)",
+    ),
+    # --- contact and forces
+    Quantity(
+        "max_contact_pressure_kPa",
+        "kPa",
+        "max contact pressure",
+        "largest normal contact pressure on the nucleus (normal force per deformed area)",
+    ),
+    Quantity("max_penetration_nm", "nm", "max penetration", "largest overlap of the bodies over the contact passes"),
+    Quantity("contact_extent_z_min_um", "um", "contact from z", "lowest z of the contact zone"),
+    Quantity("contact_extent_z_max_um", "um", "contact to z", "highest z of the contact zone"),
+    Quantity(
+        "nucleus_holding_force_nN",
+        "nN",
+        "axial force holding the nucleus",
+        "multiplier of the constraint that holds the nucleus's axial position",
+    ),
+    Quantity("base_reaction_nN", "nN", "axial reaction at the base", "axial reaction of the bead on the tube's base"),
+    Quantity(
+        "indirect_force_nN",
+        "nN",
+        "indirect force estimate (paper's)",
+        "the paper's estimate of the polymerisation force: the axial contact force on the tube from the "
+        "nucleus's centre to its base end",
+    ),
+    # --- the segregated method
+    Quantity(
+        "contact_ellipsoid_equatorial_semiaxis_um",
+        "um",
+        "contact ellipsoid a",
+        "equatorial semiaxis of the rigid contact ellipsoid at the energy minimum",
+    ),
+    Quantity(
+        "contact_ellipsoid_polar_semiaxis_um",
+        "um",
+        "contact ellipsoid c",
+        "polar semiaxis of the contact ellipsoid from the coincidence condition",
+    ),
+    Quantity("contact_ellipsoid_aspect_ratio", "", "contact ellipsoid c/a", "c/a of the contact ellipsoid"),
+    Quantity(
+        "area_preserving_polar_semiaxis_um",
+        "um",
+        "area-preserving c",
+        "polar semiaxis of the ellipsoid of the same area as the undeformed shell",
+    ),
+    Quantity(
+        "max_contact_pressure_nucleus_kPa",
+        "kPa",
+        "max contact pressure, nucleus side",
+        "largest contact pressure of the ellipsoid on the shell",
+    ),
+    Quantity(
+        "max_contact_pressure_actin_kPa",
+        "kPa",
+        "max contact pressure, actin side",
+        "largest contact pressure of the ellipsoid on the tube",
+    ),
+    Quantity("contact_extent_nucleus_z_min_um", "um", "shell contact from z", "lowest z of the shell's contact"),
+    Quantity("contact_extent_nucleus_z_max_um", "um", "shell contact to z", "highest z of the shell's contact"),
+    Quantity("contact_extent_actin_z_min_um", "um", "tube contact from z", "lowest z of the tube's contact"),
+    Quantity("contact_extent_actin_z_max_um", "um", "tube contact to z", "highest z of the tube's contact"),
+    # --- the engulfment path
+    Quantity("z_nuc_um", "um", "nucleus position z", "axial position of the held nucleus along the path"),
+    Quantity("direct_force_nN", "nN", "direct force", "axial reaction at the bead: the force the layer must push with"),
+    Quantity("holding_force_nN", "nN", "holding force", "the constraint force holding the nucleus at z_nuc"),
+    Quantity("contact_z_min_um", "um", "contact from z", "lowest z of the contact zone at a path position"),
+    Quantity("contact_z_max_um", "um", "contact to z", "highest z of the contact zone at a path position"),
+    Quantity("newton_iterations", "", "Newton iterations", "Newton iterations of the solve"),
+    Quantity("f_max_nN", "nN", "largest force on the path", "largest direct force along the engulfment path"),
+    Quantity("z_at_f_max_um", "um", "position of f_max", "nucleus position where the direct force is largest"),
+    Quantity(
+        "indirect_force_error",
+        "",
+        "indirect estimate error",
+        "(indirect estimate - f_max) / f_max: the error of the paper's estimator",
+    ),
+    Quantity("force_at_full_engulfment_nN", "nN", "force at full engulfment", "direct force in the engulfed state"),
+    Quantity("base_area_um2", "um2", "tube base area", "area of the ring the tube rests on, pi (R_o^2 - R_i^2)"),
+    Quantity("shell_2d_modulus_mN_per_m", "mN/m", "shell 2D modulus", "E_s h, the shell's stretching modulus"),
+    Quantity("positions", "", "path positions", "converged positions along the path"),
+    Quantity("filament_count", "", "filaments", "f_max over the force of one filament"),
+    Quantity("area_per_filament_nm2", "nm2", "area per filament", "tube base area per filament end"),
+    Quantity("filament_density_per_nm2", "1/nm2", "filament density", "filament ends per base area"),
+)
+
+# which quantities each output shows, in order
+FULL_ENGULFMENT_TABLE = (
+    "equatorial_semiaxis_um", "polar_semiaxis_um", "aspect_ratio", "aspect_ratio_fit",
+    "actin_thickness_at_contact_nm", "actin_thickness_at_base_nm", "energy_nucleus_fJ", "energy_actin_fJ",
+    "energy_total_fJ", "nucleus_area_ratio", "max_contact_pressure_kPa", "nucleus_holding_force_nN",
+    "base_reaction_nN", "max_penetration_nm", "indirect_force_nN", "nucleus_cap_inversion_um",
+)  # fmt: skip
+SEGREGATED_TABLE = FULL_ENGULFMENT_TABLE + (
+    "contact_ellipsoid_equatorial_semiaxis_um", "contact_ellipsoid_polar_semiaxis_um",
+    "contact_ellipsoid_aspect_ratio", "max_contact_pressure_nucleus_kPa", "max_contact_pressure_actin_kPa",
+)  # fmt: skip
+SWEEP_COLUMNS = (
+    "equatorial_semiaxis_um", "polar_semiaxis_um", "aspect_ratio", "aspect_ratio_fit",
+    "actin_thickness_at_contact_nm", "actin_thickness_at_base_nm", "energy_nucleus_fJ", "energy_actin_fJ",
+    "energy_total_fJ", "nucleus_area_ratio", "nucleus_holding_force_nN", "base_reaction_nN",
+    "max_penetration_nm", "indirect_force_nN",
+)  # fmt: skip
+PATH_SUMMARY = ("f_max_nN", "z_at_f_max_um", "filament_density_per_nm2", "area_per_filament_nm2")
+PATH_COLUMNS = (
+    "z_nuc_um", "direct_force_nN", "holding_force_nN", "equatorial_semiaxis_um", "polar_semiaxis_um",
+    "aspect_ratio", "actin_thickness_at_contact_nm", "energy_nucleus_fJ", "energy_actin_fJ", "energy_total_fJ",
+    "contact_z_min_um", "contact_z_max_um", "max_contact_pressure_kPa", "newton_iterations",
+)  # fmt: skip
+
+
+class UnknownQuantityError(KeyError):
+    """A name that is not in :data:`QUANTITIES`."""
+
+
+def quantity(name: str) -> Quantity:
+    """The registry entry of ``name``; an error lists the near names."""
+    try:
+        return QUANTITIES[name]
+    except KeyError:
+        near = [k for k in QUANTITIES if name.split("_")[0] in k][:6]
+        raise UnknownQuantityError(
+            f"{name!r} is not a quantity of nucdeform" + (f" (did you mean {', '.join(near)}?)" if near else "")
+        ) from None
+
+
+class Quantities(Mapping[str, float]):
+    """The quantities of one solution, each with its unit and meaning.
+
+    A read-only mapping from name to value (floats; NaN where undefined), with
+    the names also as attributes, e.g. ``q.aspect_ratio``. Every name must be
+    in :data:`QUANTITIES`.
+    """
+
+    def __init__(self, values: Mapping[str, float] | None = None):
+        values = dict(values or {})
+        for name in values:
+            quantity(name)
+        object.__setattr__(self, "_values", values)
+
+    def __getitem__(self, name: str) -> float:
+        return self._values[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def __getattr__(self, name: str) -> float:
+        values = object.__getattribute__(self, "_values")
+        if name in values:
+            return values[name]
+        if name in QUANTITIES:
+            raise AttributeError(f"{name} was not computed for this solution")
+        raise AttributeError(f"{name!r} is not a quantity of nucdeform")
+
+    def __setattr__(self, name, value):
+        raise AttributeError("Quantities are read-only")
+
+    def __dir__(self):
+        return sorted(set(super().__dir__()) | set(self._values))
+
+    def __repr__(self) -> str:
+        inner = ", ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v!r}" for k, v in self._values.items())
+        return f"Quantities({inner})"
+
+    @staticmethod
+    def unit(name: str) -> str:
+        return quantity(name).unit
+
+    @staticmethod
+    def description(name: str) -> str:
+        return quantity(name).description
+
+    def to_dict(self) -> dict[str, float]:
+        return dict(self._values)
+
+    def table(self, names: tuple[str, ...] | None = None) -> list[tuple[str, float, str, str]]:
+        """(name, value, unit, label) rows for the ``names`` present (all by default)."""
+        names = tuple(self._values) if names is None else names
+        return [(k, self._values[k], quantity(k).unit, quantity(k).label) for k in names if k in self._values]
+
+
+def finite_or_none(value):
+    """NaN and infinities as None, for JSON."""
+    return None if isinstance(value, float) and not math.isfinite(value) else value

@@ -1,0 +1,372 @@
+"""Fitting the nuclear shell's Young's modulus to observed shapes.
+
+The observation is an aspect ratio c/a (mean and standard deviation), and
+optionally the actin wall's thickness at contact (nm). At a fixed Poisson
+ratio the model's c/a(E_s) decreases monotonically with E_s (tested over
+10-200 kPa), so:
+
+- aspect ratio alone: E_s is the root of c/a(E_s) = observed, and its
+  interval the roots at observed +- one standard deviation (the model's c/a
+  is exact to solver tolerance; the spread is the observation's);
+- aspect ratio and thickness: E_s minimises
+  chi2(E_s) = ((c/a - obs)/sd)^2 + ((thickness - obs)/sd)^2, and its
+  interval is where chi2 <= min + 1 (a 68 % interval for one parameter).
+
+Model values come from direct solves (coupled: each a continuation in E_s
+from the nearest solve already made, :func:`nucdeform.model.engulfment.continue_full_engulfment`;
+segregated: :class:`SegregatedDirectModel`, with the parameters' ``method``)
+or from a finished sweep's table (``sweep.csv``), interpolated linearly in
+log E_s. Per-cell data (a CSV with an ``aspect_ratio`` column and optionally
+``thickness_nm``, e.g. from ``nucdeform measure``) are summarised by their
+mean and standard deviation.
+"""
+
+from __future__ import annotations
+
+import csv
+import logging
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+
+from ..io.results import run_segregated
+from ..model.analysis import analyse
+from ..model.engulfment import continue_full_engulfment, solve_full_engulfment
+from ..model.parameters import ParameterError, Parameters
+from ..model.segregated import SegregatedModel
+
+__all__ = [
+    "Observation",
+    "DirectModel",
+    "SegregatedDirectModel",
+    "SweepTable",
+    "fit_modulus",
+    "read_observations",
+    "chi2",
+    "fit_over_poisson_ratios",
+]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What was measured: c/a (mean, sd) and optionally the wall thickness (nm)."""
+
+    aspect_ratio: float
+    aspect_ratio_sd: float = 0.0
+    thickness_nm: float | None = None
+    thickness_sd_nm: float | None = None
+    cells: int | None = None
+
+    def __post_init__(self) -> None:
+        if not self.aspect_ratio > 1:
+            # the tube squeezes the nucleus radially: c/a > 1 at every modulus (-> 1 as E_s -> inf)
+            raise ParameterError(
+                f"the observed aspect ratio c/a = {self.aspect_ratio!r} is impossible in this model: it must be > 1. "
+                "The tube squeezes the nucleus radially, so its polar semiaxis c (along the tube) exceeds its "
+                "equatorial semiaxis a at every modulus, and c/a -> 1 only as E_s -> infinity; a value below 1 "
+                "usually means the two axes were swapped"
+            )
+        if self.aspect_ratio_sd < 0:
+            raise ParameterError(f"the aspect ratio's standard deviation must be >= 0, got {self.aspect_ratio_sd!r}")
+        if self.thickness_nm is not None:
+            if not self.thickness_nm > 0 or not (self.thickness_sd_nm or 0) > 0:
+                raise ParameterError(
+                    "a thickness fit needs thickness_nm > 0 and thickness_sd_nm > 0, got "
+                    f"{self.thickness_nm!r} +- {self.thickness_sd_nm!r}"
+                )
+            if not self.aspect_ratio_sd > 0:
+                raise ParameterError("a joint fit with the thickness needs aspect_ratio_sd > 0")
+
+
+def read_observations(*paths: str | Path) -> Observation:
+    """Per-cell measurements from one or more CSVs (``nucdeform measure`` writes them).
+
+    Aspect ratios from the files with an ``aspect_ratio`` column (one row per
+    cell), thicknesses from those with a ``thickness_nm`` column (one row per
+    line); a row flagged ``below_diffraction_limit = true`` is not a
+    resolved width and is left out. Summarised by mean and sample standard
+    deviation."""
+    ratios, thickness, skipped = [], [], 0
+    for path in map(Path, paths):
+        if not path.exists():
+            raise ParameterError(f"data file {path} does not exist")
+        with open(path, newline="") as handle:
+            rows = list(csv.DictReader(handle))
+        if not rows or not {"aspect_ratio", "thickness_nm"} & set(rows[0]):
+            raise ParameterError(
+                f"{path}: expected a CSV with an 'aspect_ratio' column (one row per cell) "
+                "and/or a 'thickness_nm' column"
+            )
+        for number, row in enumerate(rows, start=2):
+            try:
+                if (row.get("aspect_ratio") or "").strip():
+                    ratios.append(float(row["aspect_ratio"]))
+                if (row.get("thickness_nm") or "").strip():
+                    if (row.get("below_diffraction_limit") or "").strip().lower() == "true":
+                        skipped += 1
+                    else:
+                        thickness.append(float(row["thickness_nm"]))
+            except ValueError as error:
+                raise ParameterError(f"{path}, line {number}: {error}") from None
+    if skipped:
+        log.warning("%d thickness row(s) below the diffraction limit left out", skipped)
+    if not ratios:
+        raise ParameterError(f"no aspect ratio in {', '.join(map(str, paths))}: a fit needs an 'aspect_ratio' column")
+    ratios_array = np.array(ratios)
+    sd = float(ratios_array.std(ddof=1)) if len(ratios) > 1 else 0.0
+    if len(thickness) > 1:
+        return Observation(
+            float(ratios_array.mean()), sd, float(np.mean(thickness)), float(np.std(thickness, ddof=1)), len(ratios)
+        )
+    if thickness:
+        log.warning("one thickness measurement has no spread: the fit uses the aspect ratio alone")
+    return Observation(float(ratios_array.mean()), sd, cells=len(ratios))
+
+
+class DirectModel:
+    """c/a and the thickness at E_s by direct solves, each continued from the nearest one."""
+
+    def __init__(self, base: Parameters):
+        self.base = base
+        self.solved: dict[float, dict] = {}
+        self._states: dict[float, tuple] = {}
+
+    def __call__(self, modulus_kPa: float) -> dict:
+        E = float(modulus_kPa)
+        if E in self.solved:
+            return self.solved[E]
+
+        params = self.base.with_values({"nucleus.youngs_modulus_kPa": E})
+        result = None
+        if self._states:
+            nearest = min(self._states, key=lambda e: abs(math.log(e / E)))
+            model, x = self._states.pop(nearest)
+            result = continue_full_engulfment(model, x, params)
+            if not result.converged:
+                log.info("continuation %g -> %g kPa failed (%s); solving from scratch", nearest, E, result.message)
+                result = None
+        if result is None:
+            model, result = solve_full_engulfment(params)
+        if not result.converged:
+            raise RuntimeError(f"the full-engulfment solve at E_s = {E:g} kPa did not converge: {result.message}")
+        q = analyse(model, result)[0]
+        self._states[E] = (model, result.x)
+        self.solved[E] = q
+        return q
+
+
+class SegregatedDirectModel:
+    """c/a and the thickness at E_s by the paper's segregated method; one
+    :class:`nucdeform.model.segregated.SegregatedModel` serves every E_s (its shell
+    solves scale with E_s, its tube solves do not depend on it)."""
+
+    def __init__(self, base: Parameters):
+        self.base = base
+        self.model = SegregatedModel(base)
+        self.solved: dict[float, dict] = {}
+
+    def __call__(self, modulus_kPa: float) -> dict:
+        E = float(modulus_kPa)
+        if E not in self.solved:
+            result = run_segregated(self.base.with_values({"nucleus.youngs_modulus_kPa": E}), model=self.model)
+            if not result.converged:
+                raise RuntimeError(
+                    f"the segregated method at E_s = {E:g} kPa found no equilibrium: {result.equilibrium.message}"
+                )
+            self.solved[E] = result.quantities
+        return self.solved[E]
+
+
+class SweepTable:
+    """c/a and the thickness interpolated (linearly in log E_s) from a sweep's table at one nu_s."""
+
+    def __init__(self, directory: str | Path, poisson_ratio: float):
+        table = Path(directory) / "sweep.csv"
+        if not table.exists():
+            raise ParameterError(f"{table} does not exist: run `nucdeform sweep` first")
+        with open(table, newline="") as handle:
+            rows = [r for r in csv.DictReader(handle) if r["status"] == "converged"]
+        if not rows or "nucleus.youngs_modulus_kPa" not in rows[0]:
+            raise ParameterError(f"{table}: a sweep over nucleus.youngs_modulus_kPa is needed")
+        if "nucleus.poisson_ratio" in rows[0]:
+            rows = [r for r in rows if abs(float(r["nucleus.poisson_ratio"]) - poisson_ratio) < 1e-9]
+        if len(rows) < 2:
+            raise ParameterError(f"{table}: fewer than two converged points at nu_s = {poisson_ratio:g}")
+        rows.sort(key=lambda r: float(r["nucleus.youngs_modulus_kPa"]))
+        self.moduli = np.array([float(r["nucleus.youngs_modulus_kPa"]) for r in rows])
+        self.aspect = np.array([float(r["aspect_ratio"]) for r in rows])
+        self.thickness = np.array([float(r["actin_thickness_at_contact_nm"]) for r in rows])
+
+    @staticmethod
+    def poisson_ratios(directory: str | Path) -> list[float]:
+        """The distinct nu_s of a sweep's converged points."""
+        with open(Path(directory) / "sweep.csv", newline="") as handle:
+            rows = [r for r in csv.DictReader(handle) if r["status"] == "converged"]
+        if rows and "nucleus.poisson_ratio" in rows[0]:
+            return sorted({float(r["nucleus.poisson_ratio"]) for r in rows})
+        return []
+
+    @property
+    def bounds(self) -> tuple[float, float]:
+        return float(self.moduli[0]), float(self.moduli[-1])
+
+    def __call__(self, modulus_kPa: float) -> dict:
+        logE = np.log(self.moduli)
+        x = math.log(modulus_kPa)
+        return {
+            "aspect_ratio": float(np.interp(x, logE, self.aspect)),
+            "actin_thickness_at_contact_nm": float(np.interp(x, logE, self.thickness)),
+        }
+
+
+def _usable_bounds(model: Callable[[float], dict], low: float, high: float, steps: int = 6) -> tuple[float, float, str]:
+    """The range of E_s narrowed, in steps of (high/low)^(1/8) from either end, to where
+    the model has a result (the segregated method has none for very soft shells: no
+    contact ellipsoid fits in the tube); a note saying so, or "" if it was not narrowed."""
+    factor = (high / low) ** (1.0 / 8.0)
+    ends, notes = [low, high], []
+    for side, sign in ((0, 1.0), (1, -1.0)):
+        for attempt in range(steps + 1):
+            try:
+                model(ends[side])
+                break
+            except RuntimeError as error:
+                if attempt == steps or ends[0] * factor >= ends[1] / factor:
+                    raise
+                log.info("no model result at E_s = %g kPa (%s); narrowing the range", ends[side], error)
+                failed = ends[side]
+                ends[side] *= factor**sign
+        if ends[side] != (low, high)[side]:
+            edge = (low, high)[side]
+            notes.append(
+                f"no model result at E_s = {edge:.3g}-{failed:.3g} kPa: the range narrowed to "
+                + (f"{ends[0]:.3g}-{high:.3g} kPa" if side == 0 else f"{ends[0]:.3g}-{ends[1]:.3g} kPa")
+            )
+    return ends[0], ends[1], "; ".join(notes)
+
+
+def fit_modulus(
+    observation: Observation,
+    model: Callable[[float], dict],
+    bounds_kPa: tuple[float, float],
+    tolerance_kPa: float = 0.1,
+) -> tuple[float, tuple[float, float], str]:
+    """E_s (kPa), its interval, and a message; see the module docstring.
+
+    Where the model has no result at an end of ``bounds_kPa`` (a RuntimeError),
+    the range is narrowed until it has, and the message says so."""
+    low, high, narrowed = _usable_bounds(model, *bounds_kPa)
+    suffix = f" ({narrowed})" if narrowed else ""
+    ratio = lambda E: model(E)["aspect_ratio"]
+
+    def root(target: float) -> float:
+        f = lambda logE: ratio(math.exp(logE)) - target
+        a, b = math.log(low), math.log(high)
+        fa, fb = f(a), f(b)
+        if fa * fb > 0:
+            raise ValueError(
+                f"the model's c/a over E_s = {low:g}-{high:g} kPa spans {ratio(high):.3f}-"
+                f"{ratio(low):.3f} and does not reach {target:.3f}: change the range of E_s"
+            )
+        return math.exp(brentq(f, a, b, xtol=tolerance_kPa / max(low, 1.0)))
+
+    if observation.thickness_nm is None:
+        best = root(observation.aspect_ratio)
+        sd = observation.aspect_ratio_sd
+        if sd > 0:
+            ends = []
+            for target in (observation.aspect_ratio + sd, observation.aspect_ratio - sd):
+                try:
+                    ends.append(root(target))
+                except ValueError:
+                    ends.append(low if target > ratio(low) else high)
+            interval = (min(ends), max(ends))
+        else:
+            interval = (best, best)
+        return best, interval, "root of c/a(E_s) = observed; interval from observed +- sd" + suffix
+
+    def chi2(E):
+        q = model(E)
+        return ((q["aspect_ratio"] - observation.aspect_ratio) / observation.aspect_ratio_sd) ** 2 + (
+            (q["actin_thickness_at_contact_nm"] - observation.thickness_nm) / observation.thickness_sd_nm
+        ) ** 2
+
+    grid = np.geomspace(low, high, 7)
+    values = [chi2(E) for E in grid]
+    k = int(np.argmin(values))
+    lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
+    found = minimize_scalar(
+        lambda logE: chi2(math.exp(logE)),
+        bounds=(math.log(lo), math.log(hi)),
+        method="bounded",
+        options={"xatol": tolerance_kPa / max(lo, 1.0)},
+    )
+    best, minimum = math.exp(found.x), float(found.fun)
+    ends = []
+    for edge in (low, high):
+        g = lambda logE: chi2(math.exp(logE)) - minimum - 1.0
+        if g(math.log(edge)) <= 0:
+            ends.append(edge)
+        else:
+            ends.append(math.exp(brentq(g, math.log(edge), math.log(best), xtol=tolerance_kPa / max(low, 1.0))))
+    return (
+        best,
+        (min(ends), max(ends)),
+        (f"minimum of chi2 = {minimum:.3f} (c/a and thickness); interval chi2 <= min + 1" + suffix),
+    )
+
+
+def chi2(observation: Observation, quantities: dict) -> float:
+    """The misfit of one model state: c/a (and the thickness, if observed) in standard deviations."""
+    value = 0.0
+    if observation.aspect_ratio_sd > 0:
+        value += ((quantities["aspect_ratio"] - observation.aspect_ratio) / observation.aspect_ratio_sd) ** 2
+    if observation.thickness_nm is not None:
+        value += (
+            (quantities["actin_thickness_at_contact_nm"] - observation.thickness_nm) / observation.thickness_sd_nm
+        ) ** 2
+    return float(value)
+
+
+def fit_over_poisson_ratios(
+    observation: Observation,
+    models: dict[float, Callable[[float], dict]],
+    bounds_kPa: tuple[float, float],
+    moduli_kPa: np.ndarray,
+) -> dict:
+    """E_s at each nu_s, the chi2 surface over (E_s, nu_s) on ``moduli_kPa``, and whether
+    the data identify nu_s (a profile minimum inside the range, rising by more than 1
+    at both ends)."""
+    rows = []
+    surface = np.zeros((len(models), len(moduli_kPa)))
+    for i, (nu, model) in enumerate(sorted(models.items())):
+        best, interval, message = fit_modulus(observation, model, bounds_kPa)
+        rows.append(
+            {
+                "poisson_ratio": nu,
+                "youngs_modulus_kPa": best,
+                "interval_kPa": list(interval),
+                "chi2_min": chi2(observation, model(best)),
+                "message": message,
+            }
+        )
+        surface[i] = [chi2(observation, model(E)) for E in moduli_kPa]
+    profile = np.array([r["chi2_min"] for r in rows])
+    k = int(np.argmin(profile))
+    identified = 0 < k < len(rows) - 1 and profile[0] > profile[k] + 1 and profile[-1] > profile[k] + 1
+    return {
+        "rows": rows,
+        "best": rows[k],
+        "poisson_ratio_identified": bool(identified),
+        "surface": {
+            "poisson_ratios": [r["poisson_ratio"] for r in rows],
+            "youngs_moduli_kPa": list(map(float, moduli_kPa)),
+            "chi2": surface.tolist(),
+        },
+    }

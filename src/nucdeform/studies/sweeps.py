@@ -1,0 +1,412 @@
+"""Parameter sweeps that survive faults, locally or on a Dask cluster.
+
+A sweep is the cartesian product of grids over any parameters
+(``name=start:stop:count`` linear, or ``name=v1,v2,...``), on top of fixed
+overrides. Each point is keyed by a hash of its *full* parameters (and of
+what is run: the method, and whether the engulfment path is followed), and
+lives in its own folder ``points/<key>/`` with its ``result.json``.
+
+Fault tolerance
+---------------
+- A point is written into a temporary folder ``points/.<key>.partial-<pid>``
+  and renamed to ``points/<key>`` only when complete (rename is atomic on
+  one file system): a folder ``points/<key>`` with a ``result.json`` is a
+  finished point, anything else is unfinished. A sweep killed at any moment
+  (SIGKILL included) and rerun skips the finished points, deletes the
+  partial folders and runs the rest: no finished point is lost or run twice.
+- A point whose solve fails (or raises) is finished too, with status
+  ``failed`` and the reason; rerunning skips it unless ``retry_failed``.
+  A coupled point whose growth path meets an instability (the thin shell
+  wrinkling or its cap buckling, :func:`nucdeform.mechanics.solver.relax_past_limit`)
+  has status ``instability``, with where it happened in the reason.
+- ``sweep.csv`` (and ``sweep.parquet`` when pandas and pyarrow are
+  installed) is rebuilt from the point folders at the end of every run: one
+  row per point, units in the column names, a ``status`` column.
+
+Execution
+---------
+``workers = 1`` runs in this process; ``workers > 1`` on a process pool;
+``scheduler = "tcp://host:port"`` on a Dask distributed cluster through its
+``concurrent.futures`` executor (``Client(address).get_executor()``); a task
+lost with its worker is rerun by Dask on another worker. The points are
+independent (each solves from scratch), so the results do not depend on
+where or in which order they ran.
+
+Warm starts (``warm_start``, coupled method, no path): points that differ
+only in E_s form a chain, run in one task in increasing E_s, each continued
+from the previous equilibrium by moving E_s along the load factor
+(:func:`nucdeform.model.engulfment.continue_full_engulfment`); 3-4x fewer Newton
+iterations per point, the same answer to the contact tolerance (measured:
+c/a within 1e-4, thickness within 0.1 nm of a cold solve). A continuation
+that fails is redone from scratch.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import itertools
+import json
+import logging
+import math
+import os
+import shutil
+import time
+import traceback
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from ..io.results import engulfment_result, run_full_engulfment, run_segregated, save_path
+from ..model.engulfment import continue_full_engulfment
+from ..model.parameters import ParameterError, Parameters
+from ..model.path import run_engulfment_path
+from ..model.quantities import PATH_SUMMARY, SWEEP_COLUMNS
+
+__all__ = [
+    "SweepError",
+    "parse_grid",
+    "sweep_points",
+    "point_key",
+    "run_point",
+    "run_sweep",
+    "SweepSummary",
+    "collect_rows",
+    "run_chain",
+]
+
+log = logging.getLogger(__name__)
+
+
+class SweepError(ParameterError):
+    """A grid specification that cannot be run (raised before anything runs)."""
+
+
+# --------------------------------------------------------------------------- grids
+def parse_grid(spec: str) -> tuple[str, list[Any]]:
+    """``name=start:stop:count`` (count values, linearly spaced, ends included) or
+    ``name=v1,v2,...``. Values are checked against the parameter when the points
+    are built (:func:`sweep_points`)."""
+    if "=" not in spec:
+        raise SweepError(f"--grid expects name=start:stop:count or name=v1,v2,..., got {spec!r}")
+    name, _, values = (part.strip() for part in spec.partition("="))
+    if name not in Parameters.names():
+        raise SweepError(f"--grid {spec!r}: unknown parameter {name!r}; known: {', '.join(Parameters.names())}")
+    if not values:
+        raise SweepError(f"--grid {spec!r}: no values")
+    if ":" in values:
+        parts = values.split(":")
+        if len(parts) != 3:
+            raise SweepError(f"--grid {spec!r}: a linear grid is start:stop:count")
+        try:
+            start, stop = float(parts[0]), float(parts[1])
+            count = int(parts[2])
+        except ValueError:
+            raise SweepError(f"--grid {spec!r}: start and stop must be numbers and count an integer") from None
+        if count < 1:
+            raise SweepError(f"--grid {spec!r}: count must be >= 1, got {count}")
+        return name, [float(v) for v in np.linspace(start, stop, count)]
+    items = [v.strip() for v in values.split(",")]
+    if any(not v for v in items):
+        raise SweepError(f"--grid {spec!r}: an empty value in the list")
+    return name, items
+
+
+def sweep_points(base: Parameters, grids: Sequence[tuple[str, list[Any]]]) -> list[dict[str, Any]]:
+    """The cartesian product of the grids, each point validated (a bad value is an
+    error here, before anything runs)."""
+    names = [name for name, _ in grids]
+    if len(set(names)) != len(names):
+        raise SweepError(f"a parameter appears in more than one --grid: {names}")
+    points = [dict(zip(names, combo)) for combo in itertools.product(*(values for _, values in grids))]
+    for point in points:
+        try:
+            base.with_values(point).check_method()
+        except (ParameterError, TypeError) as error:
+            raise SweepError(f"grid point {point}: {error}") from None
+    return points
+
+
+def point_key(parameters: Parameters, follow_path: bool) -> str:
+    """A hash of everything that defines a point's result."""
+    text = parameters.to_toml() + f"\nfollow_path = {bool(follow_path)}\n"
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+# --------------------------------------------------------------------------- one point
+def _finite(value):
+    return None if isinstance(value, float) and not math.isfinite(value) else value
+
+
+def run_point(parameters_dict: dict, grid_values: dict, directory: str, key: str, follow_path: bool) -> dict:
+    """Solve one point and write it atomically to ``directory/<key>``; returns its record.
+
+    Top level (picklable), so that process pools and Dask workers can run it.
+    """
+    return _solve_point(parameters_dict, grid_values, directory, key, follow_path)[0]
+
+
+def run_chain(jobs: list[tuple[dict, dict, str, str]]) -> list[dict]:
+    """Points that differ only in E_s, in order: the first solved from scratch, each
+    next one continued from the previous equilibrium (E_s moved along the load
+    factor); a continuation that fails is redone from scratch. Each point is
+    written as soon as it is solved."""
+    records, warm = [], None
+    for parameters_dict, grid_values, directory, key in jobs:
+        record, state = _solve_point(parameters_dict, grid_values, directory, key, False, warm)
+        if warm is not None and record["status"] != "converged":
+            record, state = _solve_point(parameters_dict, grid_values, directory, key, False, None)
+        warm = state
+        records.append(record)
+    return records
+
+
+def _solve_point(parameters_dict, grid_values, directory, key, follow_path, warm=None):
+    points = Path(directory)
+    final = points / key
+    partial = points / f".{key}.partial-{os.getpid()}"
+    shutil.rmtree(partial, ignore_errors=True)
+    partial.mkdir(parents=True)
+    start = time.perf_counter()
+    params = Parameters.from_dict(parameters_dict)
+    record: dict[str, Any] = {
+        "key": key,
+        "grid": grid_values,
+        "parameters": parameters_dict,
+        "warm_started": warm is not None,
+    }
+    state = None
+    try:
+        if params.method == "segregated":
+            result = run_segregated(params)
+            converged, message = result.converged, result.equilibrium.message
+        elif warm is not None:
+            result = _continued(params, *warm)
+            converged, message = result.converged, result.solve.message
+        else:
+            result = run_full_engulfment(params)
+            converged, message = result.converged, result.solve.message
+        if converged:
+            result.save(partial, fields=True, figure=False)
+            if params.method == "coupled":
+                state = (result.model, result.solve.x)
+        quantities = dict(result.quantities) if converged else {}
+        # an instability is the model's answer for that cell, not a failure of the solve
+        unstable = not converged and getattr(getattr(result, "solve", None), "instability", None) is not None
+        status = "converged" if converged else ("instability" if unstable else "failed")
+        reason = "" if converged else message
+        if converged and follow_path:
+            path = run_engulfment_path(params)
+            save_path(path, partial / "path", fields=False)
+            quantities.update({k: path.summary.get(k) for k in PATH_SUMMARY})
+            quantities["path_completed"] = path.completed
+            quantities["path_stop_reason"] = path.stop_reason
+    except Exception as error:  # a point that raises is recorded as failed, with its reason
+        status, reason, quantities, state = "failed", f"{type(error).__name__}: {error}", {}, None
+        record["traceback"] = traceback.format_exc()
+    record.update(
+        {
+            "status": status,
+            "reason": reason,
+            "wall_time_s": round(time.perf_counter() - start, 3),
+            "quantities": {k: _finite(v) for k, v in quantities.items()},
+        }
+    )
+    (partial / "point.json").write_text(json.dumps(record, indent=2) + "\n")
+    if final.exists():  # finished meanwhile elsewhere (a retried task): keep the first
+        shutil.rmtree(partial, ignore_errors=True)
+    else:
+        os.replace(partial, final)
+    return record, state
+
+
+def _continued(params: Parameters, model, x):
+    return engulfment_result(params, model, continue_full_engulfment(model, x, params))
+
+
+def _finished(points: Path) -> dict[str, dict]:
+    out = {}
+    if not points.exists():
+        return out
+    for folder in points.iterdir():
+        if folder.name.startswith("."):
+            continue
+        file = folder / "point.json"
+        if file.exists():
+            try:
+                out[folder.name] = json.loads(file.read_text())
+            except json.JSONDecodeError:
+                continue  # cannot happen with the rename, but never trust a file blindly
+    return out
+
+
+# --------------------------------------------------------------------------- the sweep
+@dataclass
+class SweepSummary:
+    total: int
+    done: int = 0
+    skipped: int = 0
+    failed: int = 0
+    wall_time_s: float = 0.0
+    table: Path | None = None
+    rows: list[dict] = field(default_factory=list)
+
+    def line(self) -> str:
+        return (
+            f"{self.total} points: {self.done} run, {self.skipped} already finished (skipped), "
+            f"{self.failed} failed; {self.wall_time_s:.1f} s"
+        )
+
+
+def collect_rows(directory: Path, grid_names: Sequence[str], keys: Sequence[str] | None = None) -> list[dict]:
+    """One row per finished point (in ``keys`` order when given)."""
+    finished = _finished(Path(directory) / "points")
+    keys = list(finished) if keys is None else [k for k in keys if k in finished]
+    rows = []
+    for key in keys:
+        record = finished[key]
+        row = {name: record["grid"].get(name) for name in grid_names}
+        row.update(
+            {"key": key, "status": record["status"], "reason": record["reason"], "wall_time_s": record["wall_time_s"]}
+        )
+        row.update({k: record["quantities"].get(k) for k in SWEEP_COLUMNS})
+        for k in PATH_SUMMARY + ("path_completed", "path_stop_reason"):
+            if k in record["quantities"]:
+                row[k] = record["quantities"][k]
+        rows.append(row)
+    return rows
+
+
+def _write_table(directory: Path, rows: list[dict]) -> Path:
+    table = directory / "sweep.csv"
+    columns = list(dict.fromkeys(k for row in rows for k in row))
+    temporary = directory / ".sweep.csv.partial"
+    with open(temporary, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=columns)
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in columns})
+    os.replace(temporary, table)
+    try:
+        import pandas  # noqa: F401
+
+        frame = pandas.DataFrame(rows, columns=columns)
+        frame.to_parquet(directory / "sweep.parquet")
+    except Exception:  # pandas or pyarrow missing: CSV only
+        pass
+    return table
+
+
+def run_sweep(
+    base: Parameters,
+    grids: Sequence[tuple[str, list[Any]]],
+    directory: str | Path,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    follow_path: bool = False,
+    retry_failed: bool = False,
+    on_point: Callable[[dict, int, int], None] | None = None,
+    executor: Executor | None = None,
+    warm_start: bool = False,
+) -> SweepSummary:
+    """Run (or resume) a sweep; see the module docstring."""
+    start = time.perf_counter()
+    directory = Path(directory)
+    points_dir = directory / "points"
+    points = sweep_points(base, grids)
+    grid_names = [name for name, _ in grids]
+    jobs = []
+    for point in points:
+        params = base.with_values(point)
+        jobs.append((point, params, point_key(params, follow_path)))
+    keys = [key for _, _, key in jobs]
+    if len(set(keys)) != len(keys):
+        raise SweepError("two grid points have the same full parameters (a grid repeats a value)")
+    points_dir.mkdir(parents=True, exist_ok=True)
+    for stale in points_dir.glob(".*.partial-*"):  # left by a killed run: redone below
+        shutil.rmtree(stale, ignore_errors=True)
+    finished = _finished(points_dir)
+    summary = SweepSummary(total=len(jobs))
+    todo = []
+    for point, params, key in jobs:
+        record = finished.get(key)
+        if record is not None and (record["status"] == "converged" or not retry_failed):
+            summary.skipped += 1
+            continue
+        if record is not None:
+            shutil.rmtree(points_dir / key, ignore_errors=True)
+        todo.append((point, params, key))
+    (directory / "sweep.json").write_text(
+        json.dumps(
+            {
+                "grids": [{"name": n, "values": v} for n, v in grids],
+                "base_parameters": base.to_dict(),
+                "follow_path": follow_path,
+                "keys": keys,
+            },
+            indent=2,
+        )
+        + "\n"
+    )
+
+    def account(record: dict) -> None:
+        summary.done += 1
+        if record["status"] != "converged":
+            summary.failed += 1
+        if on_point is not None:
+            on_point(record, summary.done, len(todo))
+
+    if warm_start and base.method == "coupled" and not follow_path:
+        # chains along E_s: everything else equal, in increasing E_s
+        chains: dict[str, list] = {}
+        for point, params, key in todo:
+            rest = params.with_values({"nucleus.youngs_modulus_kPa": 1.0})
+            chains.setdefault(rest.to_toml(), []).append((params.nucleus.youngs_modulus_kPa, point, params, key))
+        tasks = [
+            (
+                run_chain,
+                (
+                    [
+                        (p.to_dict(), point, str(points_dir), key)
+                        for _, point, p, key in sorted(chain, key=lambda item: item[0])
+                    ],
+                ),
+            )
+            for chain in chains.values()
+        ]
+    else:
+        tasks = [
+            (run_point, (params.to_dict(), point, str(points_dir), key, follow_path)) for point, params, key in todo
+        ]
+    if tasks:
+        if executor is not None:
+            _run_on(executor, tasks, account)
+        elif scheduler:
+            from distributed import Client
+
+            with Client(scheduler) as client:
+                _run_on(client.get_executor(pure=False), tasks, account)
+        elif (workers or os.cpu_count() or 1) <= 1:
+            for function, args in tasks:
+                _account_all(function(*args), account)
+        else:
+            with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
+                _run_on(pool, tasks, account)
+    summary.rows = collect_rows(directory, grid_names, keys)
+    summary.table = _write_table(directory, summary.rows)
+    summary.wall_time_s = time.perf_counter() - start
+    return summary
+
+
+def _account_all(result, account: Callable[[dict], None]) -> None:
+    for record in result if isinstance(result, list) else [result]:
+        account(record)
+
+
+def _run_on(executor: Executor, tasks: list[tuple], account: Callable[[dict], None]) -> None:
+    futures = [executor.submit(function, *args) for function, args in tasks]
+    for future in as_completed(futures):
+        _account_all(future.result(), account)

@@ -1,0 +1,83 @@
+"""Checks of user-set values: each names the setting, its value and the allowed range.
+
+The bottom of the package: every layer validates its own settings with these,
+before anything is meshed or solved, and raises the same two errors.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+__all__ = [
+    "ParameterError",
+    "ParameterTypeError",
+    "number",
+    "integer",
+    "count",
+    "positive",
+    "poisson_ratio",
+    "in_range",
+    "set_field",
+]
+
+
+class ParameterError(ValueError):
+    """A parameter value outside its allowed range."""
+
+
+class ParameterTypeError(TypeError):
+    """A parameter value of the wrong type (e.g. a string where a number belongs)."""
+
+
+def number(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterTypeError(f"{name} must be a number, got {value!r} ({type(value).__name__})")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ParameterError(f"{name} must be finite, got {value!r}")
+    return value
+
+
+def integer(name: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        if isinstance(value, float) and value.is_integer():
+            return int(value)
+        raise ParameterTypeError(f"{name} must be an integer, got {value!r} ({type(value).__name__})")
+    return int(value)
+
+
+def count(name: str, value: Any, minimum: int) -> int:
+    """An integer setting of at least ``minimum``."""
+    value = integer(name, value)
+    if value < minimum:
+        raise ParameterError(f"{name} = {value!r} is not allowed: it must be >= {minimum}")
+    return value
+
+
+def positive(name: str, value: Any) -> float:
+    value = number(name, value)
+    if not value > 0.0:
+        raise ParameterError(f"{name} = {value!r} is not allowed: it must be > 0")
+    return value
+
+
+def poisson_ratio(name: str, value: Any) -> float:
+    value = number(name, value)
+    if not -1.0 < value < 0.5:
+        raise ParameterError(
+            f"{name} = {value!r} is not allowed: it must lie in (-1, 0.5) "
+            "(open interval; 0.5 is incompressible and not supported)"
+        )
+    return value
+
+
+def in_range(name: str, value: float, low: float, high: float) -> float:
+    if not low <= value <= high:
+        raise ParameterError(f"{name} = {value!r} is not allowed: it must lie in [{low}, {high}]")
+    return value
+
+
+def set_field(obj: Any, name: str, value: Any) -> None:
+    """Set a field of a frozen dataclass while it validates itself."""
+    object.__setattr__(obj, name, value)

@@ -1,0 +1,246 @@
+"""Image measurements against synthetic images of known truth (blurred, Poisson noise)."""
+
+import csv
+import math
+
+import numpy as np
+import pytest
+import tifffile
+from scipy import ndimage
+
+from nucdeform.cli import main
+from nucdeform.imaging import (
+    ImageError,
+    diffraction_limit_nm,
+    line_profile,
+    measure_nuclei,
+    measure_thickness,
+    read_image,
+    segment_nuclei,
+)
+from nucdeform.studies.fitting import read_observations
+
+PIXEL_UM = 0.1
+SEED = 20131316  # every synthetic image has its own fixed noise, whichever tests run
+
+
+def _ellipse_image(shape, ellipses, psf_sigma_px=2.0, background=20.0, signal=180.0, oversample=4, seed=SEED):
+    """Filled ellipses (centre x, y px; semiaxes px; angle deg ccw on screen), anti-aliased by
+    oversampling, blurred by a Gaussian PSF, with Poisson noise."""
+    rows, cols = shape
+    y, x = np.mgrid[0 : rows * oversample, 0 : cols * oversample]
+    x = (x + 0.5) / oversample - 0.5
+    y = (y + 0.5) / oversample - 0.5
+    inside = np.zeros(y.shape)
+    for cx, cy, major, minor, angle in ellipses:
+        t = math.radians(angle)
+        u = (x - cx) * math.cos(t) - (y - cy) * math.sin(t)  # y points down: ccw on screen
+        v = (x - cx) * math.sin(t) + (y - cy) * math.cos(t)
+        inside += (u / major) ** 2 + (v / minor) ** 2 <= 1
+    clean = inside.reshape(rows, oversample, cols, oversample).mean(axis=(1, 3))
+    blurred = ndimage.gaussian_filter(background + signal * clean, psf_sigma_px)
+    return np.random.default_rng(seed).poisson(blurred).astype(np.uint16)
+
+
+def _write_imagej(path, data, pixel_um=PIXEL_UM, z_step_um=None):
+    metadata = {"unit": "um"}
+    if z_step_um is not None:
+        metadata.update(spacing=z_step_um, axes="ZYX")
+    tifffile.imwrite(path, data, imagej=True, resolution=(1 / pixel_um, 1 / pixel_um), metadata=metadata)
+    return path
+
+
+@pytest.mark.parametrize("aspect_ratio", [1.0, 1.5, 2.0, 2.5])
+def test_blurred_noisy_ellipses_give_their_aspect_ratio_within_2_percent(tmp_path, aspect_ratio):
+    minor = 18.0  # px: 1.8 um, a squeezed T-cell nucleus's equatorial semiaxis
+    ellipses = [(70, 70, aspect_ratio * minor, minor, 30.0), (200, 150, aspect_ratio * minor, minor, -65.0)]
+    file = _write_imagej(tmp_path / "nuclei.tif", _ellipse_image((240, 280), ellipses))
+    image = read_image(file)
+    assert image.pixel_size_um == pytest.approx((PIXEL_UM, PIXEL_UM))
+    labels, _ = segment_nuclei(image)
+    rows = sorted(measure_nuclei(image, labels), key=lambda r: r["centroid_x_um"])
+    assert len(rows) == 2
+    for row, (cx, _cy, major, minor_px, angle) in zip(rows, ellipses):
+        assert row["aspect_ratio"] == pytest.approx(aspect_ratio, rel=0.02)
+        assert row["major_semiaxis_um"] == pytest.approx(major * PIXEL_UM, rel=0.02)
+        assert row["centroid_x_um"] == pytest.approx(cx * PIXEL_UM, abs=0.05)
+        assert row["area_um2"] == pytest.approx(math.pi * major * minor_px * PIXEL_UM**2, rel=0.03)
+        if aspect_ratio > 1.2:  # a circle has no orientation
+            assert (row["orientation_deg"] - angle + 90) % 180 - 90 == pytest.approx(0, abs=2)
+
+
+def test_objects_on_the_border_or_too_small_are_dropped(tmp_path):
+    ellipses = [(60, 60, 30, 15, 0.0), (3, 100, 25, 15, 0.0), (150, 40, 5, 4, 0.0)]  # whole, cut, debris
+    image = read_image(_write_imagej(tmp_path / "n.tif", _ellipse_image((160, 200), ellipses)))
+    labels, _ = segment_nuclei(image, min_size_um=2.0)
+    rows = measure_nuclei(image, labels)
+    assert len(rows) == 1 and rows[0]["centroid_x_um"] == pytest.approx(6.0, abs=0.05)
+    labels, _ = segment_nuclei(image, min_size_um=0.0, keep_border=True)
+    assert labels.max() == 3
+
+
+def _ellipsoid_stack(shape, centre, semiaxes, spacing, tilt_deg, psf_sigma_um=0.2, seed=SEED):
+    """A filled ellipsoid (semiaxes um along its own x', y, z' axes, tilted by tilt_deg in the
+    x-z plane) in a stack with voxel size spacing = (z, y, x) um; blurred, Poisson noise."""
+    oversample = 3
+    nz, ny, nx = shape
+    z, y, x = np.meshgrid(*[(np.arange(n * oversample) + 0.5) / oversample - 0.5 for n in shape], indexing="ij")
+    z, y, x = z * spacing[0] - centre[0], y * spacing[1] - centre[1], x * spacing[2] - centre[2]
+    t = math.radians(tilt_deg)
+    u = x * math.cos(t) + z * math.sin(t)
+    w = -x * math.sin(t) + z * math.cos(t)
+    inside = (u / semiaxes[0]) ** 2 + (y / semiaxes[1]) ** 2 + (w / semiaxes[2]) ** 2 <= 1
+    clean = inside.reshape(nz, oversample, ny, oversample, nx, oversample).mean(axis=(1, 3, 5))
+    blurred = ndimage.gaussian_filter(20 + 180 * clean, psf_sigma_um / np.array(spacing))
+    return np.random.default_rng(seed).poisson(blurred).astype(np.uint16)
+
+
+@pytest.mark.parametrize("aspect_ratio", [1.0, 2.0, 2.5])
+def test_a_z_stack_of_an_ellipsoid_gives_its_semiaxes_from_ome_metadata(tmp_path, aspect_ratio):
+    spacing = (0.3, 0.1, 0.1)  # z, y, x um: anisotropic, as on a confocal
+    a = 1.5
+    data = _ellipsoid_stack((30, 60, 120), (4.5, 3.0, 6.0), (aspect_ratio * a, a, a), spacing, tilt_deg=20.0)
+    file = tmp_path / "stack.ome.tif"
+    tifffile.imwrite(
+        file, data, ome=True, metadata={"axes": "ZYX", "PhysicalSizeX": 0.1, "PhysicalSizeY": 0.1, "PhysicalSizeZ": 0.3}
+    )
+    image = read_image(file)
+    assert image.is_3d and image.z_step_um == pytest.approx(0.3) and image.metadata["pixel_size_source"] == "OME-XML"
+    labels, _ = segment_nuclei(image)
+    (row,) = measure_nuclei(image, labels)
+    assert row["aspect_ratio"] == pytest.approx(aspect_ratio, rel=0.02)
+    assert row["minor_semiaxis_um"] == pytest.approx(a, rel=0.03)
+    assert row["volume_um3"] == pytest.approx(4 / 3 * math.pi * aspect_ratio * a**3, rel=0.04)
+    if aspect_ratio > 1.2:
+        assert row["tilt_from_z_deg"] == pytest.approx(70.0, abs=2)
+
+
+def test_pixel_size_from_the_command_line_overrides_and_missing_metadata_is_an_error(tmp_path):
+    file = tmp_path / "bare.tif"
+    tifffile.imwrite(file, np.zeros((20, 20), np.uint16))
+    with pytest.raises(ImageError, match="--pixel-size-um"):
+        read_image(file)
+    assert read_image(file, pixel_size_um=0.065).pixel_size_um == (0.065, 0.065)
+    stack = tmp_path / "stack.tif"
+    tifffile.imwrite(stack, np.zeros((3, 20, 20), np.uint16), photometric="minisblack", metadata={"axes": "ZYX"})
+    with pytest.raises(ImageError, match="--z-step-um"):
+        read_image(stack, pixel_size_um=0.1)
+
+
+def test_unreadable_files_and_missing_channels_are_clear_errors(tmp_path):
+    junk = tmp_path / "junk.tif"
+    junk.write_text("not a tiff")
+    with pytest.raises(ImageError, match="cannot read"):
+        read_image(junk, pixel_size_um=0.1)
+    with pytest.raises(ImageError, match="does not exist"):
+        read_image(tmp_path / "missing.tif")
+    two = tmp_path / "two.tif"
+    tifffile.imwrite(two, np.zeros((2, 20, 20), np.uint16), imagej=True, metadata={"axes": "CYX"})
+    with pytest.raises(ImageError, match="--channel"):
+        read_image(two, pixel_size_um=0.1)
+    with pytest.raises(ImageError, match="no channel 5"):
+        read_image(two, channel=5, pixel_size_um=0.1)
+    assert read_image(two, channel=1, pixel_size_um=0.1).data.shape == (20, 20)
+
+
+def _band_image(width_px, psf_sigma_px, shape=(60, 120), ring=False, seed=SEED):
+    """A bright band (vertical stripe, or a ring of that width) of known width, blurred, noisy."""
+    oversample = 8
+    rows, cols = shape
+    y, x = np.mgrid[0 : rows * oversample, 0 : cols * oversample]
+    x = (x + 0.5) / oversample - 0.5
+    y = (y + 0.5) / oversample - 0.5
+    if ring:
+        radius = np.hypot(x - cols / 2, y - rows / 2)
+        inside = np.abs(radius - 20.0) <= width_px / 2
+    else:
+        inside = np.abs(x - cols / 2) <= width_px / 2
+    clean = inside.reshape(rows, oversample, cols, oversample).mean(axis=(1, 3))
+    return np.random.default_rng(seed).poisson(ndimage.gaussian_filter(10 + 400 * clean, psf_sigma_px)).astype(float)
+
+
+@pytest.mark.parametrize("width_px", [6.0, 9.0, 14.0, 20.0])
+@pytest.mark.parametrize("ring", [False, True])
+def test_fwhm_gives_a_layer_width_within_one_pixel_above_the_diffraction_limit(width_px, ring):
+    from nucdeform.imaging import Image
+
+    pixel_nm = 50.0
+    psf_sigma_px = 1.6  # FWHM 3.8 px = 188 nm: 0.51 * 520 nm / 1.4
+    image = Image(_band_image(width_px, psf_sigma_px, ring=ring), (pixel_nm / 1e3, pixel_nm / 1e3), source="band")
+    line = (65, 30, 95, 30) if ring else (40, 30, 80, 30)  # across the ring's right side / the band
+    (width,) = measure_thickness(image, [line], width_px=3, wavelength_nm=520, numerical_aperture=1.4)
+    assert width.diffraction_limit_nm == pytest.approx(0.51 * 520 / 1.4)
+    assert abs(width.thickness_nm - width_px * pixel_nm) <= pixel_nm
+    assert not width.below_diffraction_limit
+
+
+def test_a_layer_thinner_than_the_optics_resolve_is_flagged():
+    from nucdeform.imaging import Image
+
+    image = Image(_band_image(2.0, 1.0), (0.05, 0.05), source="thin")
+    (width,) = measure_thickness(image, [(40, 30, 80, 30)], wavelength_nm=520, numerical_aperture=1.4)
+    assert width.thickness_nm < diffraction_limit_nm(520, 1.4)
+    assert width.below_diffraction_limit
+
+
+def test_lines_outside_the_image_and_profiles_without_a_layer_are_errors():
+    from nucdeform.imaging import Image
+
+    image = Image(_band_image(8.0, 1.5), (0.05, 0.05), source="band")
+    with pytest.raises(ImageError, match="outside the image"):
+        line_profile(image, (40, 30, 130, 30))
+    with pytest.raises(ImageError, match="both sides"):
+        measure_thickness(image, [(62, 30, 100, 30)])  # starts on the band: never falls to half on the left
+    with pytest.raises(ImageError, match="both the wavelength"):
+        measure_thickness(image, [(40, 30, 80, 30)], wavelength_nm=520)
+
+
+def test_measure_commands_write_csvs_that_fit_reads(tmp_path):
+    ellipses = [(60, 60, 36, 18, 10.0), (180, 70, 30, 18, 80.0)]
+    image_file = _write_imagej(tmp_path / "cells.tif", _ellipse_image((140, 240), ellipses))
+    out = tmp_path / "out"
+    assert main(["measure", "nuclei", str(image_file), "--out", str(out)]) == 0
+    rows = list(csv.DictReader(open(out / "nuclei.csv")))
+    assert sorted(float(r["aspect_ratio"]) for r in rows) == pytest.approx([30 / 18, 2.0], rel=0.02)
+    assert (out / "cells_nuclei.png").stat().st_size > 0
+    band = tmp_path / "band.tif"
+    _write_imagej(band, _band_image(8.0, 1.5).astype(np.uint16), pixel_um=0.05)
+    assert (
+        main(
+            [
+                "measure",
+                "thickness",
+                str(band),
+                "--line",
+                "40,30,80,30",
+                "--line",
+                "40,20,80,20",
+                "--width-px",
+                "3",
+                "--wavelength-nm",
+                "520",
+                "--na",
+                "1.4",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    widths = [float(r["thickness_nm"]) for r in csv.DictReader(open(out / "thickness.csv"))]
+    assert widths == pytest.approx([400, 400], abs=50)
+    assert (out / "band_profiles.png").stat().st_size > 0
+    observation = read_observations(out / "nuclei.csv", out / "thickness.csv")
+    assert observation.aspect_ratio == pytest.approx(np.mean([2.0, 30 / 18]), rel=0.02)
+    assert observation.thickness_nm == pytest.approx(400, abs=50)
+    assert main(["measure", "thickness", str(band), "--line", "40,30,500,30", "--out", str(out)]) == 2
+    junk = tmp_path / "junk.tif"
+    junk.write_text("not a tiff")
+    assert main(["measure", "nuclei", str(junk), str(image_file), "--out", str(tmp_path / "o4")]) == 1
+    assert len(list(csv.DictReader(open(tmp_path / "o4" / "nuclei.csv")))) == 2  # the good image survives
+    lines = tmp_path / "lines.csv"
+    lines.write_text("x0,y0,x1,y1\n40,30,80,30\n40,40,80,40\n")
+    assert main(["measure", "thickness", str(band), "--lines", str(lines), "--out", str(tmp_path / "o2")]) == 0
+    assert len(list(csv.DictReader(open(tmp_path / "o2" / "thickness.csv")))) == 2
+    lines.write_text("x0,y0\n40,30\n")
+    assert main(["measure", "thickness", str(band), "--lines", str(lines), "--out", str(tmp_path / "o3")]) == 2

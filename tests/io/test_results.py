@@ -1,0 +1,89 @@
+"""Result objects: fields in (r, z), plots into given axes, files written and read back."""
+
+import importlib.util
+import math
+
+import numpy as np
+import pytest
+
+import nucdeform
+
+COARSE = {"mesh.size_um": 0.6}
+
+
+@pytest.fixture(scope="module")
+def coarse_result():
+    return nucdeform.solve(overrides=COARSE)
+
+
+def test_fields_are_in_r_z_order_on_the_shell_and_its_deformed_shape_gives_the_semiaxes(coarse_result):
+    params = coarse_result.parameters
+    nucleus = coarse_result.fields("nucleus")
+    # reference points of the shell: r >= 0 and their distance from the centre between R_i and R_o
+    middle = 0.5 * params.actin.length_um
+    radius = np.hypot(nucleus.points_um[:, 0], nucleus.points_um[:, 1] - middle)
+    assert nucleus.points_um[:, 0].min() >= -1e-12
+    assert radius.min() == pytest.approx(params.nucleus.inner_radius_um, abs=1e-9)
+    assert radius.max() == pytest.approx(params.nucleus.outer_radius_um, abs=1e-9)
+    # the deformed shell's radial and axial extents are the semiaxes the analysis reports
+    q = coarse_result.quantities
+    assert nucleus.deformed_um[:, 0].max() == pytest.approx(q.equatorial_semiaxis_um, rel=1e-9)
+    z = nucleus.deformed_um[:, 1]
+    assert 0.5 * (z.max() - z.min()) == pytest.approx(q.polar_semiaxis_um, rel=1e-9)
+    assert nucleus.cells.shape[1] == 9 and nucleus["stress_tt_kPa"].shape == (len(nucleus.points_um),)
+    assert [f.body for f in coarse_result.fields()] == ["nucleus", "actin"]
+    with pytest.raises(KeyError, match="bodies are nucleus, actin"):
+        coarse_result.fields("bead")
+
+
+def test_a_saved_result_loads_back_with_the_same_quantities_and_fields(coarse_result, tmp_path):
+    coarse_result.save(tmp_path)
+    loaded = nucdeform.load(tmp_path)
+    assert loaded.converged and loaded.method == "coupled"
+    assert loaded.parameters == coarse_result.parameters
+    for name, value in coarse_result.quantities.items():
+        assert loaded.quantities[name] == pytest.approx(value, rel=1e-12) or math.isnan(value)
+    for live, read in zip(coarse_result.fields(), loaded.fields()):
+        assert read.body == live.body
+        np.testing.assert_allclose(read.points_um, live.points_um, atol=1e-12)
+        np.testing.assert_allclose(read.displacement_um, live.displacement_um, atol=1e-12)
+        assert read.names() == live.names()
+    with pytest.raises(FileNotFoundError, match="not a nucdeform result folder"):
+        nucdeform.load(tmp_path / "absent")
+
+
+def test_plot_draws_into_the_given_axes_and_returns_its_figure(coarse_result):
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    assert coarse_result.plot(ax=ax) is fig
+    assert len(ax.collections) == 4  # two bodies, each mirrored about the axis
+    plt.close(fig)
+    new = coarse_result.plot()
+    assert new is not fig
+    plt.close(new)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("pandas") is None, reason="pandas is optional")
+def test_to_dataframe_lists_every_quantity_with_its_unit(coarse_result):
+    frame = coarse_result.to_dataframe()
+    assert set(frame.index) == set(coarse_result.quantities)
+    assert frame.loc["energy_total_fJ", "unit"] == "fJ"
+
+
+def test_to_dataframe_without_pandas_says_how_to_get_it(coarse_result, monkeypatch):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_pandas(name, *args, **kwargs):
+        if name == "pandas":
+            raise ImportError("no pandas here")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_pandas)
+    with pytest.raises(ImportError, match="pip install pandas"):
+        coarse_result.to_dataframe()

@@ -1,0 +1,66 @@
+"""Residual against finite differences of the energy, tangent against finite
+differences of the residual: for a body, a grown body and a follower pressure."""
+
+import numpy as np
+import pytest
+from setups import check_derivatives
+
+from nucdeform.mechanics.bodies import ElasticBody
+from nucdeform.mechanics.geometry import shell_mesh, tube_mesh
+from nucdeform.mechanics.loads import FollowerPressure
+from nucdeform.mechanics.materials import NeoHookean
+from nucdeform.mechanics.problem import Assembly
+from nucdeform.model.parameters import Actin, MeshSettings, Nucleus
+
+
+def random_state(body, seed, amplitude=0.0005):
+    """A large smooth deformation (15 % radial, 10 % axial stretch) plus a random
+    perturbation, with u_r = 0 on the axis (else the hoop stretch u_r/R blows up)."""
+    r, z = body.mesh.points_rz.T
+    smooth = np.stack([0.1 * z, 0.15 * r], axis=1).ravel()  # FElupe order (u_z, u_r)
+    x = smooth + amplitude * np.random.default_rng(seed).standard_normal(body.ndof)
+    x[2 * np.flatnonzero(body.mesh.points_rz[:, 0] == 0.0) + 1] = 0.0
+    return x
+
+
+def nucleus_body():
+    return ElasticBody(shell_mesh(Nucleus(), MeshSettings(size_um=0.6)), NeoHookean(60.0, 0.3))
+
+
+def test_body_residual_and_tangent_match_finite_differences():
+    body = nucleus_body()
+    x = random_state(body, 1)
+    check_derivatives(body.energy, body.gradient, body.hessian, x, seed=2)
+
+
+def test_grown_body_residual_and_tangent_match_finite_differences():
+    body = ElasticBody(tube_mesh(Actin(length_um=2.0), MeshSettings(size_um=0.5)), NeoHookean(10.0, 0.4))
+    q = body.region.dV.shape
+    growth = np.stack([np.ones(q), 0.7 * np.ones(q), 0.5 + 0.1 * body.quadrature_radius_um])
+    body.set_growth(growth)
+    x = random_state(body, 3)
+    check_derivatives(body.energy, body.gradient, body.hessian, x, seed=4)
+
+
+@pytest.mark.parametrize("side", ["inside", "outside"])
+def test_pressure_potential_derivatives_match_finite_differences(side):
+    body = nucleus_body()
+    load = FollowerPressure(body, "outer" if side == "outside" else "inner", 0.7, side)
+    asm = Assembly([body], [load])
+    x = random_state(body, 5)
+    check_derivatives(asm.energy, asm.gradient, asm.hessian, x, seed=6)
+
+
+def test_enclosed_volume_of_the_sphere_is_exact_to_discretisation():
+    body = nucleus_body()
+    load = FollowerPressure(body, "inner", 1.0, "inside")
+    assert load.volume(np.zeros(body.ndof)) == pytest.approx(4 / 3 * np.pi * 2.7**3, rel=1e-5)
+
+
+def test_inverted_element_has_infinite_energy_not_nan():
+    body = nucleus_body()
+    x = np.zeros(body.ndof)
+    node = body.mesh.boundary_nodes("outer")[5]
+    x[2 * node + 1] = -3.0  # pull an outer node through the shell
+    assert body.min_jacobian(x) <= 0
+    assert body.energy(x) == np.inf

@@ -1,0 +1,157 @@
+"""Contact: derivatives against finite differences, action = reaction."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from setups import check_derivatives
+
+from nucdeform.model.engulfment import build_full_engulfment
+from nucdeform.model.parameters import MeshSettings, Parameters
+
+
+@pytest.fixture(scope="module")
+def penetrating_state():
+    """Coarse model; the tube (meshed clear of the nucleus) moved radially inwards by
+    0.25 um and axially by 0.05 um so that its inner surface cuts into the nucleus."""
+    params = Parameters(mesh=MeshSettings(size_um=0.6))
+    model = build_full_engulfment(params)
+    u_nucleus = np.zeros(model.nucleus.ndof)
+    u_actin = np.zeros(model.actin.ndof)
+    u_actin[1::2] = -0.25
+    u_actin[0::2] = 0.05
+    rng = np.random.default_rng(0)
+    u_nucleus += 1e-3 * rng.standard_normal(u_nucleus.shape)
+    u_nucleus[2 * model.nucleus.mesh.boundary_nodes("axis") + 1] = 0.0
+    return model, u_actin, u_nucleus
+
+
+def test_contact_is_active_in_the_test_state(penetrating_state):
+    model, u_actin, u_nucleus = penetrating_state
+    gap = model.contact.state(u_actin, u_nucleus).gap
+    assert (gap < 0).sum() >= 5
+
+
+def test_contact_residual_and_tangent_match_finite_differences(penetrating_state):
+    model, u_actin, u_nucleus = penetrating_state
+    c = model.contact
+    n = len(u_actin)
+    X = np.concatenate([u_actin, u_nucleus])
+    energy = lambda X: c.energy(X[:n], X[n:])
+    gradient = lambda X: np.concatenate(c.gradient(X[:n], X[n:]))
+    hessian = lambda X: sp.bmat(c.hessian(X[:n], X[n:])).tocsr()
+    check_derivatives(energy, gradient, hessian, X, seed=1, h=1e-7, rel=1e-5)
+
+
+def test_contact_action_equals_reaction(penetrating_state):
+    model, u_actin, u_nucleus = penetrating_state
+    g_actin, g_nucleus = model.contact.gradient(u_actin, u_nucleus)
+    for component in (0, 1):  # z, r in FElupe order
+        on_actin = g_actin[component::2].sum()
+        on_nucleus = g_nucleus[component::2].sum()
+        assert abs(on_actin) > 1e-3
+        assert on_actin == pytest.approx(-on_nucleus, rel=1e-10, abs=1e-12)
+
+
+# ---------------------------------------------------------------- the spline master surface
+def _shell(size):
+    from nucdeform.mechanics.bodies import ElasticBody
+    from nucdeform.mechanics.geometry import shell_mesh
+    from nucdeform.mechanics.materials import NeoHookean
+    from nucdeform.model.parameters import Nucleus
+
+    return ElasticBody(shell_mesh(Nucleus(), MeshSettings(size_um=size), centre_z_um=6.0), NeoHookean(60.0, 0.3))
+
+
+def _spline_deviation_from_circle(size):
+    """Largest distance (um) of the spline through the shell's outer nodes from the sphere."""
+    from nucdeform.mechanics.contact import SplineSurface, _catmull_rom
+
+    body = _shell(size)
+    surface = SplineSurface(body, "outer")
+    nodes = surface.positions(np.zeros(body.ndof))
+    extended = np.einsum("ijc,jc->ic", surface.extension, nodes)
+    basis = _catmull_rom(np.linspace(0.0, 1.0, 41))
+    curve = np.concatenate([basis[0] @ extended[i : i + 4] for i in range(len(nodes) - 1)])
+    deviation = np.abs(np.hypot(curve[:, 0], curve[:, 1] - 6.0) - 2.8).max()
+    return deviation, surface, nodes, extended, basis
+
+
+def test_spline_surface_interpolates_the_nodes_and_is_c1():
+    _, surface, nodes, extended, (b, db, _) = _spline_deviation_from_circle(0.3)
+    starts = np.array([b[0] @ extended[i : i + 4] for i in range(len(nodes) - 1)])
+    assert np.allclose(starts, nodes[:-1], atol=1e-14)
+    end_tangents = np.array([db[-1] @ extended[i : i + 4] for i in range(len(nodes) - 2)])
+    start_tangents = np.array([db[0] @ extended[i + 1 : i + 5] for i in range(len(nodes) - 2)])
+    assert np.allclose(end_tangents, start_tangents, atol=1e-14)
+    # on the axis the mirror ghost makes the curve meet the axis at a right angle
+    assert abs((db[0] @ extended[0:4])[1]) < 1e-14
+
+
+def test_spline_surface_converges_to_the_sphere_at_fourth_order():
+    coarse, *_ = _spline_deviation_from_circle(0.6)
+    fine, *_ = _spline_deviation_from_circle(0.3)
+    assert fine < 1e-6  # um: below 1e-3 nm at the default resolution
+    assert np.log2(coarse / fine) > 3.5
+
+
+# ---------------------------------------------------------------- the rigid ellipse
+def test_rigid_ellipse_gap_is_the_signed_distance():
+    from nucdeform.mechanics.contact import RigidEllipse
+
+    a, c, z0 = 1.7, 3.4, 6.0
+    theta = np.linspace(0.0, np.pi, 200_001)
+    dense = np.stack([a * np.sin(theta), z0 - c * np.cos(theta)], axis=1)
+    rng = np.random.default_rng(3)
+    angle = rng.uniform(0.05, np.pi - 0.05, 200)
+    offset = rng.uniform(-0.3, 0.3, 200)
+    base = np.stack([a * np.sin(angle), z0 - c * np.cos(angle)], axis=1)
+    normal = np.stack([np.sin(angle) / a, -np.cos(angle) / c], axis=1)  # outward gradient of the implicit form
+    normal /= np.linalg.norm(normal, axis=1)[:, None]
+    points = base + offset[:, None] * normal
+    distance = np.array([np.linalg.norm(dense - p, axis=1).min() for p in points])
+    for side, sign in (("inside", -1.0), ("outside", 1.0)):
+        gap = RigidEllipse(a, c, z0, side).project(points).gap
+        assert np.allclose(np.abs(gap), distance, atol=1e-6)
+        assert np.all(np.sign(gap) == sign * np.sign(offset))
+
+
+@pytest.mark.parametrize("side", ["inside", "outside"])
+def test_rigid_ellipse_contact_residual_and_tangent_match_finite_differences(side):
+    from nucdeform.mechanics.contact import AugmentedLagrangianContact, RigidEllipse
+
+    body = _shell(0.6)
+    # inside: the shell (radius 2.8) in a scaffold narrower at its equator;
+    # outside: the shell shrunk to radius 2.52 around an ellipse wider at its equator
+    ellipse = RigidEllipse(2.6, 3.2 if side == "inside" else 2.4, 6.0, side)
+    contact = AugmentedLagrangianContact(body, "outer", ellipse, penalty_kPa_per_um=1e3)
+    u = 1e-3 * np.random.default_rng(4).standard_normal(body.ndof)
+    if side == "outside":
+        relative = body.mesh.points_rz - [0.0, 6.0]
+        u += (-0.1 * relative[:, ::-1]).ravel()  # FElupe order (u_z, u_r)
+    u[2 * body.mesh.boundary_nodes("axis") + 1] = 0.0
+    assert (contact.state(u).gap < 0).sum() >= 5
+    check_derivatives(
+        lambda x: contact.energy(x),
+        lambda x: contact.gradient(x)[0],
+        lambda x: contact.hessian(x)[0][0],
+        u,
+        seed=5,
+        h=1e-7,
+        rel=1e-5,
+    )
+
+
+def test_uzawa_update_moves_the_multipliers_to_the_pressure_carried():
+    from nucdeform.mechanics.contact import AugmentedLagrangianContact, RigidEllipse
+
+    body = _shell(0.6)
+    contact = AugmentedLagrangianContact(body, "outer", RigidEllipse(2.6, 3.2, 6.0), penalty_kPa_per_um=100.0)
+    u = np.zeros(body.ndof)
+    pressure = contact.pressure_kPa(u)
+    gap = contact.state(u).gap
+    deep = gap < -contact.delta
+    assert np.allclose(pressure[deep], -100.0 * gap[deep])
+    contact.augment(u)
+    assert np.array_equal(contact.multipliers_kPa, pressure)
+    # at the same state the pressure is now lambda - eps g: twice as large where deep
+    assert np.allclose(contact.pressure_kPa(u)[deep], 2 * pressure[deep])

@@ -1,0 +1,37 @@
+"""The solver: step cutting, the det F guard, honest failure."""
+
+import numpy as np
+from setups import pressurised_sphere
+
+
+def test_load_past_the_pressure_maximum_is_reported_as_an_instability():
+    # the thin shell's pressure has a maximum near 0.91 kPa (a limit point): 1.5 kPa has
+    # no equilibrium, and relaxing past the maximum the shell keeps inflating
+    body, result = pressurised_sphere(2.7, 2.8, 60.0, 0.3, 1.5, "inside", size_um=0.4, wall_elements=1)
+    assert not result.converged
+    assert result.message.startswith("instability at load factor")
+    assert result.instability["kind"] == "instability" and result.instability["largest_jump_um"] > 0.05
+    assert 0.45 < result.load_factor < 0.7  # 0.91 / 1.5 = 0.61
+    assert result.step_cuts > 0
+    assert np.all(np.isfinite(result.x))
+
+
+def test_result_records_steps_iterations_and_residuals():
+    body, result = pressurised_sphere(2.7, 2.8, 60.0, 0.3, 0.5, "inside", size_um=0.4, wall_elements=1, steps=4)
+    assert result.converged
+    assert result.load_factors[-1] == 1.0
+    assert len(result.newton_iterations) == result.steps == len(result.residual_history)
+    assert result.dofs == body.ndof
+    summary = result.summary()
+    assert summary["newton_iterations"] == sum(result.newton_iterations)
+    # Newton's method converges quadratically: the observed order
+    # log(r_k+1 / r_k) / log(r_k / r_k-1) of the last three residuals above the
+    # round-off floor (~1e-12 nN here) is about 2 in every step
+    orders = []
+    for history in result.residual_history:
+        above = [r for r in history if r > 1e-10]
+        if len(above) >= 3:
+            r0, r1, r2 = above[-3:]
+            orders.append(np.log(r2 / r1) / np.log(r1 / r0))
+    assert len(orders) == result.steps  # every step measured, none skipped
+    assert min(orders) > 1.8

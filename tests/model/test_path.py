@@ -1,0 +1,172 @@
+"""The engulfment path: global equilibrium, force = dE/dz, reversibility, filaments, output."""
+
+import csv
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from nucdeform.cli import main
+from nucdeform.model.parameters import Parameters
+from nucdeform.model.path import filaments, move_nucleus, run_engulfment_path
+
+COARSE_PATH = {"mesh.size_um": 0.6, "path.step_um": 0.5}
+
+
+@pytest.fixture(scope="module")
+def pulled():
+    path = run_engulfment_path(Parameters().with_values(COARSE_PATH))
+    assert path.converged, path.stop_reason
+    assert len(path.points) >= 4
+    return path
+
+
+def test_base_reaction_balances_the_holding_force_at_every_position(pulled):
+    for point in pulled.points:
+        scale = np.abs(point.profile["force_nN"]).sum()
+        assert abs(point.direct_force_nN - point.holding_force_nN) < 1e-6 * scale
+
+
+def test_the_path_starts_fully_engulfed_and_moves_towards_the_free_edge(pulled):
+    z = np.array([p.z_nuc_um for p in pulled.points])
+    assert z[0] == pytest.approx(6.0, abs=0.05)
+    assert np.all(np.diff(z) < 0)
+    assert pulled.stop_reason  # it says why it stopped
+
+
+def _inside(path):
+    """The positions before the first snap-through (the nucleus inside the tube)."""
+    if not path.snaps:
+        return path.points
+    return [p for p in path.points if p.z_nuc_um > path.snaps[0]["z_before_um"] - 1e-9]
+
+
+def test_the_nucleus_leaves_the_tube_and_the_force_peaks_on_the_way(pulled):
+    assert pulled.completed, pulled.stop_reason
+    assert "left the tube" in pulled.stop_reason
+    f_max, z_at = pulled.summary["f_max_nN"], pulled.summary["z_at_f_max_um"]
+    ripple = max(abs(p.direct_force_nN) for p in _inside(pulled))
+    assert f_max > 10 * ripple  # the partly engulfed nucleus is pushed out; inside it is not
+    polar = pulled.points[0].quantities["polar_semiaxis_um"]
+    assert -pulled.parameters.nucleus.outer_radius_um < z_at < polar  # partly engulfed
+    assert pulled.points[-1].direct_force_nN < 0.2 * f_max  # and it falls off as the nucleus leaves
+
+
+def test_the_snap_through_at_the_free_edge_is_recorded_with_its_released_energy(pulled):
+    assert len(pulled.snaps) >= 1
+    snap = pulled.snaps[0]
+    assert snap["energy_released_fJ"] > 0.1
+    assert snap["largest_jump_um"] > 0.1
+    assert snap["holding_force_after_nN"] > snap["holding_force_before_nN"] + 1.0
+    # it happens when the leading end reaches the free edge (z = 0)
+    assert snap["z_before_um"] == pytest.approx(pulled.points[0].quantities["polar_semiaxis_um"], abs=0.6)
+
+
+def test_a_path_told_to_stop_at_instabilities_stops_there_and_says_so():
+    path = run_engulfment_path(Parameters().with_values({**COARSE_PATH, "path.on_instability": "stop"}))
+    assert path.converged and not path.completed
+    assert "limit point" in path.stop_reason or "snap-through" in path.stop_reason
+    assert not path.snaps
+    assert max(abs(p.direct_force_nN) for p in path.points) < 1.0  # all still inside
+
+
+def test_force_vanishes_at_full_engulfment_to_within_the_discretisation(pulled):
+    # the set-up is not symmetric (base clamped, free edge free), and the contact of
+    # discrete nodes ripples the force; both are small against the forces of the path
+    first = pulled.points[0]
+    assert abs(first.direct_force_nN) < 0.1 * first.quantities["indirect_force_nN"]
+
+
+def _settings(path):
+    s = path.parameters.solver
+    return dataclasses.replace(s, initial_steps=1, max_step_fraction=1.0)
+
+
+def test_holding_force_equals_the_derivative_of_the_energy(pulled):
+    model, holding = pulled.model, pulled.holding
+    augmentation = model.problem.augmentation
+    tolerance, augmentation.tolerance_um = augmentation.tolerance_um, 1e-6  # the contact does no work
+    try:
+        point = max(pulled.points, key=lambda p: abs(p.holding_force_nN))
+        d = float(holding.weights @ point.x[holding.dofs])
+        h = 0.02
+        energies = []
+        for target in (d - h, d + h):
+            moved = move_nucleus(model, holding, point.x, d, target, _settings(pulled))
+            assert moved.converged, moved.message
+            energies.append(sum(model.assembly.body_energies(moved.x)))
+        centre = move_nucleus(model, holding, point.x, d, d, _settings(pulled))
+        force = centre.multipliers_nN[holding.name]
+    finally:
+        augmentation.tolerance_um = tolerance
+    assert (energies[1] - energies[0]) / (2 * h) == pytest.approx(force, rel=0.01, abs=0.01)
+
+
+@pytest.mark.parametrize("where", ["inside", "partly_engulfed"])
+def test_moving_back_reproduces_the_earlier_state(pulled, where):
+    model, holding = pulled.model, pulled.holding
+    if where == "inside":
+        earlier, later = pulled.points[1], pulled.points[2]
+    else:  # away from the snap, on the falling branch
+        k = len(_inside(pulled)) + 2
+        earlier, later = pulled.points[k], pulled.points[k + 1]
+    d_earlier = float(holding.weights @ earlier.x[holding.dofs])
+    d_later = float(holding.weights @ later.x[holding.dofs])
+    back = move_nucleus(model, holding, later.x, d_later, d_earlier, _settings(pulled))
+    assert back.converged, back.message
+    nucleus = model.assembly.slice(model.nucleus)
+    assert np.abs(back.x[nucleus] - earlier.x[nucleus]).max() < 1e-3  # um
+    assert back.multipliers_nN[holding.name] == pytest.approx(earlier.holding_force_nN, abs=0.02)
+
+
+def test_filament_arithmetic_matches_a_hand_calculation():
+    # 7.6 nN at 1 pN per filament: 7600 ends on pi (1.75^2 - 1^2) um^2 = 6.4795e6 nm^2
+    out = filaments(7.6, 1.0, np.pi * (1.75**2 - 1.0))
+    assert out["filament_count"] == pytest.approx(7600)
+    assert out["area_per_filament_nm2"] == pytest.approx(6.4795e6 / 7600, rel=1e-4)
+    assert out["filament_density_per_nm2"] == pytest.approx(7600 / 6.4795e6, rel=1e-4)  # ~0.0012 (paper)
+    assert filaments(7.6, 2.0, 6.4795)["filament_count"] == pytest.approx(3800)
+
+
+def test_path_command_writes_the_table_the_summary_and_the_figures(tmp_path):
+    code = main(["path", "--out", str(tmp_path), "--set", "mesh.size_um=0.6", "--set", "path.step_um=1.0"])
+    assert code == 0
+    data = json.loads((tmp_path / "result.json").read_text())
+    for key in (
+        "f_max_nN",
+        "z_at_f_max_um",
+        "indirect_force_nN",
+        "filament_count",
+        "area_per_filament_nm2",
+        "filament_density_per_nm2",
+        "shell_2d_modulus_mN_per_m",
+        "parameters",
+        "versions",
+        "solver",
+    ):
+        assert key in data, key
+    assert data["shell_2d_modulus_mN_per_m"] == pytest.approx(6.0)
+    rows = list(csv.DictReader(open(tmp_path / "path.csv")))
+    assert len(rows) == data["solver"]["positions"] >= 2
+    assert {"z_nuc_um", "direct_force_nN", "holding_force_nN", "aspect_ratio"} <= set(rows[0])
+    for name in ("force_vs_position.png", "pressure_profiles.png", "path.pvd"):
+        assert (tmp_path / name).stat().st_size > 0
+    assert "step_000" in (tmp_path / "path.pvd").read_text()
+
+
+def test_bad_path_settings_are_refused_before_any_meshing(capsys):
+    assert main(["path", "--set", "path.direction=sideways"]) == 2
+    assert "path.direction" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_pushing_in_meets_the_pulled_out_branch_with_the_same_maximum_force(pulled):
+    # the tube advancing over the nucleus (its biological direction): the partly engulfed
+    # states are the same equilibria, so the force's maximum agrees; the snaps differ
+    # (hysteresis: the front snaps out at the mouth, the rear snaps in)
+    pushed = run_engulfment_path(Parameters().with_values({**COARSE_PATH, "path.direction": "push_in"}))
+    assert pushed.completed, pushed.stop_reason
+    assert pushed.summary["f_max_nN"] == pytest.approx(pulled.summary["f_max_nN"], rel=0.03)
+    assert pushed.snaps and pushed.snaps[0]["z_after_um"] > pushed.snaps[0]["z_before_um"]
+    assert abs(pushed.points[-1].direct_force_nN) < 0.1 * pushed.summary["f_max_nN"]

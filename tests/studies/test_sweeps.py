@@ -1,0 +1,184 @@
+"""Sweeps: grids, the same table serial / process pool / Dask, surviving SIGKILL and a lost
+Dask worker, failed points recorded, bad grids refused before anything runs."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nucdeform.cli import main
+from nucdeform.model.parameters import Parameters
+from nucdeform.studies.sweeps import SweepError, parse_grid, run_sweep, sweep_points
+
+BASE = Parameters().with_values({"mesh.size_um": 0.6})
+GRID = [("nucleus.youngs_modulus_kPa", ["40", "70"]), ("nucleus.poisson_ratio", ["0.2", "0.35"])]
+COMPARED = ("aspect_ratio", "actin_thickness_at_contact_nm", "energy_total_fJ")
+
+
+def _table(directory):
+    with open(Path(directory) / "sweep.csv") as handle:
+        return {row["key"]: row for row in csv.DictReader(handle)}
+
+
+def _assert_same_table(first, second, rel=1e-9):
+    a, b = _table(first), _table(second)
+    assert a.keys() == b.keys()
+    for key in a:
+        for column in COMPARED:
+            assert float(b[key][column]) == pytest.approx(float(a[key][column]), rel=rel)
+
+
+@pytest.mark.parametrize(
+    "spec, message",
+    [
+        ("nucleus.youngs_modulus_kPa", "expects name="),
+        ("nucleus.bogus=1,2", "unknown parameter"),
+        ("nucleus.youngs_modulus_kPa=1:2", "start:stop:count"),
+        ("nucleus.youngs_modulus_kPa=10:20:0", "count must be >= 1"),
+        ("nucleus.youngs_modulus_kPa=a:b:3", "must be numbers"),
+        ("nucleus.youngs_modulus_kPa=10,,20", "empty value"),
+    ],
+)
+def test_bad_grid_specifications_are_refused(spec, message):
+    with pytest.raises(SweepError, match=message):
+        parse_grid(spec)
+
+
+def test_a_bad_value_in_a_grid_is_refused_before_anything_runs(tmp_path, capsys):
+    with pytest.raises(SweepError, match="poisson_ratio"):
+        sweep_points(BASE, [parse_grid("nucleus.poisson_ratio=0.3,0.6")])
+    code = main(["sweep", "--grid", "nucleus.poisson_ratio=0.3,0.6", "--out", str(tmp_path / "s")])
+    assert code == 2 and "poisson_ratio" in capsys.readouterr().err
+    assert not (tmp_path / "s").exists()
+
+
+def test_linear_grid_has_count_values_including_the_ends():
+    name, values = parse_grid("nucleus.youngs_modulus_kPa=25:150:6")
+    assert name == "nucleus.youngs_modulus_kPa" and values == pytest.approx([25, 50, 75, 100, 125, 150])
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    out = tmp_path_factory.mktemp("serial")
+    summary = run_sweep(BASE, GRID, out, workers=1)
+    assert summary.done == 4 and summary.failed == 0
+    return out
+
+
+def test_process_pool_gives_the_serial_table(serial, tmp_path):
+    summary = run_sweep(BASE, GRID, tmp_path, workers=2)
+    assert summary.failed == 0
+    _assert_same_table(serial, tmp_path)
+
+
+def test_dask_local_cluster_gives_the_serial_table_and_survives_a_lost_worker(serial, tmp_path):
+    from distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        finished = {}
+
+        def sweep():
+            finished["summary"] = run_sweep(BASE, GRID, tmp_path, scheduler=cluster.scheduler_address)
+
+        thread = threading.Thread(target=sweep)
+        thread.start()
+        with Client(cluster.scheduler_address) as client:
+            deadline = time.time() + 60
+            while time.time() < deadline and not list((tmp_path / "points").glob(".*.partial-*")):
+                time.sleep(0.05)  # until a point is being computed
+            victim = list(client.scheduler_info()["workers"])[0]
+            try:
+                client.run(os._exit, 1, workers=[victim])  # the worker dies mid-task
+            except Exception:  # the connection to the dying worker closes under the call
+                pass
+        thread.join(timeout=300)
+        assert not thread.is_alive()
+    summary = finished["summary"]
+    assert summary.failed == 0 and len(summary.rows) == 4
+    _assert_same_table(serial, tmp_path)
+
+
+def test_a_sweep_killed_with_sigkill_resumes_without_losing_or_repeating_a_point(serial, tmp_path):
+    out = tmp_path / "killed"
+    command = [
+        sys.executable,
+        "-m",
+        "nucdeform.cli",
+        "sweep",
+        "--out",
+        str(out),
+        "--workers",
+        "2",
+        "--set",
+        "mesh.size_um=0.6",
+    ]
+    for name, values in GRID:
+        command += ["--grid", f"{name}={','.join(values)}"]
+    process = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    done = []
+    while time.time() < deadline and not done:
+        done = [p for p in (out / "points").glob("*/point.json")] if (out / "points").exists() else []
+        time.sleep(0.05)
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    assert done, "no point finished before the kill"
+    first = done[0]
+    stamp = first.stat().st_mtime_ns
+    summary = run_sweep(BASE, GRID, out, workers=2)
+    assert summary.skipped >= 1 and summary.skipped + summary.done == 4
+    assert first.stat().st_mtime_ns == stamp  # a finished point is not redone
+    folders = [p for p in (out / "points").iterdir()]
+    assert len(folders) == 4 and not [p for p in folders if p.name.startswith(".")]
+    assert _table(out).keys() == _table(serial).keys()
+
+
+def test_a_failed_point_is_recorded_and_the_others_survive(tmp_path):
+    grid = [("nucleus.youngs_modulus_kPa", ["60"]), ("solver.max_newton_iterations", ["1", "40"])]
+    summary = run_sweep(BASE, grid, tmp_path, workers=1)
+    assert summary.done == 2 and summary.failed == 1
+    rows = {row["solver.max_newton_iterations"]: row for row in _table(tmp_path).values()}
+    assert rows["40"]["status"] == "converged" and float(rows["40"]["aspect_ratio"]) > 1.5
+    assert rows["1"]["status"] == "failed" and "Newton" in rows["1"]["reason"]
+    again = run_sweep(BASE, grid, tmp_path, workers=1)
+    assert again.skipped == 2 and again.done == 0  # failed points are not rerun ...
+    retried = run_sweep(BASE, grid, tmp_path, workers=1, retry_failed=True)
+    assert retried.done == 1 and retried.skipped == 1  # ... unless asked
+    record = json.loads(
+        next(
+            p for p in (tmp_path / "points").glob("*/point.json") if json.loads(p.read_text())["status"] == "failed"
+        ).read_text()
+    )
+    assert record["grid"]["solver.max_newton_iterations"] == "1"
+
+
+def test_warm_started_sweep_gives_the_cold_answer_to_the_contact_tolerance(serial, tmp_path):
+    summary = run_sweep(BASE, GRID, tmp_path, workers=1, warm_start=True)
+    assert summary.failed == 0 and summary.done == 4
+    records = [json.loads(p.read_text()) for p in (tmp_path / "points").glob("*/point.json")]
+    assert sum(r["warm_started"] for r in records) == 2  # one chain per nu_s, E_s 40 -> 70
+    a, b = _table(serial), _table(tmp_path)
+    for key in a:
+        assert float(b[key]["aspect_ratio"]) == pytest.approx(float(a[key]["aspect_ratio"]), rel=1e-3)
+        assert float(b[key]["actin_thickness_at_contact_nm"]) == pytest.approx(
+            float(a[key]["actin_thickness_at_contact_nm"]), abs=0.5
+        )
+
+
+def test_sweep_with_the_path_records_its_force_summary(tmp_path):
+    base = BASE.with_values({"path.step_um": 1.0})
+    summary = run_sweep(base, [("nucleus.youngs_modulus_kPa", ["60"])], tmp_path, workers=1, follow_path=True)
+    assert summary.failed == 0
+    (row,) = _table(tmp_path).values()
+    assert np.isfinite(float(row["f_max_nN"])) and 0.0 < float(row["z_at_f_max_um"]) <= 6.0
+    assert row["path_completed"] in ("True", "False") and row["path_stop_reason"]
+    folder = next(p for p in (tmp_path / "points").iterdir())
+    assert (folder / "path" / "path.csv").exists() and (folder / "nucleus.vtu").exists()

@@ -1,0 +1,73 @@
+"""The Python API: nucdeform.solve and friends, the Result object, its fields, plots and files."""
+
+import pytest
+
+import nucdeform
+from nucdeform import ParameterError, Parameters
+from nucdeform.model.quantities import QUANTITIES, Quantities, UnknownQuantityError
+
+COARSE = {"mesh.size_um": 0.6}
+
+
+@pytest.fixture(scope="module")
+def coarse_result():
+    return nucdeform.solve(overrides=COARSE)
+
+
+def test_solve_takes_keyword_overrides_with_double_underscores_for_dots():
+    from nucdeform.api import parameters_with
+
+    params = parameters_with(None, None, nucleus__youngs_modulus_kPa=50, mesh__size_um=0.6)
+    assert params.nucleus.youngs_modulus_kPa == 50.0 and params.mesh.size_um == 0.6
+    with pytest.raises(ParameterError, match="nucleus.youngs_modulus_kPa"):
+        nucdeform.solve(nucleus__youngs_modulus_kPa=-1)
+    with pytest.raises(ParameterError, match="nucleus.shell_thickness"):
+        nucdeform.solve(nucleus__shell_thickness=0.1)
+
+
+def test_the_api_and_the_run_function_give_the_same_quantities(coarse_result):
+    from nucdeform.io.results import run_full_engulfment
+
+    direct = run_full_engulfment(Parameters().with_values(COARSE))
+    assert coarse_result.converged and direct.converged
+    for name, value in direct.quantities.items():
+        assert coarse_result.quantities[name] == pytest.approx(value, rel=1e-9, abs=1e-12)
+
+
+def test_quantities_are_attributes_with_units_and_refuse_unknown_names(coarse_result):
+    q = coarse_result.quantities
+    assert isinstance(q, Quantities)
+    assert q.aspect_ratio == q["aspect_ratio"] == pytest.approx(q.polar_semiaxis_um / q.equatorial_semiaxis_um)
+    assert q.unit("energy_total_fJ") == "fJ" and "strain energy" in q.description("energy_nucleus_fJ")
+    with pytest.raises(AttributeError, match="not a quantity"):
+        _ = q.aspect_ration
+    with pytest.raises(UnknownQuantityError, match="aspect_ratio"):
+        Quantities({"aspect_ration": 1.0})
+    with pytest.raises(AttributeError, match="read-only"):
+        q.aspect_ratio = 2.0
+
+
+@pytest.mark.parametrize("name", sorted(QUANTITIES))
+def test_every_quantity_name_ends_with_its_unit(name):
+    unit = QUANTITIES[name].unit
+    suffix = {"um": "_um", "nm": "_nm", "nN": "_nN", "fJ": "_fJ", "kPa": "_kPa", "um2": "_um2", "nm2": "_nm2",
+              "1/nm2": "_per_nm2", "mN/m": "_mN_per_m"}  # fmt: skip
+    if unit:
+        assert name.endswith(suffix[unit]), (name, unit)
+    else:  # a ratio or a count carries no unit suffix
+        assert not any(name.endswith(s) for s in suffix.values()), name
+
+
+def test_an_unconverged_solve_has_no_quantities_and_no_fields():
+    starved = {"solver.max_newton_iterations": 1, "solver.initial_steps": 1, "solver.min_step_fraction": 0.25,
+               "solver.relaxation_iterations": 0}  # fmt: skip
+    result = nucdeform.solve(overrides={**COARSE, **starved})
+    assert not result.converged and len(result.quantities) == 0
+    with pytest.raises(RuntimeError, match="no state"):
+        result.fields("nucleus")
+
+
+def test_sweep_refuses_a_bad_grid_before_any_solve(tmp_path):
+    with pytest.raises(ParameterError, match="nucleus.youngs_modulus_kPa"):
+        nucdeform.sweep({"nucleus.youngs_modulus_kPa": [-5.0, 60.0]}, tmp_path)
+    assert not any(tmp_path.iterdir())
