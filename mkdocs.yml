@@ -15,7 +15,6 @@ nav:
   - Tutorial: tutorial.md
   - The Python API: api.md
   - The segregated method: segregated.md
-  - Layout of the package: layout.md
   - Reference:
       - nucdeform (API): reference/api.md
       - Parameters: reference/parameters.md

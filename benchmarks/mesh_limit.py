@@ -24,8 +24,8 @@ import subprocess
 import sys
 import time
 
-from nucdeform import parameters as parameters_module
 from nucdeform.io.results import run_full_engulfment
+from nucdeform.model import parameters as parameters_module
 from nucdeform.model.parameters import Parameters
 
 CELLS = {

@@ -120,7 +120,7 @@ def main():
             }
         )
     if args.figure:
-        from nucdeform.io.figures import energy_curves_figure
+        from nucdeform.io.figures import energy_curves_figure, save_figure
 
         params = Parameters().with_values(
             {**overrides, "nucleus.youngs_modulus_kPa": 50.0, "nucleus.poisson_ratio": 0.1}
@@ -142,9 +142,8 @@ def main():
                     "message": eq.message,
                 }
             )
-        energy_curves_figure(
-            curves, args.figure, title="segregated method, nu_s = 0.1 (the paper's Fig S6)", minima=minima
-        )
+        figure = energy_curves_figure(curves, title="segregated method, nu_s = 0.1 (the paper's Fig S6)", minima=minima)
+        save_figure(figure, args.figure)
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ The README's links point into docs/ from the repository's root; on the site
 they are relative to docs/ itself.
 """
 
+import re
 from pathlib import Path
 
 README = Path(__file__).resolve().parent.parent / "README.md"
@@ -23,3 +24,12 @@ def on_page_markdown(markdown, page, config, files):
         rows += [f"| `{q.name}` | {q.unit or '-'} | {q.description} |" for q in QUANTITIES.values()]
         markdown = markdown.replace("{{ quantities_table }}", "\n".join(rows))
     return markdown
+
+
+SPHINX_ROLE = re.compile(r":(?:func|class|mod|meth|data|attr|exc):\s*(<code>)")
+
+
+def on_page_content(html, page, config, files):
+    # the docstrings cross-reference in Sphinx's roles (:func:`name`), which the API
+    # reference renders as code: the role's name is dropped
+    return SPHINX_ROLE.sub(r"\1", html)

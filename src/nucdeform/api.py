@@ -40,8 +40,28 @@ __all__ = ["solve", "engulfment_path", "sweep", "fit", "FitResult", "measure_nuc
 
 def parameters_with(parameters: Parameters | None = None, overrides: Mapping[str, Any] | None = None,
                     **keyword_overrides: Any) -> Parameters:  # fmt: skip
-    """``parameters`` (the paper's defaults when None) with ``overrides`` (dotted names)
-    and keyword overrides (``section__name``) applied and validated."""
+    """The parameters of a run: a base with overrides applied and validated.
+
+    Parameters
+    ----------
+    parameters : Parameters, optional
+        The base; the paper's defaults when None.
+    overrides : mapping, optional
+        Dotted names to values, e.g. ``{"nucleus.youngs_modulus_kPa": 50}``.
+    **keyword_overrides
+        The same with ``__`` for the dot: ``nucleus__youngs_modulus_kPa=50``.
+
+    Returns
+    -------
+    Parameters
+        Validated; a bad name or value raises :class:`~nucdeform.ParameterError`
+        naming it, its value and the allowed range.
+
+    Examples
+    --------
+    >>> parameters_with(nucleus__youngs_modulus_kPa=50).nucleus.youngs_modulus_kPa
+    50.0
+    """
     base = Parameters() if parameters is None else parameters
     values = dict(overrides or {})
     values.update({name.replace("__", "."): value for name, value in keyword_overrides.items()})
@@ -56,20 +76,37 @@ def solve(
     overrides: Mapping[str, Any] | None = None,
     **keyword_overrides: Any,
 ) -> FullEngulfmentResult | SegregatedResult:
-    """Solve the fully engulfed state by the parameters' method (``method``: "coupled",
-    the exact two-body contact, or "segregated", the paper's approximation).
+    """The equilibrium of the fully engulfed nucleus.
 
-    Returns a :class:`~nucdeform.io.results.Result`: ``converged``, ``message``,
-    ``quantities`` (empty unless converged), ``fields(body)``, ``plot()``,
-    ``to_dataframe()``, ``save(directory)``. ``check_mesh_error`` solves the cell
-    again on a mesh half the size and stores each quantity's relative change in
-    ``result.discretisation_error`` (coupled only).
+    Minimises the total elastic energy E_N + E_T of the shell and the tube under
+    frictionless non-penetration ("coupled", the exact two-body contact, reached
+    by growing the tube's stress-free radius to its true value), or by the
+    paper's segregated contact-ellipsoid method (``method="segregated"``).
 
-    Example
+    Parameters
+    ----------
+    parameters : Parameters, optional
+        The cell and the numerics; the paper's defaults when None.
+    check_mesh_error : bool
+        Also solve on a mesh half the size and store each quantity's relative change
+        in ``result.discretisation_error`` (coupled only).
+    on_step : callable, optional
+        ``on_step(t, x)`` after each converged step of the growth path (t in [0, 1]).
+    overrides, **keyword_overrides
+        As for :func:`parameters_with`.
+
+    Returns
     -------
+    Result
+        ``converged``; ``message`` (where and why, if not); ``quantities`` (empty
+        unless converged: no result dressed as one); ``fields(body)``, ``plot()``,
+        ``to_dataframe()``, ``save(directory)``.
+
+    Examples
+    --------
     >>> r = solve(nucleus__youngs_modulus_kPa=100, mesh__size_um=0.6)  # doctest: +SKIP
-    >>> r.quantities.aspect_ratio < 2                                # doctest: +SKIP
-    True
+    >>> r.converged, r.quantities.aspect_ratio < 2                   # doctest: +SKIP
+    (True, True)
     """
     params = parameters_with(parameters, overrides, **keyword_overrides)
     if params.method == "segregated":
@@ -90,8 +127,34 @@ def engulfment_path(
     overrides: Mapping[str, Any] | None = None,
     **keyword_overrides: Any,
 ) -> EngulfmentPath:
-    """The nucleus moved along the tube (``path.*`` settings) with the force on the bead
-    at each position; ``path.summary`` holds f_max and the filament numbers."""
+    """The engulfment path: the nucleus moved along the tube, with the force on the bead.
+
+    The direct force at each position is f = -(axial reaction of the bead on the
+    tube's base); f_max is its largest value along the path, and the filament
+    numbers follow from it (n = f_max / f_filament over the base ring's area).
+
+    Parameters
+    ----------
+    parameters : Parameters, optional
+        The cell, with ``path.*`` (direction, step, hold, what to do at an instability).
+    on_point : callable, optional
+        Called with each converged :class:`~nucdeform.model.path.PathPoint`.
+    overrides, **keyword_overrides
+        As for :func:`parameters_with`.
+
+    Returns
+    -------
+    EngulfmentPath
+        ``points`` (position, forces, quantities), ``snaps``, ``completed``,
+        ``stop_reason`` and ``summary`` (``f_max_nN``, ``z_at_f_max_um``,
+        ``filament_density_per_nm2``...).
+
+    Examples
+    --------
+    >>> path = engulfment_path(mesh__size_um=0.6, path__step_um=0.5)  # doctest: +SKIP
+    >>> round(path.summary["f_max_nN"])                             # doctest: +SKIP
+    14
+    """
     return run_engulfment_path(parameters_with(parameters, overrides, **keyword_overrides), on_point=on_point)
 
 
@@ -106,10 +169,37 @@ def sweep(
     overrides: Mapping[str, Any] | None = None,
     **keyword_overrides: Any,
 ) -> SweepSummary:
-    """Solve every combination of ``grids`` (dotted name -> values) into ``directory``
-    (resumable: finished points are kept), in parallel on ``workers`` processes. A
-    failed point is recorded with its reason; ``summary.rows`` holds one row per
-    point (also written to ``directory/sweep.csv``)."""
+    """Solve every combination of the grids' values, one folder per point.
+
+    Parameters
+    ----------
+    grids : mapping
+        Dotted parameter name -> the values to take (the cartesian product is solved).
+    directory : path
+        The sweep's folder; a rerun skips the points already finished.
+    parameters : Parameters, optional
+        The base of every point.
+    workers : int, optional
+        Local worker processes (default: all cores).
+    follow_path : bool
+        Also follow the engulfment path at each point (f_max and the filaments).
+    warm_start : bool
+        Continue each point from its neighbour in E_s (coupled method).
+    overrides, **keyword_overrides
+        As for :func:`parameters_with`.
+
+    Returns
+    -------
+    SweepSummary
+        ``rows`` (one per point: the grid values, ``status`` converged / instability /
+        failed with its ``reason``, the quantities), also in ``directory/sweep.csv``.
+
+    Examples
+    --------
+    >>> s = sweep({"nucleus.youngs_modulus_kPa": [30, 60]}, "out", mesh__size_um=0.6)  # doctest: +SKIP
+    >>> [row["status"] for row in s.rows]                                              # doctest: +SKIP
+    ['converged', 'converged']
+    """
     base = parameters_with(parameters, overrides, **keyword_overrides)
     grid_list = [(name, list(values)) for name, values in grids.items()]
     for name, values in grid_list:
@@ -143,10 +233,41 @@ def fit(
     overrides: Mapping[str, Any] | None = None,
     **keyword_overrides: Any,
 ) -> FitResult:
-    """Fit E_s to an observed c/a (and optionally the actin layer's thickness) by
-    direct solves at the parameters' nu_s and method, or by interpolating a sweep's
-    table (``from_sweep``, a sweep folder). Raises ValueError where the observation
-    lies outside what the model gives in the range."""
+    """The shell's Young's modulus from an observed shape.
+
+    Minimises chi2(E_s) = ((c/a(E_s) - c/a_obs) / sd)^2 (+ the same for the
+    thickness when given); the interval is where chi2 rises by 1 above its
+    minimum.
+
+    Parameters
+    ----------
+    aspect_ratio, aspect_ratio_sd : float
+        The observed c/a and its standard deviation.
+    thickness_nm, thickness_sd_nm : float, optional
+        The observed actin thickness at contact (nm) and its standard deviation.
+    parameters : Parameters, optional
+        The cell (its nu_s and method are used).
+    bounds_kPa : (float, float)
+        The E_s range searched (direct solves).
+    from_sweep : path, optional
+        Interpolate a finished sweep's table instead of solving.
+    overrides, **keyword_overrides
+        As for :func:`parameters_with`.
+
+    Returns
+    -------
+    FitResult
+
+    Raises
+    ------
+    ValueError
+        Where the observation lies outside what the model gives in the range.
+
+    Examples
+    --------
+    >>> fit(2.0, 0.2, from_sweep="sweep").youngs_modulus_kPa  # doctest: +SKIP
+    56.2...
+    """
     base = parameters_with(parameters, overrides, **keyword_overrides)
     observation = Observation(aspect_ratio, aspect_ratio_sd, thickness_nm, thickness_sd_nm)
     nu = base.nucleus.poisson_ratio
@@ -167,9 +288,33 @@ def measure_nuclei(
     z_step_um: float | None = None,
     **segmentation: Any,
 ) -> list[dict]:
-    """Semiaxes, aspect ratio, size and orientation of each nucleus in an image file
-    (TIFF/OME-TIFF, 2D or a z-stack), one dict per nucleus with units in the keys;
-    ``segmentation``: options of :func:`nucdeform.imaging.segment_nuclei`."""
+    """Semiaxes, aspect ratio, size and orientation of each nucleus in an image file.
+
+    Semiaxes from the second moments of each segmented nucleus (sqrt(4 lambda) in
+    2D, sqrt(5 lambda) in 3D, lambda the moment tensor's eigenvalues, um).
+
+    Parameters
+    ----------
+    path : path
+        A TIFF / OME-TIFF, 2D or a z-stack.
+    channel : int, optional
+        The channel, needed when the file has several.
+    pixel_size_um, z_step_um : float, optional
+        The voxel size where the file's metadata lack it.
+    **segmentation
+        Options of :func:`nucdeform.imaging.segment_nuclei`.
+
+    Returns
+    -------
+    list of dict
+        One per nucleus, units in the keys (``major_semiaxis_um``, ``aspect_ratio``...).
+
+    Examples
+    --------
+    >>> rows = measure_nuclei("nuclei.tif")  # doctest: +SKIP
+    >>> rows[0]["aspect_ratio"]              # doctest: +SKIP
+    1.98...
+    """
     image = imaging.read_image(path, channel=channel, pixel_size_um=pixel_size_um, z_step_um=z_step_um)
     return imaging.measure_nuclei(image, imaging.segment_nuclei(image, **segmentation))
 

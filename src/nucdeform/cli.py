@@ -71,6 +71,17 @@ def _add_parameter_options(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _growth_progress():
+    """A progress line for the growth path (on stderr), its clock started now."""
+    start = time.perf_counter()
+
+    def progress(t, x):
+        elapsed = time.perf_counter() - start
+        print(f"\r  growth path {100 * t:5.1f} %  ({elapsed:6.1f} s)", end="", file=sys.stderr, flush=True)
+
+    return progress
+
+
 def cmd_solve(args) -> int:
     params = _parameters(args)
     if params.method == "segregated":
@@ -80,37 +91,33 @@ def cmd_solve(args) -> int:
                 "it is not available with method = segregated"
             )
         return _solve_segregated(params, Path(args.out))
-    from .io.results import run_full_engulfment
+    from .io.results import check_mesh, run_full_engulfment
 
-    start = time.perf_counter()
     n = params.nucleus
     print(
         f"full engulfment: E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, "
         f"mesh size {params.mesh.size_um:g} um",
         file=sys.stderr,
     )
-
-    def progress(t, x):
-        print(
-            f"\r  growth path {100 * t:5.1f} %  ({time.perf_counter() - start:6.1f} s)",
-            end="",
-            file=sys.stderr,
-            flush=True,
-        )
-
-    result = run_full_engulfment(params, on_step=progress)
+    result = run_full_engulfment(params, on_step=_growth_progress())
     print(file=sys.stderr)
     if args.check_mesh and result.converged:
-        from .io.results import check_mesh
-
-        start = time.perf_counter()
         print(f"checking the mesh: the same cell at mesh size {params.mesh.size_um / 2:g} um", file=sys.stderr)
-        check_mesh(result, on_step=progress)
+        check_mesh(result, on_step=_growth_progress())
         print(file=sys.stderr)
     out = Path(args.out)
     result.save(out)
     for snap in result.solve.snaps:
         print(f"  {snap['message']}", file=sys.stderr)
+    if not result.converged:
+        return _report_no_solution(result, out)
+    _report_solution(result, args.check_mesh)
+    print(f"written: {out / 'result.json'}, {out / 'nucleus.vtu'}, {out / 'actin.vtu'}, {out / 'cross_section.png'}")
+    return 0
+
+
+def _report_no_solution(result, out: Path) -> int:
+    """An instability or a solve that did not converge: what happened, what was written; exit 1."""
     if result.solve.instability is not None:
         print(f"INSTABILITY: {result.solve.message}", file=sys.stderr)
         print(
@@ -119,29 +126,28 @@ def cmd_solve(args) -> int:
             f"{out / 'cross_section.png'}; where and how in {out / 'result.json'})",
             file=sys.stderr,
         )
-        return 1
-    if not result.converged:
+    else:
         print(f"NOT CONVERGED: {result.solve.message}", file=sys.stderr)
         print(f"(parameters and solver history written to {out / 'result.json'}; no quantities)", file=sys.stderr)
-        return 1
+    return 1
+
+
+def _report_solution(result, with_mesh_error: bool) -> None:
+    """The quantities beside the paper's (and the mesh error), warnings, the solver's work."""
     check = result.discretisation_error
-    _print_table(
-        result.quantities,
-        FULL_ENGULFMENT_TABLE,
-        reference.BY_QUANTITY,
-        check.get("relative_change", {}) if args.check_mesh else None,
-    )
-    if args.check_mesh:
+    error = check.get("relative_change", {}) if with_mesh_error else None
+    _print_table(result.quantities, FULL_ENGULFMENT_TABLE, reference.BY_QUANTITY, error)
+    if with_mesh_error:
         print(
             f"mesh error: relative change on a mesh half the size ({check['refined_mesh_size_um']:g} um, "
             f"{check['refined_dofs']} dofs)"
             + ("" if check.get("refined_converged") else f"; the refined solve failed: {check.get('message')}")
         )
-    if result.quantities["nucleus_cap_inversion_um"] > params.nucleus.shell_thickness_um:
+    inversion = result.quantities["nucleus_cap_inversion_um"]
+    if inversion > result.parameters.nucleus.shell_thickness_um:
         print(
-            f"warning: a cap of the hollow shell has buckled inwards (by "
-            f"{result.quantities['nucleus_cap_inversion_um']:.3f} um): c from the extents measures the "
-            "shoulders, not the poles",
+            f"warning: a cap of the hollow shell has buckled inwards (by {inversion:.3f} um): c from the "
+            "extents measures the shoulders, not the poles",
             file=sys.stderr,
         )
     s = result.solve
@@ -149,8 +155,6 @@ def cmd_solve(args) -> int:
         f"solver: {s.steps - s.augmentations} load steps ({s.step_cuts} cut), {s.augmentations} contact "
         f"augmentations, {s.total_newton_iterations} Newton iterations, {s.dofs} dofs, {s.wall_time_s:.1f} s"
     )
-    print(f"written: {out / 'result.json'}, {out / 'nucleus.vtu'}, {out / 'actin.vtu'}, {out / 'cross_section.png'}")
-    return 0
 
 
 def _solve_segregated(params: Parameters, out: Path) -> int:
@@ -709,45 +713,49 @@ def _measure_parser(sub) -> None:
         "ratios, actin-layer thickness (FWHM); CSVs for nucdeform fit --data",
     )
     measure = p.add_subparsers(dest="what", required=True)
-    for name in ("nuclei", "thickness"):
-        q = measure.add_parser(
-            name,
-            help="nuclei: segment and measure every nucleus (semiaxes by moments, um)"
-            if name == "nuclei"
-            else "thickness: FWHM of the layer along lines (nm)",
-        )
-        if name == "nuclei":
-            q.add_argument("images", nargs="+", metavar="IMAGE", help="2D images or z-stacks")
-        else:
-            q.add_argument("image", metavar="IMAGE")
-        q.add_argument("--channel", type=int, help="channel index (0-based), needed when the file has several")
-        q.add_argument("--pixel-size-um", type=float, help="pixel size (um; default: from the file's metadata)")
-        q.add_argument("--out", default="nucdeform-measure", metavar="DIR", help="output folder")
-        if name == "nuclei":
-            q.add_argument("--z-step-um", type=float, help="z step of a stack (um; default: from the metadata)")
-            q.add_argument("--smoothing-um", type=float, default=0.1, help="Gaussian smoothing sigma (um, default 0.1)")
-            q.add_argument("--threshold", default="otsu", help="otsu (default), li, triangle, or an intensity")
-            q.add_argument(
-                "--min-size-um",
-                type=float,
-                default=2.0,
-                help="drop objects with an equivalent diameter below this (um, default 2)",
-            )
-            q.add_argument("--keep-border", action="store_true", help="keep nuclei touching the image's border")
-            q.set_defaults(func=cmd_measure_nuclei)
-        else:
-            q.add_argument("--line", action="append", metavar="x0,y0,x1,y1", help="a line in pixels (repeatable)")
-            q.add_argument("--lines", metavar="FILE.csv", help="lines from a CSV with columns x0,y0,x1,y1 (pixels)")
-            q.add_argument("--width-px", type=float, default=1.0, help="average over this many parallel lines")
-            q.add_argument(
-                "--background",
-                type=float,
-                help="background intensity (default: median of the profile's outer 15%% at both ends)",
-            )
-            q.add_argument("--wavelength-nm", type=float, help="emission wavelength (nm), for the diffraction limit")
-            q.add_argument("--na", type=float, help="the objective's numerical aperture")
-            q.add_argument("--z-index", type=int, help="the plane of a z-stack to measure (0-based)")
-            q.set_defaults(func=cmd_measure_thickness)
+    _measure_nuclei_parser(measure)
+    _measure_thickness_parser(measure)
+
+
+def _image_options(q) -> None:
+    q.add_argument("--channel", type=int, help="channel index (0-based), needed when the file has several")
+    q.add_argument("--pixel-size-um", type=float, help="pixel size (um; default: from the file's metadata)")
+    q.add_argument("--out", default="nucdeform-measure", metavar="DIR", help="output folder")
+
+
+def _measure_nuclei_parser(measure) -> None:
+    q = measure.add_parser("nuclei", help="nuclei: segment and measure every nucleus (semiaxes by moments, um)")
+    q.add_argument("images", nargs="+", metavar="IMAGE", help="2D images or z-stacks")
+    _image_options(q)
+    q.add_argument("--z-step-um", type=float, help="z step of a stack (um; default: from the metadata)")
+    q.add_argument("--smoothing-um", type=float, default=0.1, help="Gaussian smoothing sigma (um, default 0.1)")
+    q.add_argument("--threshold", default="otsu", help="otsu (default), li, triangle, or an intensity")
+    q.add_argument(
+        "--min-size-um",
+        type=float,
+        default=2.0,
+        help="drop objects with an equivalent diameter below this (um, default 2)",
+    )
+    q.add_argument("--keep-border", action="store_true", help="keep nuclei touching the image's border")
+    q.set_defaults(func=cmd_measure_nuclei)
+
+
+def _measure_thickness_parser(measure) -> None:
+    q = measure.add_parser("thickness", help="thickness: FWHM of the layer along lines (nm)")
+    q.add_argument("image", metavar="IMAGE")
+    _image_options(q)
+    q.add_argument("--line", action="append", metavar="x0,y0,x1,y1", help="a line in pixels (repeatable)")
+    q.add_argument("--lines", metavar="FILE.csv", help="lines from a CSV with columns x0,y0,x1,y1 (pixels)")
+    q.add_argument("--width-px", type=float, default=1.0, help="average over this many parallel lines")
+    q.add_argument(
+        "--background",
+        type=float,
+        help="background intensity (default: median of the profile's outer 15%% at both ends)",
+    )
+    q.add_argument("--wavelength-nm", type=float, help="emission wavelength (nm), for the diffraction limit")
+    q.add_argument("--na", type=float, help="the objective's numerical aperture")
+    q.add_argument("--z-index", type=int, help="the plane of a z-stack to measure (0-based)")
+    q.set_defaults(func=cmd_measure_thickness)
 
 
 def _validate_config_parser(sub) -> None:

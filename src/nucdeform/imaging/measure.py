@@ -177,45 +177,38 @@ def _tiff_resolution_um(page, unit_um: float | None) -> tuple[float, float] | No
     return values[0] * scale, values[1] * scale
 
 
-def read_image(
-    path: str | Path,
-    channel: int | None = None,
-    pixel_size_um: float | None = None,
-    z_step_um: float | None = None,
-    need_z_step: bool = True,
-) -> Image:
-    """One channel of a TIFF / OME-TIFF with its voxel size (see the module docstring).
+@dataclass
+class _TiffContents:
+    data: np.ndarray
+    axes: str
+    ome: str | None
+    imagej: dict
+    unit_um: float | None
+    resolution_um: tuple[float, float] | None
 
-    ``need_z_step``: a z-stack without a z step is an error (not for
-    measurements within one plane)."""
 
-    path = Path(path)
-    if not path.exists():
-        raise ImageError(f"image {path} does not exist")
-    for name, value in (("pixel_size_um", pixel_size_um), ("z_step_um", z_step_um)):
-        if value is not None and not (math.isfinite(value) and value > 0):
-            raise ImageError(f"{name} = {value!r} must be a positive number of micrometres")
+def _read_tiff(path: Path) -> _TiffContents:
+    """The first series of a TIFF with its axes and the metadata that can give its voxel size."""
     try:
         with tifffile.TiffFile(path) as tif:
             series = tif.series[0]
-            data = series.asarray()
-            axes = series.axes
-            ome = tif.ome_metadata if tif.is_ome else None
             imagej = tif.imagej_metadata or {}
-            page = tif.pages[0]
             unit = imagej.get("unit")
             unit_um = None
             if unit is not None:
                 unit_um = _UNITS_UM.get(str(unit).strip().lower())
                 if unit_um is None:
                     log.warning("%s: ImageJ unit %r is not a length; the pixel size must be given", path, unit)
-            resolution = _tiff_resolution_um(page, unit_um)
+            return _TiffContents(series.asarray(), series.axes.upper(), tif.ome_metadata if tif.is_ome else None,
+                                 imagej, unit_um, _tiff_resolution_um(tif.pages[0], unit_um))  # fmt: skip
     except ImageError:
         raise
     except Exception as error:  # tifffile raises several types on a file it cannot parse
         raise ImageError(f"cannot read {path} as a TIFF image: {error}") from None
 
-    axes = axes.upper()
+
+def _one_plane_or_stack(path: Path, data: np.ndarray, axes: str, channel: int | None) -> tuple[np.ndarray, str]:
+    """The data reduced to YX or ZYX: other axes of length 1 dropped, one channel chosen."""
     if "C" not in axes:  # samples of a pixel (RGB) are channels
         axes = axes.replace("S", "C")
     for axis in list(axes):
@@ -244,47 +237,61 @@ def read_image(
         raise ImageError(f"{path} has a single channel: there is no channel {channel} (0-based)")
     if axes not in ("YX", "ZYX"):
         raise ImageError(f"{path}: cannot interpret the axes {axes!r} (shape {data.shape}) as a 2D image or z-stack")
+    return data, axes
 
-    sizes = _ome_sizes(ome) if ome else {}
-    source_xy = "command line"
+
+def _voxel_size(path: Path, tiff: _TiffContents, stack: bool, pixel_size_um, z_step_um, need_z_step: bool):
+    """(pixel (y, x) um, its source, z step um or None, its source): the command line
+    first, then OME-XML, then ImageJ's metadata and the resolution tags."""
+    sizes = _ome_sizes(tiff.ome) if tiff.ome else {}
     if pixel_size_um is not None:
-        pixel = (float(pixel_size_um), float(pixel_size_um))
+        pixel, source_xy = (float(pixel_size_um), float(pixel_size_um)), "command line"
     elif "X" in sizes and "Y" in sizes:
         pixel, source_xy = (sizes["Y"], sizes["X"]), "OME-XML"
-    elif resolution is not None:
-        pixel, source_xy = resolution, "TIFF resolution tags"
+    elif tiff.resolution_um is not None:
+        pixel, source_xy = tiff.resolution_um, "TIFF resolution tags"
     else:
         raise ImageError(
             f"{path}: no pixel size in the file's metadata (OME-XML, ImageJ or resolution tags); "
             "give it with --pixel-size-um"
         )
     z_step, source_z = None, None
-    if axes == "ZYX":
+    if stack:
         if z_step_um is not None:
             z_step, source_z = float(z_step_um), "command line"
         elif "Z" in sizes:
             z_step, source_z = sizes["Z"], "OME-XML"
-        elif "spacing" in imagej:
-            z_step, source_z = float(imagej["spacing"]) * (unit_um or 1.0), "ImageJ spacing"
+        elif "spacing" in tiff.imagej:
+            z_step, source_z = float(tiff.imagej["spacing"]) * (tiff.unit_um or 1.0), "ImageJ spacing"
         elif need_z_step:
             raise ImageError(f"{path}: a z-stack without a z step in its metadata; give it with --z-step-um")
-    image = Image(
-        np.asarray(data, dtype=float),
-        pixel,
-        z_step,
-        str(path),
-        {"axes": axes, "pixel_size_source": source_xy, "z_step_source": source_z},
-    )
-    log.info(
-        "%s: %s %s, pixel %.4g x %.4g um (%s)%s",
-        path,
-        axes,
-        data.shape,
-        pixel[0],
-        pixel[1],
-        source_xy,
-        f", z step {z_step:.4g} um ({source_z})" if z_step else "",
-    )
+    return pixel, source_xy, z_step, source_z
+
+
+def read_image(
+    path: str | Path,
+    channel: int | None = None,
+    pixel_size_um: float | None = None,
+    z_step_um: float | None = None,
+    need_z_step: bool = True,
+) -> Image:
+    """One channel of a TIFF / OME-TIFF with its voxel size (see the module docstring).
+
+    ``need_z_step``: a z-stack without a z step is an error (not for
+    measurements within one plane)."""
+    path = Path(path)
+    if not path.exists():
+        raise ImageError(f"image {path} does not exist")
+    for name, value in (("pixel_size_um", pixel_size_um), ("z_step_um", z_step_um)):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise ImageError(f"{name} = {value!r} must be a positive number of micrometres")
+    tiff = _read_tiff(path)
+    data, axes = _one_plane_or_stack(path, tiff.data, tiff.axes, channel)
+    pixel, source_xy, z_step, source_z = _voxel_size(path, tiff, axes == "ZYX", pixel_size_um, z_step_um, need_z_step)
+    metadata = {"axes": axes, "pixel_size_source": source_xy, "z_step_source": source_z}
+    image = Image(np.asarray(data, dtype=float), pixel, z_step, str(path), metadata)
+    z_text = f", z step {z_step:.4g} um ({source_z})" if z_step else ""
+    log.info("%s: %s %s, pixel %.4g x %.4g um (%s)%s", path, axes, data.shape, pixel[0], pixel[1], source_xy, z_text)
     return image
 
 

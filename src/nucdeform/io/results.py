@@ -43,6 +43,18 @@ __all__ = [
 ]
 
 
+def write_result_files(directory: str | Path, parameters: Parameters, data: dict[str, Any]) -> Path:
+    """The one writer of ``result.json``: ``data`` with the parameters (enough to rerun)
+    and the versions, and ``parameters.toml`` beside it. Returns the JSON file."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    payload = {**data, "parameters": parameters.to_dict(), "versions": versions()}
+    file = directory / "result.json"
+    file.write_text(json.dumps(payload, indent=2) + "\n")
+    (directory / "parameters.toml").write_text(parameters.to_toml())
+    return file
+
+
 BODIES = ("nucleus", "actin")
 
 
@@ -175,8 +187,6 @@ class FullEngulfmentResult(Result):
             "converged": self.converged,
             "message": self.solve.message,
             "scenario": "full_engulfment",
-            "parameters": self.parameters.to_dict(),
-            "versions": versions(),
             "solver": self.solve.summary(),
             "instability": self.solve.instability,
             "state_written": (
@@ -199,8 +209,7 @@ class FullEngulfmentResult(Result):
     def save(self, directory: str | Path, fields: bool = True, figure: bool = True) -> Path:
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
-        (directory / "result.json").write_text(json.dumps(self.to_dict(), indent=2) + "\n")
-        (directory / "parameters.toml").write_text(self.parameters.to_toml())
+        write_result_files(directory, self.parameters, self.to_dict())
         # an instability keeps the last converged state before it: written, and labelled so
         state_written = self.converged or self.solve.instability is not None
         if state_written and fields:
@@ -346,8 +355,6 @@ class SegregatedResult(Result):
             "message": eq.message,
             "scenario": "full_engulfment",
             "method": "segregated",
-            "parameters": self.parameters.to_dict(),
-            "versions": versions(),
             "solver": self.solver_summary(),
             "quantities": self.quantities.to_dict() if self.converged else {},
             "segregated": {
@@ -361,8 +368,7 @@ class SegregatedResult(Result):
     def save(self, directory: str | Path, fields: bool = True, figure: bool = True) -> Path:
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
-        (directory / "result.json").write_text(json.dumps(self.to_dict(), indent=2) + "\n")
-        (directory / "parameters.toml").write_text(self.parameters.to_toml())
+        write_result_files(directory, self.parameters, self.to_dict())
         if figure:
             E = self.parameters.nucleus.youngs_modulus_kPa
             minima = {E: self.quantities["contact_ellipsoid_equatorial_semiaxis_um"]} if self.converged else None
@@ -409,8 +415,6 @@ def save_path(path: EngulfmentPath, directory, fields: bool = True) -> Path:
         "snaps": path.snaps,
         "scenario": "engulfment_path",
         "direction": path.direction,
-        "parameters": path.parameters.to_dict(),
-        "versions": versions(),
         "solver": {
             "positions": len(path.points),
             "newton_iterations": path.newton_iterations,
@@ -420,8 +424,7 @@ def save_path(path: EngulfmentPath, directory, fields: bool = True) -> Path:
         **{k: finite(v) for k, v in path.summary.items()},
         "path": path.rows(),
     }
-    (directory / "result.json").write_text(json.dumps(data, indent=2) + "\n")
-    (directory / "parameters.toml").write_text(path.parameters.to_toml())
+    write_result_files(directory, path.parameters, data)
     if path.points:
         path_figures(path, directory)
     if fields and path.points:
