@@ -71,3 +71,11 @@ def test_sweep_refuses_a_bad_grid_before_any_solve(tmp_path):
     with pytest.raises(ParameterError, match="nucleus.youngs_modulus_kPa"):
         nucdeform.sweep({"nucleus.youngs_modulus_kPa": [-5.0, 60.0]}, tmp_path)
     assert not any(tmp_path.iterdir())
+
+
+def test_every_table_and_csv_column_names_a_registered_quantity():
+    from nucdeform.model import quantities
+
+    for names in (quantities.FULL_ENGULFMENT_TABLE, quantities.SEGREGATED_TABLE, quantities.SWEEP_COLUMNS,
+                  quantities.PATH_SUMMARY, quantities.PATH_COLUMNS):  # fmt: skip
+        assert set(names) <= set(QUANTITIES), set(names) - set(QUANTITIES)

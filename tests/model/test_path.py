@@ -22,6 +22,13 @@ def pulled():
     return path
 
 
+def test_the_path_reports_only_registered_quantities(pulled):
+    from nucdeform.model.quantities import QUANTITIES
+
+    assert set(pulled.summary) <= set(QUANTITIES)
+    assert set(pulled.points[0].row()) <= set(QUANTITIES)
+
+
 def test_base_reaction_balances_the_holding_force_at_every_position(pulled):
     for point in pulled.points:
         scale = np.abs(point.profile["force_nN"]).sum()
