@@ -94,6 +94,37 @@ def test_spline_surface_converges_to_the_sphere_at_fourth_order():
     assert np.log2(coarse / fine) > 3.5
 
 
+def test_the_polynomial_form_of_the_catmull_rom_basis_is_the_basis():
+    from nucdeform.mechanics.contact import CATMULL_ROM_POWERS, _catmull_rom
+
+    t = np.linspace(0.0, 1.0, 17)
+    b, db, ddb = _catmull_rom(t)
+    powers = np.stack([np.ones_like(t), t, t**2, t**3], axis=1)
+    d_powers = np.stack([np.zeros_like(t), np.ones_like(t), 2 * t, 3 * t**2], axis=1)
+    dd_powers = np.stack([np.zeros_like(t), np.zeros_like(t), 2 * np.ones_like(t), 6 * t], axis=1)
+    assert np.allclose(powers @ CATMULL_ROM_POWERS, b, atol=1e-15)
+    assert np.allclose(d_powers @ CATMULL_ROM_POWERS, db, atol=1e-15)
+    assert np.allclose(dd_powers @ CATMULL_ROM_POWERS, ddb, atol=1e-15)
+
+
+def test_a_kept_projection_serves_its_own_state_only(monkeypatch):
+    import nucdeform.mechanics.contact as contact_module
+    from nucdeform.mechanics.contact import AugmentedLagrangianContact, SplineSurface
+
+    shell = _shell(0.6)
+    tube = _shell(0.6)  # a second body as the slave: its outer nodes against the shell's spline
+    pair = AugmentedLagrangianContact(tube, "outer", SplineSurface(shell, "outer"), 100.0)
+    rng = np.random.default_rng(5)
+    states = [(0.05 * rng.normal(size=tube.ndof), 0.05 * rng.normal(size=shell.ndof)) for _ in range(3)]
+    kept = [(pair.energy(*s), pair.gradient(*s)[0], pair.hessian(*s)[0][0].toarray()) for s in states + states]
+    monkeypatch.setattr(contact_module, "PROJECTIONS_KEPT", 0)
+    pair._projections = []
+    fresh = [(pair.energy(*s), pair.gradient(*s)[0], pair.hessian(*s)[0][0].toarray()) for s in states + states]
+    for (e1, g1, h1), (e2, g2, h2) in zip(kept, fresh):
+        assert e1 == e2 and np.array_equal(g1, g2) and np.array_equal(h1, h2)
+    assert len({round(e, 12) for e, _, _ in kept}) == 3  # the three states differ
+
+
 # ---------------------------------------------------------------- the rigid ellipse
 def test_rigid_ellipse_gap_is_the_signed_distance():
     from nucdeform.mechanics.contact import RigidEllipse

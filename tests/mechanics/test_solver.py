@@ -35,3 +35,19 @@ def test_result_records_steps_iterations_and_residuals():
             orders.append(np.log(r2 / r1) / np.log(r1 / r0))
     assert len(orders) == result.steps  # every step measured, none skipped
     assert min(orders) > 1.8
+
+
+def test_the_tangent_restricted_to_the_free_dofs_is_the_full_tangent_sliced():
+    from nucdeform.model.engulfment import build_full_engulfment
+    from nucdeform.model.parameters import Parameters
+
+    model = build_full_engulfment(Parameters().with_values({"mesh.size_um": 0.6}))
+    asm, free = model.assembly, model.problem.free_dofs
+    x = 1e-3 * np.random.default_rng(2).normal(size=asm.ndof)
+    full = asm.hessian(x)
+    assert abs(asm.hessian(x, free) - full[free][:, free]).max() == 0.0
+    # and the assembled tangent is the derivative of the gradient (central differences)
+    direction = np.random.default_rng(3).normal(size=asm.ndof)
+    h = 1e-6
+    difference = (asm.gradient(x + h * direction) - asm.gradient(x - h * direction)) / (2 * h)
+    assert np.linalg.norm(full @ direction - difference) < 1e-5 * np.linalg.norm(difference)

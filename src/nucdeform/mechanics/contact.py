@@ -165,8 +165,19 @@ def _catmull_rom(t: np.ndarray):
     return b, db, ddb
 
 
+# projections kept per contact (the states of one Newton iteration and its line search)
+PROJECTIONS_KEPT = 4
+# the Catmull-Rom basis as polynomials: b_q(t) = sum_k CATMULL_ROM_POWERS[k, q] t^k
+CATMULL_ROM_POWERS = 0.5 * np.array([[0.0, 2.0, 0.0, 0.0], [-1.0, 0.0, 1.0, 0.0], [2.0, -5.0, 4.0, -1.0],
+                                     [-1.0, 3.0, -3.0, 1.0]])  # fmt: skip
+# a Newton step on the span parameter below this moves the closest point by < 1e-13 of a
+# span: the iteration has converged to round-off (it converges quadratically)
+PROJECTION_STEP_TOLERANCE = 1e-13
+
+
 def _closest_on_curve(p, evaluate, t0, lower, upper, iterations=12):
-    """Newton on (p - x(t)) . x_t(t) = 0 for each candidate, t clamped to [lower, upper].
+    """Newton on (p - x(t)) . x_t(t) = 0 for each candidate, t clamped to [lower, upper],
+    for at most ``iterations`` (fewer once every step is below PROJECTION_STEP_TOLERANCE).
 
     ``evaluate(t)`` returns x, x_t, x_tt with shape t.shape + (2,); p broadcasts."""
     t = np.clip(t0, lower, upper)
@@ -176,7 +187,11 @@ def _closest_on_curve(p, evaluate, t0, lower, upper, iterations=12):
         f = np.sum(rho * xt, axis=-1)
         df = -np.sum(xt * xt, axis=-1) + np.sum(rho * xtt, axis=-1)
         step = np.where(df < 0, -f / np.where(df < 0, df, -1.0), 0.0)
-        t = np.clip(t + step, lower, upper)
+        moved = np.clip(t + step, lower, upper)
+        converged = np.abs(moved - t).max(initial=0.0) < PROJECTION_STEP_TOLERANCE
+        t = moved
+        if converged:
+            break
     return t
 
 
@@ -233,15 +248,13 @@ class SplineSurface:
         distance = np.linalg.norm(p[:, None] - y[None], axis=-1)
         nearest = np.argpartition(distance, 1, axis=1)[:, :2]
         cand = np.clip(np.concatenate([nearest - 1, nearest], axis=1), 0, n - 2)  # (s, 4)
-        C = control[cand]  # (s, 4, 4, 2)
+        # each candidate span as a cubic, x(t) = D0 + D1 t + D2 t^2 + D3 t^3, (s, 4, power, 2)
+        D = np.einsum("kq,sjqc->sjkc", CATMULL_ROM_POWERS, control[cand])
+        D0, D1, D2, D3 = D[:, :, 0], D[:, :, 1], D[:, :, 2], D[:, :, 3]
 
         def evaluate(t):
-            b, db, ddb = _catmull_rom(t)
-            return (
-                np.einsum("skq,skqc->skc", b, C),
-                np.einsum("skq,skqc->skc", db, C),
-                np.einsum("skq,skqc->skc", ddb, C),
-            )
+            t = t[..., None]
+            return D0 + t * (D1 + t * (D2 + t * D3)), D1 + t * (2 * D2 + 3 * t * D3), 2 * D2 + 6 * t * D3
 
         t = _closest_on_curve(p[:, None], evaluate, np.full(cand.shape, 0.5), 0.0, 1.0)
         x, _, _ = evaluate(t)
@@ -397,6 +410,7 @@ class AugmentedLagrangianContact:
         self.areas_um2 = weight * tributary_areas(slave.mesh.points_rz, self.slave_edges)[self.slave_nodes]
         # augmented-Lagrangian multipliers (kPa): the pressure carried at zero gap
         self.multipliers_kPa = np.zeros(len(self.slave_nodes))
+        self._projections: list = []
 
     # ---------------------------------------------------------------- geometry
     def slave_points(self, u_slave: np.ndarray) -> np.ndarray:
@@ -404,7 +418,23 @@ class AugmentedLagrangianContact:
 
     def state(self, u_slave: np.ndarray, *u_master: np.ndarray) -> Projection:
         """Closest points and gaps (um) of the slave nodes."""
-        return self.master.project(self.slave_points(u_slave), *u_master)
+        return self._projected(u_slave, u_master)[1]
+
+    def _projected(self, u_slave: np.ndarray, u_master) -> tuple[np.ndarray, Projection]:
+        """The slave points and their projection on the master. A deformable master's
+        geometry is the displacements alone, so the last few projections are kept: the
+        energy, the gradient and the tangent at one state share one projection."""
+        if not isinstance(self.master, SplineSurface):  # a rigid master's shape is set between solves
+            points = self.slave_points(u_slave)
+            return points, self.master.project(points, *u_master)
+        key = (np.asarray(u_slave).tobytes(),) + tuple(np.asarray(u).tobytes() for u in u_master)
+        for cached_key, value in self._projections:
+            if cached_key == key:
+                return value
+        points = self.slave_points(u_slave)
+        value = (points, self.master.project(points, *u_master))
+        self._projections = ([(key, value)] + self._projections)[:PROJECTIONS_KEPT]
+        return value
 
     # ---------------------------------------------------------------- penalty ramp
     def ramp(self, g: np.ndarray, order: int) -> np.ndarray:
@@ -471,8 +501,7 @@ class AugmentedLagrangianContact:
 
     def _active(self, u_slave, u_master):
         """Active slaves: shifted gap, dg/dX, d2g/dX2 and the global dofs of X."""
-        p = self.slave_points(u_slave)
-        pr = self.master.project(p, *u_master)
+        p, pr = self._projected(u_slave, u_master)
         shifted = self.shifted_gap(pr.gap)
         active = np.flatnonzero(shifted < self.delta)
         sub = Projection(*(getattr(pr, f)[active] for f in Projection.__dataclass_fields__))
@@ -499,16 +528,21 @@ class AugmentedLagrangianContact:
         np.add.at(out, dofs.ravel(), (coeff[:, None] * G).ravel())
         return self._split(out)
 
-    def hessian(self, u_slave, *u_master) -> list[list[sp.spmatrix]]:
+    def hessian_triplets(self, u_slave, *u_master) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The tangent as (rows, columns, values) in the dofs of ``bodies`` stacked (duplicates
+        summed), for the assembly to add without forming blocks."""
         active, g, G, H, dofs = self._active(u_slave, u_master)
         A = self.areas_um2[active]
-        K = (A * self.ramp(g, 2))[:, None, None] * G[:, :, None] * G[:, None, :] + (A * self.ramp(g, 1))[
-            :, None, None
-        ] * H
-        n = self._ndof()
+        K = (A * self.ramp(g, 2))[:, None, None] * G[:, :, None] * G[:, None, :]
+        K += (A * self.ramp(g, 1))[:, None, None] * H
         rows = np.broadcast_to(dofs[:, :, None], K.shape).ravel()
         cols = np.broadcast_to(dofs[:, None, :], K.shape).ravel()
-        full = sp.coo_matrix((K.ravel(), (rows, cols)), shape=(n, n)).tocsr()
+        return rows, cols, K.ravel()
+
+    def hessian(self, u_slave, *u_master) -> list[list[sp.spmatrix]]:
+        n = self._ndof()
+        rows, cols, values = self.hessian_triplets(u_slave, *u_master)
+        full = sp.coo_matrix((values, (rows, cols)), shape=(n, n)).tocsr()
         offsets = np.cumsum([0] + [b.ndof for b in self.bodies])
         blocks = range(len(self.bodies))
         return [[full[offsets[i] : offsets[i + 1], offsets[j] : offsets[j + 1]] for j in blocks] for i in blocks]

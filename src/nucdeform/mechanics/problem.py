@@ -84,23 +84,44 @@ class Assembly:
                 g[self.slice(b)] += gb
         return g, internal
 
-    def hessian(self, x: np.ndarray) -> sp.csr_matrix:
-        K = sp.block_diag([b.hessian(u) for b, u in zip(self.bodies, self.split(x))], format="csr")
+    def hessian(self, x: np.ndarray, dofs: np.ndarray | None = None) -> sp.csr_matrix:
+        """d2E/dx2, assembled once from every body's and term's entries (a term with
+        ``hessian_triplets`` gives them directly; others give blocks per pair of bodies);
+        with ``dofs``, only its rows and columns, in that order."""
+        rows, cols, values = [], [], []
+        for b, u in zip(self.bodies, self.split(x)):
+            block = b.hessian(u).tocoo()
+            offset = self.offsets[self.index(b)]
+            rows.append(block.row + offset)
+            cols.append(block.col + offset)
+            values.append(block.data)
         for t in self.terms:
-            blocks = t.hessian(*self.term_states(t, x))
+            if hasattr(t, "hessian_triplets"):
+                local_rows, local_cols, local_values = t.hessian_triplets(*self.term_states(t, x))
+                to_global = np.concatenate([np.arange(self.slice(b).start, self.slice(b).stop) for b in t.bodies])
+                rows.append(to_global[local_rows])
+                cols.append(to_global[local_cols])
+                values.append(local_values)
+                continue
             idx = [self.index(b) for b in t.bodies]
-            for bi, row in zip(idx, blocks):
+            for bi, row in zip(idx, t.hessian(*self.term_states(t, x))):
                 for bj, block in zip(idx, row):
-                    K = K + _embed(block, self.offsets[bi], self.offsets[bj], self.ndof)
-        return K.tocsr()
+                    block = block.tocoo()
+                    rows.append(block.row + self.offsets[bi])
+                    cols.append(block.col + self.offsets[bj])
+                    values.append(block.data)
+        rows, cols, values = np.concatenate(rows), np.concatenate(cols), np.concatenate(values)
+        n = self.ndof
+        if dofs is not None:
+            position = np.full(self.ndof, -1)
+            position[dofs] = np.arange(len(dofs))
+            rows, cols = position[rows], position[cols]
+            kept = (rows >= 0) & (cols >= 0)
+            rows, cols, values, n = rows[kept], cols[kept], values[kept], len(dofs)
+        return sp.coo_matrix((values, (rows, cols)), shape=(n, n)).tocsr()
 
     def admissible(self, x: np.ndarray) -> bool:
         return all(b.min_jacobian(u) > 0 for b, u in zip(self.bodies, self.split(x)))
-
-
-def _embed(block: sp.spmatrix, row0: int, col0: int, n: int) -> sp.csr_matrix:
-    block = block.tocoo()
-    return sp.csr_matrix((block.data, (block.row + row0, block.col + col0)), shape=(n, n))
 
 
 @dataclass

@@ -61,6 +61,11 @@ __all__ = ["SolverSettings", "SolveResult", "StepFailure", "solve", "newton", "r
 
 log = logging.getLogger(__name__)
 
+# SuperLU's column ordering: minimum degree on the structure of A^T + A, the ordering for a
+# structurally symmetric matrix (the tangent, and its saddle with the constraints); measured on
+# the paper's case it halves the fill and the factorisation time against the default COLAMD
+# (benchmarks/linear_solvers.py)
+ORDERING = "MMD_AT_PLUS_A"
 # Armijo's sufficient-decrease constant: accept a step that achieves this fraction of the
 # decrease the gradient predicts; 1e-4 is the textbook value (Nocedal & Wright, 3.1), loose
 # enough that Newton's full step is taken near the solution
@@ -157,11 +162,11 @@ class _Newton:
 def _solve_saddle(K_ff: sp.spmatrix, rhs: np.ndarray, C: sp.spmatrix | None, c_rhs: np.ndarray | None):
     """Solve [K C^T; C 0] [dx; lam] = [rhs; c_rhs] (plain K dx = rhs without constraints)."""
     if C is None or C.shape[0] == 0:
-        lu = spla.splu(K_ff.tocsc())
+        lu = spla.splu(K_ff.tocsc(), permc_spec=ORDERING)
         return lu.solve(rhs), np.zeros(0)
     m = C.shape[0]
     A = sp.bmat([[K_ff, C.T], [C, None]], format="csc")
-    sol = spla.splu(A).solve(np.concatenate([rhs, c_rhs]))
+    sol = spla.splu(A, permc_spec=ORDERING).solve(np.concatenate([rhs, c_rhs]))
     return sol[:-m], sol[-m:]
 
 
@@ -216,7 +221,7 @@ def newton(
             return _Newton(x, iteration, residuals, multipliers, indefinite)
         if iteration == max_iterations:
             break
-        K = asm.hessian(x)[free][:, free]
+        K = asm.hessian(x, free)
         try:
             dx_free, slope, shifted = _descent_direction(K, g_free, C, t, iteration)
         except StepFailure as failure:

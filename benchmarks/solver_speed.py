@@ -1,0 +1,73 @@
+"""Benchmark: the paper's case solved with each of the solver's speed-ups switched off and
+on, in one process, side by side. Prints JSON lines: wall time of the solve, Newton
+iterations, factorisations and closest-point projections, and the quantities (which must
+agree to the solver's tolerance).
+
+    python benchmarks/solver_speed.py [--set name=value ...] [--repeat 3]
+
+The switches: SuperLU's column ordering (``nucdeform.mechanics.solver.ORDERING``: COLAMD,
+scipy's default, or minimum degree on A^T + A) and the contact's projections kept per state
+(``nucdeform.mechanics.contact.PROJECTIONS_KEPT``: 0 recomputes the projection for the
+energy, the gradient and the tangent of one state).
+"""
+
+import argparse
+import json
+import statistics
+import time
+
+import scipy.sparse.linalg as spla
+
+from nucdeform.io.results import run_full_engulfment
+from nucdeform.mechanics import contact, solver
+from nucdeform.model.parameters import Parameters
+
+VARIANTS = {
+    "before (COLAMD, no projection kept)": ("COLAMD", 0),
+    "ordering MMD_AT_PLUS_A only": ("MMD_AT_PLUS_A", 0),
+    "projections kept only": ("COLAMD", 4),
+    "now (MMD_AT_PLUS_A, 4 projections kept)": ("MMD_AT_PLUS_A", 4),
+}
+
+
+def counted(module, name):
+    """Wrap module.name to count its calls; returns the counter (a one-item list)."""
+    original, calls = getattr(module, name), [0]
+
+    def wrapper(*args, **kwargs):
+        calls[0] += 1
+        return original(*args, **kwargs)
+
+    setattr(module, name, wrapper)
+    return calls, original
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--set", action="append", default=[])
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+    params = Parameters().with_values(dict(item.split("=", 1) for item in args.set))
+    run_full_engulfment(params.with_values({"mesh.size_um": 0.6}))  # imports and caches warm
+    factorisations, _ = counted(spla, "splu")
+    projections, _ = counted(contact.SplineSurface, "project")
+    for label, (ordering, kept) in VARIANTS.items():
+        solver.ORDERING, contact.PROJECTIONS_KEPT = ordering, kept
+        times = []
+        for _ in range(args.repeat):
+            factorisations[0] = projections[0] = 0
+            start = time.perf_counter()
+            result = run_full_engulfment(params)
+            times.append(time.perf_counter() - start)
+        q = result.quantities
+        print(json.dumps({"benchmark": "solver_speed", "variant": label, "converged": result.converged,
+                          "solve_s": round(statistics.median(times), 3), "repeat": args.repeat,
+                          "newton_iterations": result.solve.total_newton_iterations,
+                          "factorisations": factorisations[0], "projections": projections[0],
+                          "dofs": result.solve.dofs, "aspect_ratio": q.get("aspect_ratio"),
+                          "actin_thickness_at_contact_nm": q.get("actin_thickness_at_contact_nm"),
+                          "indirect_force_nN": q.get("indirect_force_nN")}))  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
