@@ -49,6 +49,8 @@ class ElasticBody:
         # det F stays positive at every Gauss point)
         element = fem.BiQuadraticQuad()
         self._node_gradients = np.array([element.gradient(point) for point in element.points])
+        # (9 points x 2 directions, 9 nodes): the Jacobians of all elements as one matrix product
+        self._node_gradient_matrix = self._node_gradients.transpose(0, 2, 1).reshape(-1, self._node_gradients.shape[1])
         self._reference_node_jacobians = self._node_jacobians(mesh.felupe_points)
 
     # ------------------------------------------------------------------ sizes
@@ -92,7 +94,8 @@ class ElasticBody:
     def _node_jacobians(self, points_zr: np.ndarray) -> np.ndarray:
         """det d(z, r)/d(xi, eta) at the 9 nodes of every element, shape (cells, 9)."""
         x = points_zr[self.mesh.cells]  # (c, 9 nodes, 2)
-        J = np.einsum("pak,caj->cpjk", self._node_gradients, x)  # (c, 9 points, 2, 2)
+        points = self._node_gradients.shape[0]
+        J = (self._node_gradient_matrix @ x).reshape(len(x), points, 2, 2).transpose(0, 1, 3, 2)  # (c, p, j, k)
         return J[..., 0, 0] * J[..., 1, 1] - J[..., 0, 1] * J[..., 1, 0]
 
     def min_jacobian(self, u: np.ndarray) -> float:
