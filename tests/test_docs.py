@@ -40,7 +40,9 @@ def test_the_api_walkthrough_runs_and_prints_what_it_shows(tmp_path):
     assert (tmp_path / "two_moduli.png").stat().st_size > 10_000
 
 
-@pytest.mark.parametrize("module", ["nucdeform.model.quantities", "nucdeform.model.parameters", "nucdeform.api"])
+@pytest.mark.parametrize(
+    "module", ["nucdeform.model.quantities", "nucdeform.model.parameters", "nucdeform.model.analysis", "nucdeform.api"]
+)
 def test_the_docstring_examples_pass(module):
     failures, tried = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)
     assert tried > 0 and failures == 0

@@ -64,3 +64,20 @@ def test_inverted_element_has_infinite_energy_not_nan():
     x[2 * node + 1] = -3.0  # pull an outer node through the shell
     assert body.min_jacobian(x) <= 0
     assert body.energy(x) == np.inf
+
+
+@pytest.mark.parametrize("which", ["shell", "tube"])
+def test_the_vectorised_residual_and_tangent_are_felupes_assembly(which):
+    # an independent assembly of the same integrals (FElupe's SolidBody), on a grown body
+    # in a random admissible state
+    if which == "shell":
+        body = ElasticBody(shell_mesh(Nucleus(), MeshSettings(size_um=0.6)), NeoHookean(60.0, 0.3))
+    else:
+        body = ElasticBody(tube_mesh(Actin(length_um=3.0), MeshSettings(size_um=0.5)), NeoHookean(10.0, 0.4))
+    rng = np.random.default_rng(11)
+    body.set_growth(1.0 + 0.1 * rng.random((3, *body.region.dV.shape)))
+    u = 2e-3 * rng.normal(size=body.ndof)
+    assert body.min_jacobian(u) > 0
+    reference_gradient, reference_tangent = body.felupe_gradient(u), body.felupe_hessian(u)
+    assert np.abs(body.gradient(u) - reference_gradient).max() <= 1e-12 * np.abs(reference_gradient).max()
+    assert abs(body.hessian(u) - reference_tangent).max() <= 1e-12 * abs(reference_tangent).max()

@@ -86,8 +86,29 @@ class Result:
         return self.converged
 
     def fields(self, body: str | None = None) -> BodyFields | list[BodyFields]:
-        """The nodal fields of ``body`` ("nucleus" or "actin") in (r, z); all bodies'
-        when None. Raises where the solve left no state."""
+        """The nodal fields of a body in (r, z).
+
+        Parameters
+        ----------
+        body : {"nucleus", "actin"}, optional
+            The body; every body's fields, in that order, when None.
+
+        Returns
+        -------
+        BodyFields or list of BodyFields
+            Reference points (um), 9-node cells, and the named nodal fields
+            (displacement, energy density, Cauchy stresses in kPa).
+
+        Raises
+        ------
+        RuntimeError
+            Where the solve left no state (it did not converge); the message says why.
+
+        Examples
+        --------
+        >>> r, z = result.fields("nucleus").deformed_um.T   # doctest: +SKIP
+        >>> r.max()                                          # the equatorial semiaxis a  # doctest: +SKIP
+        """
         if not self.has_state:
             raise RuntimeError(f"no state to give fields of: {self.message}")
         every = self._all_fields()
@@ -102,11 +123,44 @@ class Result:
         return [body_fields(b, u) for b, u in self.body_states()]
 
     def plot(self, ax=None, title: str | None = None):
-        """The deformed cross-section coloured by the energy density; returns the figure."""
+        """The deformed r-z cross-section of both bodies, mirrored about the axis and
+        coloured by the strain-energy density (kPa).
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+            Where to draw; a new figure when None.
+        title : str, optional
+            The default names the method, the moduli, a, c and c/a.
+
+        Returns
+        -------
+        matplotlib Figure
+
+        Examples
+        --------
+        >>> fig, (left, right) = plt.subplots(1, 2)     # doctest: +SKIP
+        >>> result.plot(ax=left); other.plot(ax=right)   # doctest: +SKIP
+        """
         return cross_section_figure(self.fields(), ax=ax, title=_title(self) if title is None else title)
 
     def to_dataframe(self):
-        """The quantities as a pandas DataFrame: index the names, columns value, unit, description."""
+        """The quantities as a table.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Indexed by the quantities' names, with the columns value, unit and description.
+
+        Raises
+        ------
+        ImportError
+            Without pandas (an optional dependency), saying how to install it.
+
+        Examples
+        --------
+        >>> result.to_dataframe().loc["aspect_ratio", "value"]   # doctest: +SKIP
+        """
         try:
             import pandas as pd
         except ImportError as error:  # pandas is optional
@@ -116,7 +170,25 @@ class Result:
 
     @staticmethod
     def load(directory: str | Path) -> "SavedResult":
-        """A result folder written by ``save`` (or by ``nucdeform solve``) read back."""
+        """A result folder read back.
+
+        Parameters
+        ----------
+        directory : path
+            A folder written by ``save`` or by ``nucdeform solve``: result.json,
+            and the VTU files where a state was written.
+
+        Returns
+        -------
+        SavedResult
+            ``converged``, ``message``, ``parameters``, ``quantities`` and, where the
+            VTU files exist, ``fields()`` and ``plot()``.
+
+        Examples
+        --------
+        >>> again = Result.load("nucdeform-out")   # doctest: +SKIP
+        >>> again.quantities.aspect_ratio           # doctest: +SKIP
+        """
         return SavedResult.load(directory)
 
 

@@ -52,6 +52,40 @@ class ElasticBody:
         # (9 points x 2 directions, 9 nodes): the Jacobians of all elements as one matrix product
         self._node_gradient_matrix = self._node_gradients.transpose(0, 2, 1).reshape(-1, self._node_gradients.shape[1])
         self._reference_node_jacobians = self._node_jacobians(mesh.felupe_points)
+        self._strain_operator = self._virtual_deformation_gradients()
+        self._strain_operator_batched = np.ascontiguousarray(self._strain_operator.transpose(3, 2, 0, 1))
+        dofs = (2 * mesh.cells[:, :, None] + np.arange(2)).reshape(len(mesh.cells), -1)  # (c, 18): (z, r) per node
+        self._element_dofs = dofs
+        # the tangent's sparsity, once: each element entry's place in the CSR data
+        rows = np.broadcast_to(dofs[:, :, None], dofs.shape + (dofs.shape[1],)).ravel()
+        cols = np.broadcast_to(dofs[:, None, :], dofs.shape + (dofs.shape[1],)).ravel()
+        pattern = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(self.ndof, self.ndof))
+        pattern.sort_indices()
+        self._tangent_indptr, self._tangent_indices = pattern.indptr, pattern.indices
+        # CSR position of (row, col): indptr[row] + the rank of col within the row
+        starts = pattern.indptr[rows]
+        ends = pattern.indptr[rows + 1]
+        self._tangent_slots = np.array(
+            [start + np.searchsorted(pattern.indices[start:end], col) for start, end, col in zip(starts, ends, cols)]
+        )
+
+    # the components of F that an axisymmetric displacement changes, (row, column) in (z, r, theta)
+    _ACTIVE = ((0, 0), (0, 1), (1, 0), (1, 1), (2, 2))
+
+    def _virtual_deformation_gradients(self) -> np.ndarray:
+        """B[i, e, q, c]: the change of active component i of F at quadrature point q of
+        element c per unit displacement of element dof e (node a, direction z or r):
+        dF_kJ = dN_a/dX_J for a displacement along k, and dF_tt = N_a / R for one along r."""
+        dhdX = self.region.dhdX  # (9 nodes, 2: d/dZ, d/dR, q, c)
+        h = self.region.h[..., 0]  # (9 nodes, q)
+        nodes, _, q, c = dhdX.shape
+        B = np.zeros((len(self._ACTIVE), nodes, 2, q, c))
+        B[0, :, 0] = dhdX[:, 0]  # F_zZ from u_z
+        B[1, :, 0] = dhdX[:, 1]  # F_zR from u_z
+        B[2, :, 1] = dhdX[:, 0]  # F_rZ from u_r
+        B[3, :, 1] = dhdX[:, 1]  # F_rR from u_r
+        B[4, :, 1] = h[:, :, None] / self.displacement.radius  # F_tt = 1 + u_r / R
+        return B.reshape(len(self._ACTIVE), 2 * nodes, q, c)
 
     # ------------------------------------------------------------------ sizes
     @property
@@ -123,12 +157,36 @@ class ElasticBody:
         return float(np.sum(psi * self.volume_weights))
 
     def gradient(self, u: np.ndarray) -> np.ndarray:
-        """Residual dW/du (nN), flat, FElupe order."""
+        """Residual dW/du (nN), flat, FElupe order: r_e = int P : dF/du_e 2 pi R dA, with the
+        stress P from the material (FElupe's neo-Hookean, grown) and dF/du_e the element's
+        virtual deformation gradients (vectorised over the elements; equal to FElupe's own
+        assembly, tested)."""
+        P = self.umat.gradient([self.deformation_gradient(u), np.zeros(0)])[0]
+        stress = np.stack([P[i, j] for i, j in self._ACTIVE]) * self.volume_weights  # (5, q, c)
+        local = np.einsum("ieqc,iqc->ce", self._strain_operator, stress)
+        out = np.zeros(self.ndof)
+        np.add.at(out, self._element_dofs.ravel(), local.ravel())
+        return out
+
+    def hessian(self, u: np.ndarray) -> sp.csr_matrix:
+        """Consistent tangent d^2W/du^2 (nN/um), sparse: K_ef = int dF/du_e : A : dF/du_f
+        2 pi R dA with A = dP/dF (vectorised over the elements; equal to FElupe's own
+        assembly, tested)."""
+        A5 = self.umat.hessian_components(self.deformation_gradient(u), self._ACTIVE) * self.volume_weights
+        Bt = self._strain_operator_batched  # (c, q, 5, 18)
+        AB = np.matmul(A5.transpose(3, 2, 0, 1), Bt)  # (c, q, 5, 18)
+        cells, dofs = Bt.shape[0], Bt.shape[-1]
+        local = np.matmul(Bt.reshape(cells, -1, dofs).transpose(0, 2, 1), AB.reshape(cells, -1, dofs))  # (c, 18, 18)
+        data = np.bincount(self._tangent_slots, weights=local.ravel(), minlength=len(self._tangent_indices))
+        return sp.csr_matrix((data, self._tangent_indices, self._tangent_indptr), shape=(self.ndof, self.ndof))
+
+    def felupe_gradient(self, u: np.ndarray) -> np.ndarray:
+        """The residual by FElupe's own assembly (the reference :meth:`gradient` is tested against)."""
         self._load(u)
         return np.asarray(self.solid.assemble.vector(self.field).todense()).ravel()
 
-    def hessian(self, u: np.ndarray) -> sp.csr_matrix:
-        """Consistent tangent d^2W/du^2 (nN/um), sparse."""
+    def felupe_hessian(self, u: np.ndarray) -> sp.csr_matrix:
+        """The tangent by FElupe's own assembly (the reference :meth:`hessian` is tested against)."""
         self._load(u)
         return self.solid.assemble.matrix(self.field).tocsr()
 

@@ -122,3 +122,34 @@ class GrownMaterial:
         g = self.growth
         scale = self.growth_determinant / (g[None, :, None, None] * g[None, None, None, :])
         return [A * scale]
+
+    def hessian_components(self, F: np.ndarray, components) -> np.ndarray:
+        """dP_iJ/dF_kL for the (i, J) and (k, L) in ``components`` only, shape
+        (n, n, ...): of the elastic law
+
+            A_iJkL = mu d_ik d_JL + (mu - lambda ln J) G_iL G_kJ + lambda G_iJ G_kL,
+
+        G = F_e^-T, F_e = F F_g^-1, scaled by det F_g / (g_J g_L) (the growth's chain
+        rule, as :meth:`hessian`). For the block-diagonal axisymmetric F the
+        components that an axisymmetric displacement changes are all that the
+        tangent needs (F must be block-diagonal: F_zt = F_rt = F_tz = F_tr = 0)."""
+        mu, lmbda = self.material.shear_modulus_kPa, self.material.lame_lambda_kPa
+        Fe = self.elastic_deformation(F)
+        # F_e^-T of the block-diagonal axisymmetric F_e: the (z, r) block's inverse
+        # transposed, and 1 / F_tt (no component couples theta to z or r)
+        a, b, c, d = Fe[0, 0], Fe[0, 1], Fe[1, 0], Fe[1, 1]
+        planar = a * d - b * c
+        G = np.zeros_like(Fe)
+        G[0, 0], G[0, 1], G[1, 0], G[1, 1] = d / planar, -c / planar, -b / planar, a / planar
+        G[2, 2] = 1.0 / Fe[2, 2]
+        J = planar * Fe[2, 2]
+        soft = mu - lmbda * np.log(J)
+        g, det_g = self.growth, self.growth_determinant
+        out = np.empty((len(components), len(components)) + F.shape[2:])
+        for m, (i, Jc) in enumerate(components):
+            for n, (k, L) in enumerate(components):
+                value = soft * G[i, L] * G[k, Jc] + lmbda * G[i, Jc] * G[k, L]
+                if i == k and Jc == L:
+                    value = value + mu
+                out[m, n] = value * det_g / (g[Jc] * g[L])
+        return out

@@ -59,10 +59,27 @@ __all__ = [
 
 
 def ellipse_fit(points_rz: np.ndarray) -> tuple[float, float, float]:
-    """Least-squares fit of (r/a)^2 + ((z - z0)/c)^2 = 1; returns (a, c, z0) in um.
+    """Least-squares ellipse (r/a)^2 + ((z - z0)/c)^2 = 1 through points of a meridian.
 
     Linear in (A, B, D): A r^2 + B z^2 + D z = 1, then z0 = -D / (2B),
     a^2 = (1 + B z0^2) / A, c^2 = (1 + B z0^2) / B.
+
+    Parameters
+    ----------
+    points_rz : (n, 2) array
+        Points (r, z) in um, e.g. the deformed outer nodes of the shell.
+
+    Returns
+    -------
+    a, c, z0 : float
+        The semiaxes and the centre's z, um.
+
+    Examples
+    --------
+    >>> theta = np.linspace(0.0, np.pi, 50)
+    >>> a, c, z0 = ellipse_fit(np.stack([1.5 * np.sin(theta), 6.0 - 3.0 * np.cos(theta)], axis=1))
+    >>> round(a, 6), round(c, 6), round(z0, 6)
+    (1.5, 3.0, 6.0)
     """
     r, z = points_rz[:, 0], points_rz[:, 1]
     zc = z.mean()
@@ -77,11 +94,28 @@ def ellipse_fit(points_rz: np.ndarray) -> tuple[float, float, float]:
 def wall_thickness(inner_rz: np.ndarray, outer_rz: np.ndarray) -> np.ndarray:
     """Thickness (um) at each inner-surface node, along the inner surface's normal.
 
-    ``inner_rz`` and ``outer_rz`` are the deformed node chains (ordered along
-    +z). The normal at a node is rot90 of the chain's central-difference
-    tangent, pointing into the wall (+r for a straight tube); the thickness is
-    the distance to the first crossing of the outer chain (straight segments
-    between its nodes).
+    The normal at a node is rot90 of the chain's central-difference tangent,
+    pointing into the wall (+r for a straight tube); the thickness is the
+    distance along it to the first crossing of the outer chain (straight
+    segments between its nodes); NaN where the normal crosses nothing.
+
+    Parameters
+    ----------
+    inner_rz, outer_rz : (n, 2) and (m, 2) arrays
+        The deformed inner and outer node chains (r, z), um, ordered along +z.
+
+    Returns
+    -------
+    (n,) array
+        The thickness at each inner node, um.
+
+    Examples
+    --------
+    >>> z = np.linspace(0.0, 2.0, 5)
+    >>> inner = np.stack([np.full(5, 1.0), z], axis=1)
+    >>> outer = np.stack([np.full(5, 1.75), z], axis=1)
+    >>> wall_thickness(inner, outer).round(6).tolist()
+    [0.75, 0.75, 0.75, 0.75, 0.75]
     """
     tangent = np.gradient(inner_rz, axis=0)
     tangent /= np.linalg.norm(tangent, axis=1)[:, None]
@@ -143,7 +177,9 @@ def max_penetration_nm(model: EngulfmentModel, x: np.ndarray) -> float:
 
 
 def shell_shape(body, u: np.ndarray) -> dict[str, float]:
-    """Semiaxes (extents and ellipse fit), aspect ratios and area ratio of a deformed shell."""
+    """The shape of a deformed shell: a = max r and c = (z_max - z_min) / 2 of its
+    outer surface, c/a, the ellipse fit's semiaxes and c/a, the outer area over the
+    initial one, and the centre's z (um), keyed by their quantity names."""
     mesh = body.mesh
     deformed = body.deformed_points_rz(u)
     outer = deformed[mesh.boundary_nodes("outer")]
@@ -165,9 +201,23 @@ def shell_shape(body, u: np.ndarray) -> dict[str, float]:
 
 
 def indirect_force_nN(z_centre_um: float, z_um: np.ndarray, axial_force_nN: np.ndarray) -> float:
-    """The paper's indirect estimate of the polymerisation force: the axial contact
-    force on the tube's contact nodes (at deformed heights ``z_um``) summed over those
-    beyond the nucleus's centre ``z_centre_um`` (the base-side half), nN, +z."""
+    """The paper's indirect estimate of the polymerisation force, nN (+z).
+
+    f_ind = sum of the axial contact forces on the tube's contact nodes whose
+    deformed height lies beyond the nucleus's centre (the base-side half).
+
+    Parameters
+    ----------
+    z_centre_um : float
+        The nucleus's centre, um.
+    z_um, axial_force_nN : (s,) arrays
+        The contact nodes' deformed heights (um) and the axial contact force on each (nN).
+
+    Examples
+    --------
+    >>> indirect_force_nN(6.0, np.array([4.0, 5.5, 6.5, 8.0]), np.array([-1.0, -0.5, 0.5, 1.0]))
+    1.5
+    """
     return float(np.asarray(axial_force_nN)[np.asarray(z_um) > z_centre_um].sum())
 
 
