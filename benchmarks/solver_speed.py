@@ -5,7 +5,8 @@ agree to the solver's tolerance).
 
     python benchmarks/solver_speed.py [--set name=value ...] [--repeat 3]
 
-The switches: SuperLU's column ordering (``nucdeform.mechanics.solver.ORDERING``: COLAMD,
+The switches: the bodies' assembly (``nucdeform.mechanics.bodies.ASSEMBLY``: FElupe's
+SolidBody or the vectorised one), SuperLU's column ordering (``nucdeform.mechanics.solver.ORDERING``: COLAMD,
 scipy's default, or minimum degree on A^T + A) and the contact's projections kept per state
 (``nucdeform.mechanics.contact.PROJECTIONS_KEPT``: 0 recomputes the projection for the
 energy, the gradient and the tangent of one state).
@@ -19,14 +20,15 @@ import time
 import scipy.sparse.linalg as spla
 
 from nucdeform.io.results import run_full_engulfment
-from nucdeform.mechanics import contact, solver
+from nucdeform.mechanics import bodies, contact, solver
 from nucdeform.model.parameters import Parameters
 
 VARIANTS = {
-    "before (COLAMD, no projection kept)": ("COLAMD", 0),
-    "ordering MMD_AT_PLUS_A only": ("MMD_AT_PLUS_A", 0),
-    "projections kept only": ("COLAMD", 4),
-    "now (MMD_AT_PLUS_A, 4 projections kept)": ("MMD_AT_PLUS_A", 4),
+    "before (COLAMD, no projection kept, FElupe's assembly)": ("COLAMD", 0, "felupe"),
+    "ordering MMD_AT_PLUS_A only": ("MMD_AT_PLUS_A", 0, "felupe"),
+    "projections kept only": ("COLAMD", 4, "felupe"),
+    "vectorised assembly only": ("COLAMD", 0, "vectorised"),
+    "now (all three)": ("MMD_AT_PLUS_A", 4, "vectorised"),
 }
 
 
@@ -51,8 +53,8 @@ def main():
     run_full_engulfment(params.with_values({"mesh.size_um": 0.6}))  # imports and caches warm
     factorisations, _ = counted(spla, "splu")
     projections, _ = counted(contact.SplineSurface, "project")
-    for label, (ordering, kept) in VARIANTS.items():
-        solver.ORDERING, contact.PROJECTIONS_KEPT = ordering, kept
+    for label, (ordering, kept, assembly) in VARIANTS.items():
+        solver.ORDERING, contact.PROJECTIONS_KEPT, bodies.ASSEMBLY = ordering, kept, assembly
         times = []
         for _ in range(args.repeat):
             factorisations[0] = projections[0] = 0

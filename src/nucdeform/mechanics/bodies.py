@@ -29,6 +29,11 @@ from .materials import GrownMaterial, NeoHookean, deformation_determinant
 
 __all__ = ["ElasticBody"]
 
+# how residuals and tangents are assembled: "vectorised" (this module's, over the elements
+# at once) or "felupe" (FElupe's SolidBody; the same integrals, kept as the reference the
+# tests and benchmarks/solver_speed.py compare with)
+ASSEMBLY = "vectorised"
+
 
 class ElasticBody:
     """One deformable body, with optional diagonal growth F_g at its quadrature points."""
@@ -161,6 +166,8 @@ class ElasticBody:
         stress P from the material (FElupe's neo-Hookean, grown) and dF/du_e the element's
         virtual deformation gradients (vectorised over the elements; equal to FElupe's own
         assembly, tested)."""
+        if ASSEMBLY == "felupe":
+            return self.felupe_gradient(u)
         P = self.umat.gradient([self.deformation_gradient(u), np.zeros(0)])[0]
         stress = np.stack([P[i, j] for i, j in self._ACTIVE]) * self.volume_weights  # (5, q, c)
         local = np.einsum("ieqc,iqc->ce", self._strain_operator, stress)
@@ -172,6 +179,8 @@ class ElasticBody:
         """Consistent tangent d^2W/du^2 (nN/um), sparse: K_ef = int dF/du_e : A : dF/du_f
         2 pi R dA with A = dP/dF (vectorised over the elements; equal to FElupe's own
         assembly, tested)."""
+        if ASSEMBLY == "felupe":
+            return self.felupe_hessian(u)
         A5 = self.umat.hessian_components(self.deformation_gradient(u), self._ACTIVE) * self.volume_weights
         Bt = self._strain_operator_batched  # (c, q, 5, 18)
         AB = np.matmul(A5.transpose(3, 2, 0, 1), Bt)  # (c, q, 5, 18)
