@@ -41,7 +41,15 @@ def test_the_api_walkthrough_runs_and_prints_what_it_shows(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "module", ["nucdeform.model.quantities", "nucdeform.model.parameters", "nucdeform.model.analysis", "nucdeform.api"]
+    "module",
+    [
+        "nucdeform.model.quantities",
+        "nucdeform.model.parameters",
+        "nucdeform.model.analysis",
+        "nucdeform.api",
+        "nucdeform.mechanics.settings",
+        "nucdeform.validation",
+    ],
 )
 def test_the_docstring_examples_pass(module):
     failures, tried = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)

@@ -211,7 +211,14 @@ def sweep(
 class FitResult:
     """The fitted shell modulus: ``youngs_modulus_kPa`` with its ``interval_kPa``
     (where chi2 rises by 1), at ``poisson_ratio``, by ``method``; ``model_points``:
-    E_s (kPa) -> the quantities solved on the way."""
+    E_s (kPa) -> the quantities solved on the way.
+
+    Examples
+    --------
+    >>> f = fit(2.0, 0.2, mesh__size_um=0.6)                                      # doctest: +SKIP
+    >>> f"{f.youngs_modulus_kPa:.0f} kPa ({f.interval_kPa[0]:.0f}-{f.interval_kPa[1]:.0f})"  # doctest: +SKIP
+    '56 kPa (43-77)'
+    """
 
     youngs_modulus_kPa: float
     interval_kPa: tuple[float, float]

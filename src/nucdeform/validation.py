@@ -23,11 +23,27 @@ __all__ = [
 
 
 class ParameterError(ValueError):
-    """A parameter value outside its allowed range."""
+    """A parameter value outside its allowed range.
+
+    Examples
+    --------
+    >>> positive("mesh.size_um", -0.3)
+    Traceback (most recent call last):
+    ...
+    nucdeform.validation.ParameterError: mesh.size_um = -0.3 is not allowed: it must be > 0
+    """
 
 
 class ParameterTypeError(TypeError):
-    """A parameter value of the wrong type (e.g. a string where a number belongs)."""
+    """A parameter value of the wrong type (e.g. a string where a number belongs).
+
+    Examples
+    --------
+    >>> number("nucleus.youngs_modulus_kPa", "sixty")
+    Traceback (most recent call last):
+    ...
+    nucdeform.validation.ParameterTypeError: nucleus.youngs_modulus_kPa must be a number, got 'sixty' (str)
+    """
 
 
 def number(name: str, value: Any) -> float:

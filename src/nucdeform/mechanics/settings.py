@@ -26,6 +26,13 @@ class SolverSettings:
     iterations (0: stop there): a state that settles is a snap, recorded and
     passed; one that loses stability and does not settle is reported as an
     instability, with where it happened (:func:`nucdeform.mechanics.solver.relax_past_limit`).
+
+    Examples
+    --------
+    >>> SolverSettings(min_step_fraction=0.5, max_step_fraction=0.25)
+    Traceback (most recent call last):
+    ...
+    nucdeform.validation.ParameterError: solver.min_step_fraction = 0.5 must not exceed solver.max_step_fraction = 0.25
     """
 
     residual_tolerance: float = 1e-8

@@ -62,7 +62,16 @@ class Nucleus:
     """The nuclear shell: a hollow sphere of compressible neo-Hookean material.
 
     Defaults are the paper's geometry and its best-fit moduli (E_s ~ 60 kPa,
-    nu_s ~ 0.3).
+    nu_s ~ 0.3). The shell's thickness is h = R_o - R_i.
+
+    Examples
+    --------
+    >>> round(Nucleus(inner_radius_um=2.5).shell_thickness_um, 6)
+    0.3
+    >>> Nucleus(poisson_ratio=0.5)
+    Traceback (most recent call last):
+    ...
+    nucdeform.validation.ParameterError: nucleus.poisson_ratio = 0.5 is not allowed: it must lie in (-1, 0.5) ...
     """
 
     inner_radius_um: float = 2.7
@@ -95,6 +104,11 @@ class Actin:
     (z = length_um), as in the paper's supplement (base at z = 12 um).
     ``free_edge_radius_um`` rounds both corners of the free edge with arcs of
     that radius (0: a square edge; thickness / 2: a semicircular edge).
+
+    Examples
+    --------
+    >>> Actin().outer_radius_um, round(Actin().base_area_um2, 3)
+    (1.75, 6.48)
     """
 
     inner_radius_um: float = 1.0
@@ -142,6 +156,11 @@ class MeshSettings:
     resolving the geometry; and a mesh whose estimated size exceeds
     ``max_dofs`` degrees of freedom is refused with its estimated memory and
     time (raise ``max_dofs`` to run it anyway).
+
+    Examples
+    --------
+    >>> MeshSettings(size_um=0.15).nucleus_wall_elements
+    2
     """
 
     size_um: float = 0.3
@@ -179,6 +198,13 @@ class ContactSettings:
     and the nucleus's outer nodes out of the tube; 1 only the first (a fold
     of the shell can then pierce the tube between its nodes, see
     :mod:`nucdeform.mechanics.contact`). The engulfment path uses one pass.
+
+    Examples
+    --------
+    >>> ContactSettings(passes=3)
+    Traceback (most recent call last):
+    ...
+    nucdeform.validation.ParameterError: contact.passes = 3 is not allowed: it must be 1 or 2
     """
 
     penalty_kPa_per_um: float = 100.0
@@ -223,6 +249,11 @@ class SegregatedSettings:
     1.2-2.6 um for its cell (:meth:`Parameters.segregated_semiaxis_range_um`).
     These settings are checked against the cell only when the segregated
     method runs (:meth:`Parameters.check_method`).
+
+    Examples
+    --------
+    >>> SegregatedSettings().coincidence
+    'contact_extent'
     """
 
     equatorial_semiaxis_min_um: float | None = None
@@ -284,6 +315,11 @@ class PathSettings:
     equilibrium it snaps to; the snap is recorded with where it happened and
     the energy it released, and the path goes on from there) or ``"stop"``
     (the path ends at the instability).
+
+    Examples
+    --------
+    >>> PathSettings().direction, PathSettings().hold
+    ('pull_out', 'near_pole')
     """
 
     direction: str = "pull_out"
@@ -354,7 +390,19 @@ class Parameters:
     """Everything a run needs: bodies, mesh, solver, and the method.
 
     ``method`` is ``"coupled"`` (the exact two-body contact solve) or
-    ``"segregated"`` (the paper's contact-ellipsoid approximation).
+    ``"segregated"`` (the paper's contact-ellipsoid approximation). Every value
+    has a dotted name (``section.name``, units in the name) for the CLI's
+    ``--set``, TOML files and :meth:`with_values`.
+
+    Examples
+    --------
+    >>> p = Parameters().with_values({"nucleus.youngs_modulus_kPa": 100, "mesh.size_um": "0.6"})
+    >>> p.nucleus.youngs_modulus_kPa, p.mesh.size_um, p.actin.base_area_um2 > 0
+    (100.0, 0.6, True)
+    >>> Parameters().with_values({"actin.inner_radius_um": 3.0})
+    Traceback (most recent call last):
+    ...
+    nucdeform.validation.ParameterError: actin.inner_radius_um = 3.0 must be smaller than nucleus.outer_radius_um ...
     """
 
     nucleus: Nucleus = field(default_factory=Nucleus)
@@ -582,7 +630,28 @@ def _toml_value(value: Any) -> str:
 
 
 def load_parameters(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Parameters:
-    """Read a TOML file (any subset of the parameters) and apply overrides."""
+    """Parameters from a TOML file (any subset, by section), then ``overrides``.
+
+    Parameters
+    ----------
+    path : path
+        A TOML file as ``nucdeform show-config`` writes it.
+    overrides : mapping, optional
+        Dotted names to values, applied after the file.
+
+    Raises
+    ------
+    ParameterError
+        A missing file, invalid TOML, or a bad name or value (named, with its range).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> file = pathlib.Path(tempfile.mkdtemp()) / "cell.toml"
+    >>> _ = file.write_text("[nucleus]\\nyoungs_modulus_kPa = 45.0\\n")
+    >>> load_parameters(file, {"mesh.size_um": 0.6}).nucleus.youngs_modulus_kPa
+    45.0
+    """
     path = Path(path)
     try:
         data = tomllib.loads(path.read_text())

@@ -37,7 +37,14 @@ __all__ = [
 @dataclass(frozen=True)
 class Quantity:
     """A reported quantity: ``name`` (with its unit's suffix), ``unit`` ("" for a
-    ratio or a count), ``label`` (a short name for tables) and ``description``."""
+    ratio or a count), ``label`` (a short name for tables) and ``description``.
+
+    Examples
+    --------
+    >>> q = QUANTITIES["actin_thickness_at_contact_nm"]
+    >>> q.unit, q.label
+    ('nm', 'actin thickness at contact (min)')
+    """
 
     name: str
     unit: str
@@ -235,6 +242,18 @@ class Quantities(Mapping[str, float]):
     A read-only mapping from name to value (floats; NaN where undefined), with
     the names also as attributes, e.g. ``q.aspect_ratio``. Every name must be
     in :data:`QUANTITIES`.
+
+    Examples
+    --------
+    >>> q = Quantities({"equatorial_semiaxis_um": 1.87, "polar_semiaxis_um": 3.62})
+    >>> round(q.polar_semiaxis_um / q.equatorial_semiaxis_um, 3), q.unit("polar_semiaxis_um")
+    (1.936, 'um')
+    >>> q.table(("polar_semiaxis_um",))
+    [('polar_semiaxis_um', 3.62, 'um', 'c (polar semiaxis)')]
+    >>> Quantities({"aspect": 2.0})
+    Traceback (most recent call last):
+    ...
+    nucdeform.model.quantities.UnknownQuantityError: "'aspect' is not a quantity of nucdeform (did you mean ...)"
     """
 
     def __init__(self, values: Mapping[str, float] | None = None):
