@@ -11,7 +11,9 @@ COARSE = {"mesh.size_um": 0.6}
 
 @pytest.fixture(scope="module")
 def coarse_result():
-    return nucdeform.solve(overrides=COARSE)
+    result = nucdeform.solve(overrides=COARSE)
+    assert result.converged, result.message  # no test below may pass on an unconverged solve
+    return result
 
 
 def test_solve_takes_keyword_overrides_with_double_underscores_for_dots():

@@ -13,7 +13,9 @@ COARSE = {"mesh.size_um": 0.6}
 
 @pytest.fixture(scope="module")
 def coarse_result():
-    return nucdeform.solve(overrides=COARSE)
+    result = nucdeform.solve(overrides=COARSE)
+    assert result.converged, result.message  # no test below may pass on an unconverged solve
+    return result
 
 
 def test_fields_are_in_r_z_order_on_the_shell_and_its_deformed_shape_gives_the_semiaxes(coarse_result):

@@ -44,10 +44,19 @@ from ..mechanics.contact import contact_force_nN, tributary_areas
 from ..mechanics.geometry import BodyMesh
 from .engulfment import HOLD, EngulfmentModel, cap_inversion_um
 
+# the quantities of :func:`shell_shape` that are reported as they are
+SHAPE_QUANTITIES = (
+    "equatorial_semiaxis_um",
+    "polar_semiaxis_um",
+    "aspect_ratio",
+    "equatorial_semiaxis_fit_um",
+    "polar_semiaxis_fit_um",
+    "aspect_ratio_fit",
+)
+
 __all__ = [
     "analyse",
     "analyse_state",
-    "analyse_full_engulfment",
     "ellipse_fit",
     "wall_thickness",
     "contact_profile",
@@ -251,11 +260,6 @@ def analyse(model: EngulfmentModel, solved) -> tuple[dict[str, float], dict[str,
     return analyse_state(model, solved.x, solved.multipliers_nN[HOLD])
 
 
-def analyse_full_engulfment(model: EngulfmentModel, x: np.ndarray, holding_force_nN: float) -> dict[str, float]:
-    """The reported quantities of a converged state (see the module docstring)."""
-    return analyse_state(model, x, holding_force_nN)[0]
-
-
 def analyse_state(
     model: EngulfmentModel, x: np.ndarray, holding_force_nN: float
 ) -> tuple[dict[str, float], dict[str, np.ndarray]]:
@@ -271,17 +275,7 @@ def analyse_state(
     z_contact = profile["z_um"][in_contact]
     penalty_energy = sum(c.energy(*asm.term_states(c, x)) for c in model.contacts)
     quantities = {
-        **{
-            k: shape[k]
-            for k in (
-                "equatorial_semiaxis_um",
-                "polar_semiaxis_um",
-                "aspect_ratio",
-                "equatorial_semiaxis_fit_um",
-                "polar_semiaxis_fit_um",
-                "aspect_ratio_fit",
-            )
-        },
+        **{k: shape[k] for k in SHAPE_QUANTITIES},
         "actin_thickness_at_contact_nm": wall["actin_thickness_at_contact_nm"],
         "actin_thickness_at_base_nm": wall["actin_thickness_at_base_nm"],
         "energy_nucleus_fJ": float(energy_nucleus),

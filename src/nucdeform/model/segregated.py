@@ -91,7 +91,7 @@ from ..mechanics.geometry import shell_mesh, tube_mesh
 from ..mechanics.materials import NeoHookean
 from ..mechanics.problem import Assembly, LinearConstraint, Problem
 from ..mechanics.solver import solve
-from .analysis import indirect_force_nN, shell_shape, tube_wall, wall_thickness
+from .analysis import SHAPE_QUANTITIES, indirect_force_nN, shell_shape, tube_wall, wall_thickness
 from .engulfment import volume_mean_axial_displacement
 from .parameters import Parameters
 
@@ -585,17 +585,7 @@ def segregated_quantities(model, equilibrium) -> dict[str, float]:
     scale = equilibrium.youngs_modulus_kPa / model.reference_modulus_kPa
     pressure_n = scale * model.nucleus.contact.pressure_kPa(n.x)
     return {
-        **{
-            k: shape[k]
-            for k in (
-                "equatorial_semiaxis_um",
-                "polar_semiaxis_um",
-                "aspect_ratio",
-                "equatorial_semiaxis_fit_um",
-                "polar_semiaxis_fit_um",
-                "aspect_ratio_fit",
-            )
-        },
+        **{k: shape[k] for k in SHAPE_QUANTITIES},
         "contact_ellipsoid_equatorial_semiaxis_um": point.equatorial_semiaxis_um,
         "contact_ellipsoid_polar_semiaxis_um": point.polar_semiaxis_um,
         "contact_ellipsoid_aspect_ratio": point.polar_semiaxis_um / point.equatorial_semiaxis_um,
