@@ -65,3 +65,42 @@ def test_the_saddle_matrix_is_scipy_s_block_matrix(n, m):
     built = _saddle_matrix(K, C)
     assert built.format == "csc"
     assert np.array_equal(built.toarray(), sp.bmat([[K, C.T], [C, None]]).toarray())
+
+
+@pytest.mark.parametrize("n, m", [(50, 0), (50, 1), (200, 3)])
+def test_the_ldl_input_is_the_saddle_s_upper_triangle_with_its_diagonal(n, m):
+    from nucdeform.mechanics.solver import _saddle_upper_triangle
+
+    A = sp.random(n, n, density=0.1, random_state=1)
+    K = (A + A.T).tocsr()
+    K.setdiag(np.r_[np.zeros(5), np.ones(n - 5)])  # some diagonal entries stored as zeros
+    K.sort_indices()
+    C = sp.random(m, n, density=0.3, random_state=2, format="csr") if m else None
+    upper = _saddle_upper_triangle(K, C)
+    full = K if C is None else sp.bmat([[K, C.T], [C, None]])
+    assert np.array_equal(upper.toarray(), np.triu(full.toarray()))
+    # every column stores its diagonal, as its last entry (QDLDL needs it)
+    assert np.array_equal(upper.indices[upper.indptr[1:] - 1], np.arange(n + m))
+
+
+def test_ldl_solves_the_saddle_system_and_superlu_takes_over_where_it_cannot_pivot(monkeypatch):
+    from nucdeform.mechanics import solver
+
+    rng = np.random.default_rng(4)
+    n, m = 120, 2
+    A = sp.random(n, n, density=0.05, random_state=5)
+    K = (A @ A.T + sp.eye(n)).tocsr()  # positive definite: LDL^T without pivoting is exact
+    C = sp.random(m, n, density=0.5, random_state=6, format="csr")
+    rhs, c_rhs = rng.normal(size=n), rng.normal(size=m)
+    dense = sp.bmat([[K, C.T], [C, None]]).toarray()
+    expected = np.linalg.solve(dense, np.r_[rhs, c_rhs])
+    calls, splu = [], solver.spla.splu
+    monkeypatch.setattr(solver.spla, "splu", lambda *a, **k: calls.append(1) or splu(*a, **k))
+    dx, lam = solver._solve_saddle(K, rhs, C, c_rhs)
+    assert np.allclose(np.r_[dx, lam], expected, rtol=1e-10, atol=1e-12) and not calls
+    # an indefinite K whose leading pivot is zero needs pivoting: LDL^T meets a zero
+    # pivot, and SuperLU solves instead (the answer is the same)
+    K = sp.csr_matrix(np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 2.0], [0.0, 2.0, 3.0]]))
+    b = np.array([1.0, 2.0, 3.0])
+    x, _ = solver._solve_saddle(K, b, None, None)
+    assert np.allclose(K @ x, b, rtol=1e-12) and calls == [1]

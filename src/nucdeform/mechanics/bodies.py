@@ -72,12 +72,10 @@ class ElasticBody:
         pattern = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(self.ndof, self.ndof))
         pattern.sort_indices()
         self._tangent_indptr, self._tangent_indices = pattern.indptr, pattern.indices
-        # CSR position of (row, col): indptr[row] + the rank of col within the row
-        starts = pattern.indptr[rows]
-        ends = pattern.indptr[rows + 1]
-        self._tangent_slots = np.array(
-            [start + np.searchsorted(pattern.indices[start:end], col) for start, end, col in zip(starts, ends, cols)]
-        )
+        # CSR position of (row, col): the rank of its key row * ndof + col among the
+        # pattern's keys, which ascend in CSR order (rows, then sorted columns)
+        keys = np.repeat(np.arange(self.ndof), np.diff(pattern.indptr)) * self.ndof + pattern.indices
+        self._tangent_slots = np.searchsorted(keys, rows * self.ndof + cols)
 
     # the components of F that an axisymmetric displacement changes, (row, column) in (z, r, theta)
     _ACTIVE = ((0, 0), (0, 1), (1, 0), (1, 1), (2, 2))

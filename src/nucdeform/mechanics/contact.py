@@ -170,9 +170,9 @@ PROJECTIONS_KEPT = 4
 # the Catmull-Rom basis as polynomials: b_q(t) = sum_k CATMULL_ROM_POWERS[k, q] t^k
 CATMULL_ROM_POWERS = 0.5 * np.array([[0.0, 2.0, 0.0, 0.0], [-1.0, 0.0, 1.0, 0.0], [2.0, -5.0, 4.0, -1.0],
                                      [-1.0, 3.0, -3.0, 1.0]])  # fmt: skip
-# a Newton step on the span parameter below this moves the closest point by < 1e-13 of a
-# span: the iteration has converged to round-off (it converges quadratically)
-PROJECTION_STEP_TOLERANCE = 1e-13
+# a Newton step on the curve parameter below this has converged: the iteration converges
+# quadratically, so the error left after the step is about its square, 1e-14, round-off
+PROJECTION_STEP_TOLERANCE = 1e-7
 
 
 def _closest_on_curve(p, evaluate, t0, lower, upper, iterations=12):
@@ -256,7 +256,11 @@ class SplineSurface:
             t = t[..., None]
             return D0 + t * (D1 + t * (D2 + t * D3)), D1 + t * (2 * D2 + 3 * t * D3), 2 * D2 + 6 * t * D3
 
-        t = _closest_on_curve(p[:, None], evaluate, np.full(cand.shape, 0.5), 0.0, 1.0)
+        # Newton starts from the projection on the span's chord x(0) -> x(1): within
+        # O(h^2 kappa) of the closest point, so fewer iterations than from mid-span
+        chord = D1 + D2 + D3
+        start = np.sum((p[:, None] - D0) * chord, axis=-1) / np.sum(chord * chord, axis=-1)
+        t = _closest_on_curve(p[:, None], evaluate, start, 0.0, 1.0)
         x, _, _ = evaluate(t)
         best = np.argmin(np.linalg.norm(p[:, None] - x, axis=-1), axis=1)
         rows = np.arange(len(p))

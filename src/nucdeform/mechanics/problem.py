@@ -33,6 +33,11 @@ class Term(Protocol):
     def hessian(self, *u: np.ndarray) -> list[list[sp.spmatrix]]: ...
 
 
+# choices of dofs whose restricted tangent pattern is kept (all dofs, the free ones, and
+# room for a sub-problem's)
+PATTERNS_KEPT = 3
+
+
 class Assembly:
     """Bodies stacked into one state vector, plus energy terms coupling them."""
 
@@ -42,8 +47,9 @@ class Assembly:
         sizes = [b.ndof for b in self.bodies]
         self.offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
         self.ndof = int(self.offsets[-1])
-        # the bodies' tangent pattern restricted to the last choice of dofs (_bodies_pattern)
-        self._pattern_cache: tuple[bytes, tuple] | None = None
+        # the bodies' tangent pattern restricted to the last choices of dofs (_bodies_pattern):
+        # a load step asks for all dofs (the predictor) and then for the free ones (Newton)
+        self._pattern_cache: dict[bytes, tuple] = {}
 
     def index(self, body: ElasticBody) -> int:
         for i, b in enumerate(self.bodies):
@@ -133,8 +139,8 @@ class Assembly:
         stacked data (-1: dropped), and the pattern's indices and indptr. Computed once per
         choice of dofs (the bodies' patterns are fixed)."""
         key = dofs.tobytes()
-        if self._pattern_cache is not None and self._pattern_cache[0] == key:
-            return self._pattern_cache[1]
+        if key in self._pattern_cache:
+            return self._pattern_cache[key]
         position = self._positions(dofs)
         rows, cols = [], []
         for b, offset in zip(self.bodies, self.offsets):
@@ -154,7 +160,9 @@ class Assembly:
         slots_kept[ordered] = np.arange(kept.sum())  # one entry per (row, col): the bodies do not overlap
         slots[kept] = slots_kept
         value = (slots, pattern.indices, pattern.indptr)
-        self._pattern_cache = (key, value)
+        if len(self._pattern_cache) >= PATTERNS_KEPT:
+            self._pattern_cache.pop(next(iter(self._pattern_cache)))  # the oldest
+        self._pattern_cache[key] = value
         return value
 
     def admissible(self, x: np.ndarray) -> bool:

@@ -47,11 +47,13 @@ re-solves are recorded as further entries (t = 1) in ``load_factors`` and
 from __future__ import annotations
 
 import logging
+import threading
 import time
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
+import qdldl
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -164,13 +166,80 @@ class _Newton:
 
 def _solve_saddle(K_ff: sp.spmatrix, rhs: np.ndarray, C: sp.spmatrix | None, c_rhs: np.ndarray | None):
     """Solve [K C^T; C 0] [dx; lam] = [rhs; c_rhs] (plain K dx = rhs without constraints)."""
-    if C is None or C.shape[0] == 0:
-        lu = spla.splu(K_ff.tocsc(), permc_spec=ORDERING)
-        return lu.solve(rhs), np.zeros(0)
-    m = C.shape[0]
-    A = _saddle_matrix(K_ff, C) if SADDLE == "direct" else sp.bmat([[K_ff, C.T], [C, None]], format="csc")
-    sol = spla.splu(A, permc_spec=ORDERING).solve(np.concatenate([rhs, c_rhs]))
-    return sol[:-m], sol[-m:]
+    K = sp.csr_matrix(K_ff)
+    K.sort_indices()
+    C = None if C is None or C.shape[0] == 0 else sp.csr_matrix(C)
+    b = rhs if C is None else np.concatenate([rhs, c_rhs])
+    sol = _ldl_solve(K, C, b) if FACTORISATION == "ldl" else None
+    if sol is None:
+        A = K.tocsc() if C is None else _saddle_matrix(K, C) if SADDLE == "direct" else sp.bmat([[K, C.T], [C, None]])
+        sol = spla.splu(sp.csc_matrix(A), permc_spec=ORDERING).solve(b)
+    n = K.shape[0]
+    return sol[:n], sol[n:]
+
+
+# the sparse direct factorisation of the (symmetric) Newton systems: "ldl", LDL^T by QDLDL
+# (AMD-ordered, its symbolic analysis reused while the pattern is unchanged), or "superlu",
+# SuperLU's LU with partial pivoting. Measured on the paper's saddle system
+# (benchmarks/linear_solvers.py): LDL^T 1.3 ms refactorised, 2.9 ms from scratch, SuperLU 3.9 ms.
+FACTORISATION = "ldl"
+# LDL^T does not pivot: where it meets a zero pivot, or its solve's residual is above this
+# share of the right-hand side's (a tiny pivot of an indefinite matrix), SuperLU solves instead
+LDL_RESIDUAL = 1e-10
+# the last LDL^T factorisation, per thread (a Dask worker may run solves in threads)
+_ldl = threading.local()
+
+
+def _ldl_solve(K: sp.csr_matrix, C: sp.csr_matrix | None, b: np.ndarray) -> np.ndarray | None:
+    """[K C^T; C 0] x = b (K x = b without C) by QDLDL's LDL^T, refactorising the last
+    factorisation when the pattern is the same; None where it meets a zero pivot or its
+    residual is not at round-off."""
+    upper = _saddle_upper_triangle(K, C)
+    last = getattr(_ldl, "last", None)
+    try:
+        if last is not None and np.array_equal(last[0], upper.indptr) and np.array_equal(last[1], upper.indices):
+            solver = last[2]
+            solver.update(upper, upper=True)
+        else:
+            _ldl.last = None
+            solver = qdldl.Solver(upper, upper=True)
+            _ldl.last = (upper.indptr, upper.indices, solver)
+        x = solver.solve(b)
+    except RuntimeError:  # a zero pivot: the factorisation is not kept
+        _ldl.last = None
+        return None
+    n = K.shape[0]
+    residual = K @ x[:n] - b[:n]
+    if C is not None:
+        residual = np.concatenate([residual + C.T @ x[n:], C @ x[:n] - b[n:]])
+    if not np.all(np.isfinite(x)) or np.linalg.norm(residual) > LDL_RESIDUAL * np.linalg.norm(b):
+        return None
+    return x
+
+
+def _saddle_upper_triangle(K: sp.csr_matrix, C: sp.csr_matrix | None) -> sp.csc_matrix:
+    """The upper triangle of [K C^T; C 0] in CSC with every diagonal entry stored (zero in
+    the constraints' block): QDLDL's input. K's CSR arrays (sorted) are those of K^T = K in
+    CSC; each column's diagonal is its last entry, and C's row i is column n + i above it."""
+    n = K.shape[0]
+    column = np.repeat(np.arange(n), np.diff(K.indptr))
+    strict = K.indices < column
+    counts = np.bincount(column[strict], minlength=n) + 1
+    m, c_counts = (0, np.zeros(0, dtype=int)) if C is None else (C.shape[0], np.diff(C.indptr) + 1)
+    indptr = np.concatenate([[0], np.cumsum(np.concatenate([counts, c_counts]))])
+    strict_start = np.concatenate([[0], np.cumsum(counts - 1)])
+    at = np.arange(strict.sum()) - strict_start[column[strict]] + indptr[column[strict]]
+    indices = np.empty(indptr[-1], dtype=np.int32)
+    data = np.empty(indptr[-1])
+    indices[at], data[at] = K.indices[strict], K.data[strict]
+    diagonal = indptr[1 : n + 1] - 1
+    indices[diagonal], data[diagonal] = np.arange(n), K.diagonal()
+    if C is not None:
+        c_column = np.repeat(np.arange(m), np.diff(C.indptr))
+        c_at = indptr[n + c_column] + np.arange(C.nnz) - C.indptr[c_column]
+        indices[c_at], data[c_at] = C.indices, C.data
+        indices[indptr[n + 1 :] - 1], data[indptr[n + 1 :] - 1] = n + np.arange(m), 0.0
+    return sp.csc_matrix((data, indices, indptr), shape=(n + m, n + m))
 
 
 # the saddle matrix built from the tangent's arrays ("direct") or by scipy's bmat ("bmat":
