@@ -6,7 +6,11 @@ saddle system the solver factorises). Prints JSON lines: factorisation time (med
     python benchmarks/linear_solvers.py [--set name=value ...] [--repeat 20]
 
 Candidates installable with pip on this machine: SuperLU (scipy) with each of its column
-orderings, and scipy's spsolve (UMFPACK when scikit-umfpack is installed, else SuperLU).
+orderings; scipy's spsolve (UMFPACK when scikit-umfpack is installed, else SuperLU); QDLDL's
+LDL^T (``qdldl``, the solver's default: from scratch, and refactorised with its symbolic
+analysis kept, as Newton's method does while the pattern holds); and, when installed,
+MKL PARDISO (``pypardiso``, a 230 MB MKL wheel). scikit-sparse (CHOLMOD) and scikit-umfpack
+have no wheel on this machine's index.
 """
 
 import argparse
@@ -15,9 +19,11 @@ import statistics
 import time
 
 import numpy as np
+import qdldl
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from nucdeform.mechanics.solver import _saddle_upper_triangle
 from nucdeform.model.engulfment import solve_full_engulfment
 from nucdeform.model.parameters import Parameters
 
@@ -52,6 +58,23 @@ def main():
     x, seconds = timed(lambda: spla.spsolve(A, b), max(3, args.repeat // 4))
     residual = np.linalg.norm(A @ x - b) / np.linalg.norm(b)
     print(json.dumps({**base, "solver": "spsolve (factorise and solve)", "factorisation_ms": round(1e3 * seconds, 3),
+                      "relative_residual": float(residual)}))  # fmt: skip
+    upper = _saddle_upper_triangle(sp.csr_matrix(K), sp.csr_matrix(C))
+    ldl, seconds = timed(lambda: qdldl.Solver(upper, upper=True), args.repeat)
+    _, refactorised = timed(lambda: ldl.update(upper, upper=True), args.repeat)
+    residual = np.linalg.norm(A @ ldl.solve(b) - b) / np.linalg.norm(b)
+    print(json.dumps({**base, "solver": "qdldl LDL^T (AMD)", "factorisation_ms": round(1e3 * seconds, 3),
+                      "refactorisation_ms": round(1e3 * refactorised, 3),
+                      "fill_nnz": int(ldl.factors()[0].nnz), "relative_residual": float(residual)}))  # fmt: skip
+    try:
+        import pypardiso
+    except ImportError:
+        return
+    pardiso = pypardiso.PyPardisoSolver(mtype=11)  # real nonsymmetric: the saddle's zero block needs pivoting
+    csr = A.tocsr()
+    _, seconds = timed(lambda: pardiso.factorize(csr), args.repeat)
+    residual = np.linalg.norm(A @ pardiso.solve(csr, b) - b) / np.linalg.norm(b)
+    print(json.dumps({**base, "solver": "pypardiso (MKL PARDISO)", "factorisation_ms": round(1e3 * seconds, 3),
                       "relative_residual": float(residual)}))  # fmt: skip
 
 

@@ -12,8 +12,11 @@ scipy's default, or minimum degree on A^T + A), the contact's projections kept p
 energy, the gradient and the tangent of one state), the deformation gradient computed from
 the shape functions and kept per state (``nucdeform.mechanics.bodies.KEEP_DEFORMATION_GRADIENT``;
 False: FElupe's field extraction at every call) and the saddle matrix built from the
-tangent's arrays (``nucdeform.mechanics.solver.SADDLE``: "direct", or scipy's "bmat").
-The bodies' tangents scattered into their fixed pattern are in every row.
+tangent's arrays (``nucdeform.mechanics.solver.SADDLE``: "direct", or scipy's "bmat"),
+and the factorisation (``nucdeform.mechanics.solver.FACTORISATION``: SuperLU's LU, or
+QDLDL's LDL^T with its symbolic analysis reused). In every row: the bodies' tangents
+scattered into their fixed pattern, their tangent slots found at once, and the
+closest-point Newton started from the chord's projection.
 """
 
 import argparse
@@ -25,18 +28,21 @@ import scipy.sparse.linalg as spla
 
 from nucdeform.io.results import run_full_engulfment
 from nucdeform.mechanics import bodies, contact, solver
+from nucdeform.mechanics.problem import Assembly
 from nucdeform.model.parameters import Parameters
 
 VARIANTS = {
-    "before (COLAMD, no projection kept, FElupe's assembly and F, bmat)": ("COLAMD", 0, "felupe", False, "bmat"),
-    "ordering MMD_AT_PLUS_A only": ("MMD_AT_PLUS_A", 0, "felupe", False, "bmat"),
-    "projections kept only": ("COLAMD", 4, "felupe", False, "bmat"),
-    "vectorised assembly only": ("COLAMD", 0, "vectorised", False, "bmat"),
-    "session 5 (those three)": ("MMD_AT_PLUS_A", 4, "vectorised", False, "bmat"),
-    "session 5 + F kept": ("MMD_AT_PLUS_A", 4, "vectorised", True, "bmat"),
-    "session 5 + direct saddle": ("MMD_AT_PLUS_A", 4, "vectorised", False, "direct"),
-    "now (all five)": ("MMD_AT_PLUS_A", 4, "vectorised", True, "direct"),
-}
+    "before (COLAMD, no projection kept, FElupe's F and assembly, bmat)":
+        ("COLAMD", 0, "felupe", False, "bmat", "superlu"),
+    "ordering MMD_AT_PLUS_A only": ("MMD_AT_PLUS_A", 0, "felupe", False, "bmat", "superlu"),
+    "projections kept only": ("COLAMD", 4, "felupe", False, "bmat", "superlu"),
+    "vectorised assembly only": ("COLAMD", 0, "vectorised", False, "bmat", "superlu"),
+    "session 5 (those three)": ("MMD_AT_PLUS_A", 4, "vectorised", False, "bmat", "superlu"),
+    "session 5 + F kept": ("MMD_AT_PLUS_A", 4, "vectorised", True, "bmat", "superlu"),
+    "session 5 + direct saddle": ("MMD_AT_PLUS_A", 4, "vectorised", False, "direct", "superlu"),
+    "session 7 (those five, SuperLU)": ("MMD_AT_PLUS_A", 4, "vectorised", True, "direct", "superlu"),
+    "now (and QDLDL's LDL^T)": ("MMD_AT_PLUS_A", 4, "vectorised", True, "direct", "ldl"),
+}  # fmt: skip
 
 
 def counted(module, name):
@@ -51,6 +57,44 @@ def counted(module, name):
     return calls, original
 
 
+def timed(owner, name, seconds):
+    """Wrap owner.name to add its wall time to seconds[name] (outermost calls only)."""
+    original, depth = getattr(owner, name), [0]
+
+    def wrapper(*args, **kwargs):
+        depth[0] += 1
+        start = time.perf_counter()
+        try:
+            return original(*args, **kwargs)
+        finally:
+            depth[0] -= 1
+            if depth[0] == 0:
+                seconds[name] = seconds.get(name, 0.0) + time.perf_counter() - start
+
+    setattr(owner, name, wrapper)
+    return original
+
+
+def time_split(params):
+    """One solve of the default variant with its parts timed: the tangent's assembly, the
+    factorisations (with their solves), the energies (the line search's), the residuals,
+    and the closest-point projections inside them; ms per Newton iteration."""
+    seconds = {}
+    parts = [(Assembly, "hessian"), (solver, "_solve_saddle"), (Assembly, "energy"),
+             (Assembly, "gradient_and_internal_force"), (contact.SplineSurface, "project")]  # fmt: skip
+    originals = [(owner, name, timed(owner, name, seconds)) for owner, name in parts]
+    start = time.perf_counter()
+    result = run_full_engulfment(params)
+    wall = time.perf_counter() - start
+    for owner, name, original in originals:
+        setattr(owner, name, original)
+    iterations = result.solve.total_newton_iterations
+    per_iteration = {f"{name}_ms": round(1e3 * t / iterations, 2) for name, t in seconds.items()}
+    return {"benchmark": "solver_time_split", "solve_s": round(wall, 3), "newton_iterations": iterations,
+            "ms_per_iteration": round(1e3 * wall / iterations, 2), **per_iteration,
+            "note": "project_ms is inside energy_ms, hessian_ms and the residual's"}  # fmt: skip
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--set", action="append", default=[])
@@ -58,14 +102,15 @@ def main():
     args = parser.parse_args()
     params = Parameters().with_values(dict(item.split("=", 1) for item in args.set))
     run_full_engulfment(params.with_values({"mesh.size_um": 0.6}))  # imports and caches warm
-    factorisations, _ = counted(spla, "splu")
+    factorisations, _ = counted(solver, "_solve_saddle")  # one factorisation each, LU or LDL^T
+    lu_factorisations, _ = counted(spla, "splu")  # with LDL^T: where it fell back to SuperLU
     projections, _ = counted(contact.SplineSurface, "project")
-    for label, (ordering, kept, assembly, keep_f, saddle) in VARIANTS.items():
+    for label, (ordering, kept, assembly, keep_f, saddle, factorisation) in VARIANTS.items():
         solver.ORDERING, contact.PROJECTIONS_KEPT, bodies.ASSEMBLY = ordering, kept, assembly
-        bodies.KEEP_DEFORMATION_GRADIENT, solver.SADDLE = keep_f, saddle
+        bodies.KEEP_DEFORMATION_GRADIENT, solver.SADDLE, solver.FACTORISATION = keep_f, saddle, factorisation
         times = []
         for _ in range(args.repeat):
-            factorisations[0] = projections[0] = 0
+            factorisations[0] = lu_factorisations[0] = projections[0] = 0
             start = time.perf_counter()
             result = run_full_engulfment(params)
             times.append(time.perf_counter() - start)
@@ -73,10 +118,12 @@ def main():
         print(json.dumps({"benchmark": "solver_speed", "variant": label, "converged": result.converged,
                           "solve_s": round(statistics.median(times), 3), "repeat": args.repeat,
                           "newton_iterations": result.solve.total_newton_iterations,
-                          "factorisations": factorisations[0], "projections": projections[0],
+                          "factorisations": factorisations[0], "superlu_factorisations": lu_factorisations[0],
+                          "projections": projections[0],
                           "dofs": result.solve.dofs, "aspect_ratio": q.get("aspect_ratio"),
                           "actin_thickness_at_contact_nm": q.get("actin_thickness_at_contact_nm"),
                           "indirect_force_nN": q.get("indirect_force_nN")}))  # fmt: skip
+    print(json.dumps(time_split(params)))
 
 
 if __name__ == "__main__":
