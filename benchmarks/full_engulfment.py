@@ -10,9 +10,11 @@ import argparse
 import json
 import time
 
-import scipy.sparse.linalg as spla
+import qdldl
+import scipy.sparse as sp
 
 from nucdeform.io.results import run_full_engulfment
+from nucdeform.mechanics.solver import _saddle_upper_triangle
 from nucdeform.model.parameters import Parameters
 
 STIFF_PLAIN_PENALTY = {
@@ -58,24 +60,30 @@ def main():
     params = Parameters().with_values(overrides)
     result, wall = run("augmented_lagrangian", params)
     run("plain_penalty_1e4", Parameters().with_values({**overrides, **STIFF_PLAIN_PENALTY}))
-    # one factorisation and one assembly of the converged system, the same matrix Newton solves
+    # one assembly and one factorisation of the converged system, the saddle system Newton
+    # solves: the factorisation from scratch, and refactorised (as while the pattern holds)
     problem, x = result.model.problem, result.solve.x
     t0 = time.perf_counter()
-    K = problem.assembly.hessian(x)
+    K = problem.assembly.hessian(x, problem.free_dofs)
     t_assembly = time.perf_counter() - t0
-    K_ff = K[problem.free_dofs][:, problem.free_dofs].tocsc()
+    upper = _saddle_upper_triangle(sp.csr_matrix(K), sp.csr_matrix(problem.constraint_matrix()))
     repeats = 5
     t0 = time.perf_counter()
     for _ in range(repeats):
-        spla.splu(K_ff)
+        ldl = qdldl.Solver(upper, upper=True)
     t_factor = (time.perf_counter() - t0) / repeats
+    t0 = time.perf_counter()
+    for _ in range(repeats):
+        ldl.update(upper, upper=True)
+    t_refactor = (time.perf_counter() - t0) / repeats
     print(
         json.dumps(
             {
                 "benchmark": "one_iteration_parts",
-                "dofs_free": int(K_ff.shape[0]),
+                "dofs_free": int(K.shape[0]),
                 "tangent_assembly_s": round(t_assembly, 4),
-                "splu_factorisation_s": round(t_factor, 4),
+                "ldl_factorisation_s": round(t_factor, 4),
+                "ldl_refactorisation_s": round(t_refactor, 4),
                 "wall_time_over_factorisation": round(wall / t_factor, 1),
                 "newton_iterations": result.solve.total_newton_iterations,
             }

@@ -68,7 +68,7 @@ def test_the_saddle_matrix_is_scipy_s_block_matrix(n, m):
 
 
 @pytest.mark.parametrize("n, m", [(50, 0), (50, 1), (200, 3)])
-def test_the_ldl_input_is_the_saddle_s_upper_triangle_with_its_diagonal(n, m):
+def test_the_ldl_input_is_the_regularised_saddle_s_upper_triangle_with_its_diagonal(n, m):
     from nucdeform.mechanics.solver import _saddle_upper_triangle
 
     A = sp.random(n, n, density=0.1, random_state=1)
@@ -77,7 +77,12 @@ def test_the_ldl_input_is_the_saddle_s_upper_triangle_with_its_diagonal(n, m):
     K.sort_indices()
     C = sp.random(m, n, density=0.3, random_state=2, format="csr") if m else None
     upper = _saddle_upper_triangle(K, C)
-    full = K if C is None else sp.bmat([[K, C.T], [C, None]])
+    # the constraints' zero block regularised by -1e-8 of each constraint's Jacobi estimate
+    # of its Schur complement, sum_j C_ij^2 / |K_jj| (a zero K_jj counts as 1)
+    scale = np.abs(K.diagonal())
+    scale[scale == 0] = 1.0
+    delta = [] if C is None else 1e-8 * (C.toarray() ** 2 / scale).sum(axis=1)
+    full = K if C is None else sp.bmat([[K, C.T], [C, -sp.diags(delta)]])
     assert np.array_equal(upper.toarray(), np.triu(full.toarray()))
     # every column stores its diagonal, as its last entry (QDLDL needs it)
     assert np.array_equal(upper.indices[upper.indptr[1:] - 1], np.arange(n + m))
@@ -98,6 +103,13 @@ def test_ldl_solves_the_saddle_system_and_superlu_takes_over_where_it_cannot_piv
     monkeypatch.setattr(solver.spla, "splu", lambda *a, **k: calls.append(1) or splu(*a, **k))
     dx, lam = solver._solve_saddle(K, rhs, C, c_rhs)
     assert np.allclose(np.r_[dx, lam], expected, rtol=1e-10, atol=1e-12) and not calls
+    # a constraint on one dof, the kind that makes an unregularised zero pivot: still
+    # LDL^T, refined to the exact saddle solution
+    C1 = sp.csr_matrix(([1.0], ([0], [7])), shape=(1, n))
+    dense = sp.bmat([[K, C1.T], [C1, None]]).toarray()
+    dx, lam = solver._solve_saddle(K, rhs, C1, c_rhs[:1])
+    assert np.allclose(np.r_[dx, lam], np.linalg.solve(dense, np.r_[rhs, c_rhs[:1]]), rtol=1e-10, atol=1e-12)
+    assert not calls
     # an indefinite K whose leading pivot is zero needs pivoting: LDL^T meets a zero
     # pivot, and SuperLU solves instead (the answer is the same)
     K = sp.csr_matrix(np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 2.0], [0.0, 2.0, 3.0]]))

@@ -23,6 +23,13 @@ One load step (load factor t -> t + dt):
 3. *Convergence:* ||g_f|| <= rtol * ||f_int|| + atol, with f_int the
    bodies' internal forces (the force scale of the problem, nN).
 
+The linear systems (with constraints, the saddle system [K C^T; C 0]) are
+factorised by QDLDL's LDL^T, whose symbolic analysis is reused while the
+matrix's pattern holds. LDL^T does not pivot, so the zero block is
+regularised (-delta, a 1e-8 share of the constraint's scale) and the solve
+refined against the true matrix to round-off; where it meets a zero pivot or
+stays above round-off, SuperLU's LU with partial pivoting solves instead.
+
 A step whose predictor is inadmissible, whose line search fails or whose
 Newton iterations run out is cut in half and retried, down to
 ``min_step_fraction``; after a converged step the next step grows by 1.5
@@ -183,17 +190,25 @@ def _solve_saddle(K_ff: sp.spmatrix, rhs: np.ndarray, C: sp.spmatrix | None, c_r
 # SuperLU's LU with partial pivoting. Measured on the paper's saddle system
 # (benchmarks/linear_solvers.py): LDL^T 1.3 ms refactorised, 2.9 ms from scratch, SuperLU 3.9 ms.
 FACTORISATION = "ldl"
-# LDL^T does not pivot: where it meets a zero pivot, or its solve's residual is above this
-# share of the right-hand side's (a tiny pivot of an indefinite matrix), SuperLU solves instead
+# LDL^T does not pivot, and the saddle's constraint block is zero: a constraint on a few
+# dofs, ordered before them, is a zero pivot. So the factorised matrix has -delta_i on that
+# block, delta_i = this share of the constraint's Jacobi estimate of its Schur complement,
+# sum_j C_ij^2 / K_jj (quasi-definite: factorisable in any order where K is positive
+# definite); iterative refinement against the true matrix removes the regularisation's
+# O(delta) error, each step by about that share
+LDL_REGULARISATION = 1e-8
+LDL_REFINEMENTS = 3
+# a solve whose residual stays above this share of the right-hand side's after the
+# refinements (or a zero pivot) is done by SuperLU instead
 LDL_RESIDUAL = 1e-10
 # the last LDL^T factorisation, per thread (a Dask worker may run solves in threads)
 _ldl = threading.local()
 
 
 def _ldl_solve(K: sp.csr_matrix, C: sp.csr_matrix | None, b: np.ndarray) -> np.ndarray | None:
-    """[K C^T; C 0] x = b (K x = b without C) by QDLDL's LDL^T, refactorising the last
-    factorisation when the pattern is the same; None where it meets a zero pivot or its
-    residual is not at round-off."""
+    """[K C^T; C 0] x = b (K x = b without C) by QDLDL's LDL^T of the regularised matrix
+    and iterative refinement, refactorising the last factorisation when the pattern is the
+    same; None where it meets a zero pivot or its residual is not at round-off."""
     upper = _saddle_upper_triangle(K, C)
     last = getattr(_ldl, "last", None)
     try:
@@ -204,23 +219,35 @@ def _ldl_solve(K: sp.csr_matrix, C: sp.csr_matrix | None, b: np.ndarray) -> np.n
             _ldl.last = None
             solver = qdldl.Solver(upper, upper=True)
             _ldl.last = (upper.indptr, upper.indices, solver)
-        x = solver.solve(b)
     except RuntimeError:  # a zero pivot: the factorisation is not kept
         _ldl.last = None
         return None
+    target = LDL_RESIDUAL * np.linalg.norm(b)
+    x = np.zeros_like(b)
+    residual = b
+    for _ in range(1 + LDL_REFINEMENTS):
+        x = x + solver.solve(residual)
+        if not np.all(np.isfinite(x)):
+            return None
+        residual = b - _saddle_product(K, C, x)
+        if np.linalg.norm(residual) <= target:
+            return x
+    return None
+
+
+def _saddle_product(K: sp.csr_matrix, C: sp.csr_matrix | None, x: np.ndarray) -> np.ndarray:
+    """[K C^T; C 0] x."""
+    if C is None:
+        return K @ x
     n = K.shape[0]
-    residual = K @ x[:n] - b[:n]
-    if C is not None:
-        residual = np.concatenate([residual + C.T @ x[n:], C @ x[:n] - b[n:]])
-    if not np.all(np.isfinite(x)) or np.linalg.norm(residual) > LDL_RESIDUAL * np.linalg.norm(b):
-        return None
-    return x
+    return np.concatenate([K @ x[:n] + C.T @ x[n:], C @ x[:n]])
 
 
 def _saddle_upper_triangle(K: sp.csr_matrix, C: sp.csr_matrix | None) -> sp.csc_matrix:
-    """The upper triangle of [K C^T; C 0] in CSC with every diagonal entry stored (zero in
-    the constraints' block): QDLDL's input. K's CSR arrays (sorted) are those of K^T = K in
-    CSC; each column's diagonal is its last entry, and C's row i is column n + i above it."""
+    """The upper triangle of [K C^T; C -diag(delta)] in CSC with every diagonal entry
+    stored: QDLDL's input (delta: LDL_REGULARISATION). K's CSR arrays (sorted) are those of
+    K^T = K in CSC; each column's diagonal is its last entry, and C's row i is column n + i
+    above its diagonal -delta_i."""
     n = K.shape[0]
     column = np.repeat(np.arange(n), np.diff(K.indptr))
     strict = K.indices < column
@@ -233,12 +260,15 @@ def _saddle_upper_triangle(K: sp.csr_matrix, C: sp.csr_matrix | None) -> sp.csc_
     data = np.empty(indptr[-1])
     indices[at], data[at] = K.indices[strict], K.data[strict]
     diagonal = indptr[1 : n + 1] - 1
-    indices[diagonal], data[diagonal] = np.arange(n), K.diagonal()
+    k_diagonal = K.diagonal()
+    indices[diagonal], data[diagonal] = np.arange(n), k_diagonal
     if C is not None:
         c_column = np.repeat(np.arange(m), np.diff(C.indptr))
         c_at = indptr[n + c_column] + np.arange(C.nnz) - C.indptr[c_column]
         indices[c_at], data[c_at] = C.indices, C.data
-        indices[indptr[n + 1 :] - 1], data[indptr[n + 1 :] - 1] = n + np.arange(m), 0.0
+        stiffness = np.abs(k_diagonal[C.indices])
+        schur = np.bincount(c_column, weights=C.data**2 / np.where(stiffness > 0, stiffness, 1.0), minlength=m)
+        indices[indptr[n + 1 :] - 1], data[indptr[n + 1 :] - 1] = n + np.arange(m), -LDL_REGULARISATION * schur
     return sp.csc_matrix((data, indices, indptr), shape=(n + m, n + m))
 
 
