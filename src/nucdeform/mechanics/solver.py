@@ -179,8 +179,13 @@ def _solve_saddle(K_ff: sp.spmatrix, rhs: np.ndarray, C: sp.spmatrix | None, c_r
     b = rhs if C is None else np.concatenate([rhs, c_rhs])
     sol = _ldl_solve(K, C, b) if FACTORISATION == "ldl" else None
     if sol is None:
-        A = K.tocsc() if C is None else _saddle_matrix(K, C) if SADDLE == "direct" else sp.bmat([[K, C.T], [C, None]])
-        sol = spla.splu(sp.csc_matrix(A), permc_spec=ORDERING).solve(b)
+        if C is None:
+            A = K.tocsc()
+        elif SADDLE == "direct":
+            A = _saddle_matrix(K, C)
+        else:
+            A = sp.bmat([[K, C.T], [C, None]], format="csc")
+        sol = spla.splu(A, permc_spec=ORDERING).solve(b)
     n = K.shape[0]
     return sol[:n], sol[n:]
 
@@ -188,7 +193,8 @@ def _solve_saddle(K_ff: sp.spmatrix, rhs: np.ndarray, C: sp.spmatrix | None, c_r
 # the sparse direct factorisation of the (symmetric) Newton systems: "ldl", LDL^T by QDLDL
 # (AMD-ordered, its symbolic analysis reused while the pattern is unchanged), or "superlu",
 # SuperLU's LU with partial pivoting. Measured on the paper's saddle system
-# (benchmarks/linear_solvers.py): LDL^T 1.3 ms refactorised, 2.9 ms from scratch, SuperLU 3.9 ms.
+# (benchmarks/linear_solvers.py): LDL^T 0.87 ms refactorised, 2.5 ms from scratch (fill 51k),
+# SuperLU 4.0 ms (fill 114k); the paper's solve 1.52 -> 1.21 s (benchmarks/solver_speed.py)
 FACTORISATION = "ldl"
 # LDL^T does not pivot, and the saddle's constraint block is zero: a constraint on a few
 # dofs, ordered before them, is a zero pivot. So the factorised matrix has -delta_i on that
