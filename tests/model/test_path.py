@@ -168,6 +168,23 @@ def test_bad_path_settings_are_refused_before_any_meshing(capsys):
 
 
 @pytest.mark.slow
+def test_a_stiff_shell_s_path_passes_its_snap_at_the_mouth():
+    # E_s = 150 kPa: past the limit point at the mouth the tangent is indefinite and the
+    # shifted Newton steps are 0.3 nm long; taken as they are, the relaxation crawled for
+    # 1500 iterations without settling and the path stopped at z_nuc = 3.125 um
+    path = run_engulfment_path(Parameters().with_values({"nucleus.youngs_modulus_kPa": 150}))
+    assert path.completed, path.stop_reason
+    assert "left the tube" in path.stop_reason
+    snap = path.snaps[0]
+    assert snap["energy_released_fJ"] > 1.0 and snap["largest_jump_um"] > 0.1
+    # where the leading end reaches the free edge, as for the softer shells
+    assert snap["z_before_um"] == pytest.approx(path.points[0].quantities["polar_semiaxis_um"], abs=0.6)
+    # the force after the snap is the path's largest, above the indirect estimate
+    assert path.summary["f_max_nN"] > path.summary["indirect_force_nN"]
+    assert path.summary["z_at_f_max_um"] < snap["z_before_um"]
+
+
+@pytest.mark.slow
 def test_pushing_in_meets_the_pulled_out_branch_with_the_same_maximum_force(pulled):
     # the tube advancing over the nucleus (its biological direction): the partly engulfed
     # states are the same equilibria, so the force's maximum agrees; the snaps differ

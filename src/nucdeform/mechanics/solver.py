@@ -84,6 +84,9 @@ ARMIJO = 1e-4
 # and gives up below this step length
 BACKTRACK = 0.5
 MIN_LINE_STEP = 1e-8
+# in a relaxation, a step along a shifted tangent's direction taken whole is doubled while
+# the energy falls, up to this multiple
+MAX_EXTENSION = 1024.0
 # after a converged load step the next grows by this factor, after a failed one it is halved:
 # a cautious growth, since a step twice too long costs a failed Newton solve
 STEP_GROWTH = 1.5
@@ -339,10 +342,17 @@ def _descent_direction(K, g_free, C, t, iteration, last_shift=0.0):
 
 
 def newton(
-    problem: Problem, x: np.ndarray, settings: SolverSettings, t: float, max_iterations: int | None = None
+    problem: Problem,
+    x: np.ndarray,
+    settings: SolverSettings,
+    t: float,
+    max_iterations: int | None = None,
+    extend_shifted_steps: bool = False,
 ) -> _Newton:
     """Newton iterations with line search at fixed load factor; raises StepFailure
-    (carrying the last iterate). ``max_iterations``: default solver.max_newton_iterations."""
+    (carrying the last iterate). ``max_iterations``: default solver.max_newton_iterations.
+    ``extend_shifted_steps`` (a relaxation past a limit point): a step along a shifted
+    tangent's direction that is taken whole is doubled while the energy keeps falling."""
     asm, free = problem.assembly, problem.free_dofs
     C = problem.constraint_matrix() if problem.constraints else None
     residuals: list[float] = []
@@ -382,6 +392,19 @@ def newton(
                 accepted = True
                 break
             alpha *= BACKTRACK
+        if extend_shifted_steps and accepted and alpha == 1.0 and shift > 0:
+            # past a limit point the tangent is indefinite and the shift damps the step: taken
+            # whole, it crawls down the direction of negative curvature (a snap; 0.3 nm per
+            # iteration for 1500 iterations on the 150 kPa shell at the tube's mouth), so it
+            # is extended while the energy keeps falling as Armijo asks. Only there: in a
+            # load step, extending could carry the state to another branch
+            while alpha < MAX_EXTENSION:
+                longer = x + 2 * alpha * dx
+                e_longer = asm.energy(longer)
+                decrease = energy + ARMIJO * 2 * alpha * slope
+                if not (np.isfinite(e_longer) and e_longer < e_trial and e_longer <= decrease):
+                    break
+                trial, e_trial, alpha = longer, e_longer, 2 * alpha
         if not accepted:
             # energy differences at round-off: accept the full step if the residual drops
             trial = x + dx
@@ -478,7 +501,9 @@ def relax_past_limit(problem: Problem, x: np.ndarray, t: float, t_past: float, s
     problem.set_load(t_past)
     start = _zero_order_predictor(problem, x, t_past)
     try:
-        step = newton(problem, start, settings, t_past, max_iterations=settings.relaxation_iterations)
+        step = newton(
+            problem, start, settings, t_past, max_iterations=settings.relaxation_iterations, extend_shifted_steps=True
+        )
         after, indefinite, reason, iterations = step.x, step.indefinite_iterations, "", step.iterations
     except StepFailure as failure:
         step, indefinite, reason, iterations = None, failure.indefinite_iterations, str(failure), failure.iterations
@@ -540,11 +565,15 @@ def solve(
     settings: SolverSettings,
     x0: np.ndarray | None = None,
     on_step: Callable[[float, np.ndarray], str | None] | None = None,
+    relaxing: bool = False,
 ) -> SolveResult:
     """Follow the load factor t from 0 to 1 with adaptive steps.
 
     ``on_step(t, x)`` is called after each converged step; a returned message stops the
-    path there (``converged = False``, that message; ``x`` the step's state)."""
+    path there (``converged = False``, that message; ``x`` the step's state).
+    ``relaxing``: the solve relaxes a state past a limit point (a caller's own
+    relaxation, as the engulfment path's jump): Newton extends the shifted steps it
+    takes whole (:func:`newton`'s ``extend_shifted_steps``)."""
     start = time.perf_counter()
     asm = problem.assembly
     x = np.zeros(asm.ndof) if x0 is None else np.array(x0, dtype=float)
@@ -581,7 +610,7 @@ def solve(
                 trial = _zero_order_predictor(problem, x, t_new)
             if not asm.admissible(trial):
                 raise StepFailure(f"t = {t_new:.6g}: both predictors invert an element (det F <= 0)")
-            step = newton(problem, trial, settings, t_new)
+            step = newton(problem, trial, settings, t_new, extend_shifted_steps=relaxing)
         except (StepFailure, RuntimeError) as failure:
             result.step_cuts += 1
             result.failed_newton_iterations += getattr(failure, "iterations", 0)

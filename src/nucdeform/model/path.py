@@ -282,12 +282,19 @@ def _leading_pole_inverted(model: EngulfmentModel, x: np.ndarray, moving_up: boo
 
 
 def move_nucleus(
-    model: EngulfmentModel, holding: LinearConstraint, x: np.ndarray, d0: float, d1: float, settings
+    model: EngulfmentModel,
+    holding: LinearConstraint,
+    x: np.ndarray,
+    d0: float,
+    d1: float,
+    settings,
+    relaxing: bool = False,
 ) -> SolveResult:
     """From the equilibrium x with the hold at d0, the equilibrium with it at d1 (um):
-    one continuation, the tube fully grown, the contact augmented at the end."""
+    one continuation, the tube fully grown, the contact augmented at the end.
+    ``relaxing``: a jump past a limit point (see :func:`nucdeform.mechanics.solver.solve`)."""
     constraint = LinearConstraint(holding.name, holding.dofs, holding.weights, lambda t: d0 + t * (d1 - d0))
-    return solve(grown_problem(model, [constraint]), settings, x0=x)
+    return solve(grown_problem(model, [constraint]), settings, x0=x, relaxing=relaxing)
 
 
 def _path_settings(solver):
@@ -331,8 +338,8 @@ class _Continuation:
         self.moved_so_far = 0.0
         self.nucleus = self.model.assembly.slice(self.model.nucleus)
 
-    def _solve_move(self, x, d0: float, d1: float, settings) -> SolveResult:
-        moved = move_nucleus(self.model, self.holding, x, d0, d1, settings)
+    def _solve_move(self, x, d0: float, d1: float, settings, relaxing: bool = False) -> SolveResult:
+        moved = move_nucleus(self.model, self.holding, x, d0, d1, settings, relaxing)
         self.path.newton_iterations += moved.total_newton_iterations
         return moved
 
@@ -349,7 +356,7 @@ class _Continuation:
         reached = d0 + moved.load_factor * (d1 - d0)
         before = (moved.x, moved.multipliers_nN.get(HOLD, math.nan))
         d1 = reached + self.direction * self.settings.jump_step_um
-        relaxed = self._solve_move(moved.x, reached, d1, self.jump_settings)
+        relaxed = self._solve_move(moved.x, reached, d1, self.jump_settings, relaxing=True)
         if not relaxed.converged:
             return relaxed, d1, None, f"relaxing past it did not settle either: {relaxed.message}"
         snap = _snap(self.model, before, relaxed, "limit point", self.holding)
