@@ -36,7 +36,9 @@ Newton iterations run out is cut in half and retried, down to
 (at most ``max_step_fraction``). Where the cuts reach ``min_step_fraction``
 (no nearby equilibrium: a limit point), :func:`relax_past_limit` moves the
 load on by ``relaxation_step`` and lets Newton run for up to
-``relaxation_iterations``: a state that settles is a snap (recorded in
+``relaxation_iterations`` (there a shifted step taken whole is doubled while
+the energy keeps falling: past a limit point the shift makes the steps short
+along the direction the state snaps in): a state that settles is a snap (recorded in
 ``SolveResult.snaps``, the path goes on), one that lost stability (an
 indefinite tangent) and jumped without settling is an instability
 (``SolveResult.instability``, the message starts with "instability", the
