@@ -116,3 +116,25 @@ def test_ldl_solves_the_saddle_system_and_superlu_takes_over_where_it_cannot_piv
     b = np.array([1.0, 2.0, 3.0])
     x, _ = solver._solve_saddle(K, b, None, None)
     assert np.allclose(K @ x, b, rtol=1e-12) and calls == [1]
+
+
+def test_a_relaxation_s_whole_shifted_step_is_doubled_while_the_energy_falls():
+    from nucdeform.mechanics.solver import MAX_EXTENSION, _extended_step
+
+    x, dx = np.zeros(1), np.ones(1)
+
+    def bowl(y):  # from x = 0 the steps 1 and 2 lower it (9 -> 4 -> 1), 4 does not (1)
+        return float((y[0] - 3.0) ** 2)
+
+    trial, e_trial, alpha = _extended_step(bowl, x, dx, bowl(x), -6.0, bowl(x + dx))
+    assert alpha == 2.0 and trial[0] == 2.0 and e_trial == 1.0
+
+    def ridge(y):  # negative curvature: the energy keeps falling, up to the cap
+        return float(-(y[0] ** 2) - y[0])
+
+    assert _extended_step(ridge, x, dx, ridge(x), -1.0, ridge(x + dx))[2] == MAX_EXTENSION
+
+    def shallow(y):  # lower at 2 than at 1, but by far less than Armijo's 2e-4 asks
+        return float(-1e-9 * y[0] - (1e-9 if y[0] > 1.5 else 0.0))
+
+    assert _extended_step(shallow, x, dx, 0.0, -1.0, shallow(x + dx))[2] == 1.0

@@ -397,16 +397,9 @@ def newton(
         if extend_shifted_steps and accepted and alpha == 1.0 and shift > 0:
             # past a limit point the tangent is indefinite and the shift damps the step: taken
             # whole, it crawls down the direction of negative curvature (a snap; 0.3 nm per
-            # iteration for 1500 iterations on the 150 kPa shell at the tube's mouth), so it
-            # is extended while the energy keeps falling as Armijo asks. Only there: in a
-            # load step, extending could carry the state to another branch
-            while alpha < MAX_EXTENSION:
-                longer = x + 2 * alpha * dx
-                e_longer = asm.energy(longer)
-                decrease = energy + ARMIJO * 2 * alpha * slope
-                if not (np.isfinite(e_longer) and e_longer < e_trial and e_longer <= decrease):
-                    break
-                trial, e_trial, alpha = longer, e_longer, 2 * alpha
+            # iteration for 1500 iterations on the 150 kPa shell at the tube's mouth). Only
+            # there: in a load step, extending could carry the state to another branch
+            trial, e_trial, alpha = _extended_step(asm.energy, x, dx, energy, slope, e_trial)
         if not accepted:
             # energy differences at round-off: accept the full step if the residual drops
             trial = x + dx
@@ -432,6 +425,19 @@ def newton(
         indefinite,
         max_iterations,
     )
+
+
+def _extended_step(energy_of, x, dx, energy, slope, e_whole):
+    """The whole step x + dx (energy ``e_whole``) doubled while the energy keeps falling
+    and meets Armijo's decrease, up to MAX_EXTENSION times: (state, its energy, alpha)."""
+    trial, e_trial, alpha = x + dx, e_whole, 1.0
+    while alpha < MAX_EXTENSION:
+        longer = x + 2 * alpha * dx
+        e_longer = energy_of(longer)
+        if not (np.isfinite(e_longer) and e_longer < e_trial and e_longer <= energy + ARMIJO * 2 * alpha * slope):
+            break
+        trial, e_trial, alpha = longer, e_longer, 2 * alpha
+    return trial, e_trial, alpha
 
 
 def _predict(problem: Problem, x: np.ndarray, t_new: float) -> np.ndarray:
