@@ -12,6 +12,7 @@ import time
 
 import qdldl
 import scipy.sparse as sp
+from linear_solvers import timed  # benchmarks/ is on the path when run as a script
 
 from nucdeform.io.results import run_full_engulfment
 from nucdeform.mechanics.solver import _saddle_upper_triangle
@@ -67,15 +68,8 @@ def main():
     K = problem.assembly.hessian(x, problem.free_dofs)
     t_assembly = time.perf_counter() - t0
     upper = _saddle_upper_triangle(sp.csr_matrix(K), sp.csr_matrix(problem.constraint_matrix()))
-    repeats = 5
-    t0 = time.perf_counter()
-    for _ in range(repeats):
-        ldl = qdldl.Solver(upper, upper=True)
-    t_factor = (time.perf_counter() - t0) / repeats
-    t0 = time.perf_counter()
-    for _ in range(repeats):
-        ldl.update(upper, upper=True)
-    t_refactor = (time.perf_counter() - t0) / repeats
+    ldl, t_factor = timed(lambda: qdldl.Solver(upper, upper=True), 5)
+    _, t_refactor = timed(lambda: ldl.update(upper, upper=True), 5)
     print(
         json.dumps(
             {

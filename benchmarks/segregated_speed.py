@@ -11,10 +11,8 @@ projections and the quantities (which must agree).
 
 import argparse
 import json
-import statistics
-import time
 
-from solver_speed import counted  # benchmarks/ is on the path when run as a script
+from solver_speed import counted, median_wall  # benchmarks/ is on the path when run as a script
 
 from nucdeform.io.results import run_segregated
 from nucdeform.mechanics import contact
@@ -36,15 +34,10 @@ def main():
     calls, _ = counted(contact.RigidEllipse, "project")
     for label, kept in (("projections recomputed (before)", 0), ("projections kept (now)", 4)):
         contact.PROJECTIONS_KEPT = kept
-        times = []
-        for _ in range(args.repeat):
-            calls[0] = 0
-            start = time.perf_counter()
-            result = run_segregated(params)
-            times.append(time.perf_counter() - start)
+        wall, result = median_wall(lambda: run_segregated(params), args.repeat, (calls,))
         q = result.quantities
         print(json.dumps({"benchmark": "segregated_speed", "variant": label, "converged": result.converged,
-                          "wall_s": round(statistics.median(times), 2), "repeat": args.repeat,
+                          "wall_s": round(wall, 2), "repeat": args.repeat,
                           "ellipse_projections": calls[0], "aspect_ratio": q.get("aspect_ratio"),
                           "energy_total_fJ": q.get("energy_total_fJ")}))  # fmt: skip
 

@@ -57,6 +57,19 @@ def counted(module, name):
     return calls, original
 
 
+def median_wall(run, repeat, counters=()):
+    """The median wall time (s) of ``repeat`` calls of ``run()``, each with the
+    ``counters`` (from :func:`counted`) zeroed before it, and the last call's result."""
+    times = []
+    for _ in range(repeat):
+        for counter in counters:
+            counter[0] = 0
+        start = time.perf_counter()
+        result = run()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), result
+
+
 def timed(owner, name, seconds):
     """Wrap owner.name to add its wall time to seconds[name] (outermost calls only)."""
     original, depth = getattr(owner, name), [0]
@@ -108,15 +121,11 @@ def main():
     for label, (ordering, kept, assembly, keep_f, saddle, factorisation) in VARIANTS.items():
         solver.ORDERING, contact.PROJECTIONS_KEPT, bodies.ASSEMBLY = ordering, kept, assembly
         bodies.KEEP_DEFORMATION_GRADIENT, solver.SADDLE, solver.FACTORISATION = keep_f, saddle, factorisation
-        times = []
-        for _ in range(args.repeat):
-            factorisations[0] = lu_factorisations[0] = projections[0] = 0
-            start = time.perf_counter()
-            result = run_full_engulfment(params)
-            times.append(time.perf_counter() - start)
+        counters = (factorisations, lu_factorisations, projections)
+        wall, result = median_wall(lambda: run_full_engulfment(params), args.repeat, counters)
         q = result.quantities
         print(json.dumps({"benchmark": "solver_speed", "variant": label, "converged": result.converged,
-                          "solve_s": round(statistics.median(times), 3), "repeat": args.repeat,
+                          "solve_s": round(wall, 3), "repeat": args.repeat,
                           "newton_iterations": result.solve.total_newton_iterations,
                           "factorisations": factorisations[0], "superlu_factorisations": lu_factorisations[0],
                           "projections": projections[0],

@@ -349,11 +349,11 @@ def newton(
     settings: SolverSettings,
     t: float,
     max_iterations: int | None = None,
-    extend_shifted_steps: bool = False,
+    relaxing: bool = False,
 ) -> _Newton:
     """Newton iterations with line search at fixed load factor; raises StepFailure
     (carrying the last iterate). ``max_iterations``: default solver.max_newton_iterations.
-    ``extend_shifted_steps`` (a relaxation past a limit point): a step along a shifted
+    ``relaxing`` (a relaxation past a limit point): a step along a shifted
     tangent's direction that is taken whole is doubled while the energy keeps falling."""
     asm, free = problem.assembly, problem.free_dofs
     C = problem.constraint_matrix() if problem.constraints else None
@@ -394,7 +394,7 @@ def newton(
                 accepted = True
                 break
             alpha *= BACKTRACK
-        if extend_shifted_steps and accepted and alpha == 1.0 and shift > 0:
+        if relaxing and accepted and alpha == 1.0 and shift > 0:
             # past a limit point the tangent is indefinite and the shift damps the step: taken
             # whole, it crawls down the direction of negative curvature (a snap; 0.3 nm per
             # iteration for 1500 iterations on the 150 kPa shell at the tube's mouth). Only
@@ -509,9 +509,7 @@ def relax_past_limit(problem: Problem, x: np.ndarray, t: float, t_past: float, s
     problem.set_load(t_past)
     start = _zero_order_predictor(problem, x, t_past)
     try:
-        step = newton(
-            problem, start, settings, t_past, max_iterations=settings.relaxation_iterations, extend_shifted_steps=True
-        )
+        step = newton(problem, start, settings, t_past, max_iterations=settings.relaxation_iterations, relaxing=True)
         after, indefinite, reason, iterations = step.x, step.indefinite_iterations, "", step.iterations
     except StepFailure as failure:
         step, indefinite, reason, iterations = None, failure.indefinite_iterations, str(failure), failure.iterations
@@ -581,7 +579,7 @@ def solve(
     path there (``converged = False``, that message; ``x`` the step's state).
     ``relaxing``: the solve relaxes a state past a limit point (a caller's own
     relaxation, as the engulfment path's jump): Newton extends the shifted steps it
-    takes whole (:func:`newton`'s ``extend_shifted_steps``)."""
+    takes whole (:func:`newton`'s ``relaxing``)."""
     start = time.perf_counter()
     asm = problem.assembly
     x = np.zeros(asm.ndof) if x0 is None else np.array(x0, dtype=float)
@@ -618,7 +616,7 @@ def solve(
                 trial = _zero_order_predictor(problem, x, t_new)
             if not asm.admissible(trial):
                 raise StepFailure(f"t = {t_new:.6g}: both predictors invert an element (det F <= 0)")
-            step = newton(problem, trial, settings, t_new, extend_shifted_steps=relaxing)
+            step = newton(problem, trial, settings, t_new, relaxing=relaxing)
         except (StepFailure, RuntimeError) as failure:
             result.step_cuts += 1
             result.failed_newton_iterations += getattr(failure, "iterations", 0)
