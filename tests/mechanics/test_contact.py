@@ -107,6 +107,35 @@ def test_the_polynomial_form_of_the_catmull_rom_basis_is_the_basis():
     assert np.allclose(dd_powers @ CATMULL_ROM_POWERS, ddb, atol=1e-15)
 
 
+def test_the_spline_projection_is_the_closest_point_of_the_curve():
+    """Against an independent search: the curve sampled span by span from the basis, then
+    scipy's bounded minimisation of the distance around the nearest sample."""
+    from scipy.optimize import minimize_scalar
+
+    from nucdeform.mechanics.contact import _catmull_rom
+
+    _, surface, nodes, extended, _ = _spline_deviation_from_circle(0.3)
+    samples = np.linspace(0.0, 1.0, 201)
+    basis = _catmull_rom(samples)[0]
+    spans = range(len(nodes) - 1)
+    curve = np.stack([basis @ extended[i : i + 4] for i in spans])  # (span, sample, 2)
+    rng = np.random.default_rng(3)
+    # points within 0.4 um of the shell's outer surface (radius 2.8 um), both sides
+    theta, radius = rng.uniform(0.05, np.pi - 0.05, 60), 2.8 + rng.uniform(-0.4, 0.4, 60)
+    points = np.stack([radius * np.sin(theta), 6.0 - radius * np.cos(theta)], axis=1)
+    projection = surface.project(points, np.zeros(surface.body.ndof))
+    for p, found in zip(points, projection.point):
+        span, sample = np.unravel_index(np.argmin(np.linalg.norm(curve - p, axis=-1)), curve.shape[:2])
+
+        def distance(t, span=span, p=p):
+            return np.linalg.norm(_catmull_rom(np.array([t]))[0][0] @ extended[span : span + 4] - p)
+
+        lower, upper = samples[max(sample - 1, 0)], samples[min(sample + 1, len(samples) - 1)]
+        best = minimize_scalar(distance, bounds=(lower, upper), method="bounded", options={"xatol": 1e-12})
+        assert np.linalg.norm(found - p) <= best.fun + 1e-12
+        assert np.linalg.norm(found - p) == pytest.approx(best.fun, abs=1e-10)
+
+
 def test_a_kept_projection_serves_its_own_state_only(monkeypatch):
     import nucdeform.mechanics.contact as contact_module
     from nucdeform.mechanics.contact import AugmentedLagrangianContact, SplineSurface

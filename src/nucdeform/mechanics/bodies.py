@@ -64,6 +64,11 @@ class ElasticBody:
         # the last state's F: the energy, residual and tangent of one state share it
         self._last_state: tuple[bytes, np.ndarray] | None = None
         self._strain_operator_batched = np.ascontiguousarray(self._strain_operator.transpose(3, 2, 0, 1))
+        # (c, 5 q, 18): the active components of F at an element's points from its dofs
+        cells = self._strain_operator.shape[-1]
+        self._strain_operator_stacked = np.ascontiguousarray(
+            self._strain_operator.transpose(3, 0, 2, 1).reshape(cells, -1, self._strain_operator.shape[1])
+        )
         dofs = (2 * mesh.cells[:, :, None] + np.arange(2)).reshape(len(mesh.cells), -1)  # (c, 18): (z, r) per node
         self._element_dofs = dofs
         # the tangent's sparsity, once: each element entry's place in the CSR data
@@ -139,13 +144,17 @@ class ElasticBody:
         key = u.tobytes()
         if self._last_state is not None and self._last_state[0] == key:
             return self._last_state[1]
-        nodal = u.reshape(-1, 2)[self.mesh.cells]  # (c, 9 nodes, 2: z, r)
-        dhdX = self.region.dhdX  # (9 nodes, 2: d/dZ, d/dR, q, c)
-        F = np.zeros((3, 3) + dhdX.shape[2:])
-        F[:2, :2] = np.einsum("cak,aJqc->kJqc", nodal, dhdX)
+        # the active components from the element dofs by one batched product (an einsum
+        # over the nodes took 5x as long)
+        cells, points = self.volume_weights.shape[1], self.volume_weights.shape[0]
+        active = (self._strain_operator_stacked @ u[self._element_dofs][:, :, None]).reshape(cells, -1, points)
+        active = active.transpose(1, 2, 0)  # (5, q, c)
+        F = np.zeros((3, 3, points, cells))
+        for (i, J), component in zip(self._ACTIVE, active):
+            F[i, J] = component
         F[0, 0] += 1.0
         F[1, 1] += 1.0
-        F[2, 2] = 1.0 + np.einsum("aq,ca->qc", self.region.h[..., 0], nodal[..., 1]) / self.displacement.radius
+        F[2, 2] += 1.0
         F.flags.writeable = False
         self._last_state = (key, F)
         return F
@@ -188,8 +197,7 @@ class ElasticBody:
         assembly, tested)."""
         if ASSEMBLY == "felupe":
             return self.felupe_gradient(u)
-        P = self.umat.gradient([self.deformation_gradient(u), np.zeros(0)])[0]
-        stress = np.stack([P[i, j] for i, j in self._ACTIVE]) * self.volume_weights  # (5, q, c)
+        stress = self.umat.gradient_components(self.deformation_gradient(u), self._ACTIVE) * self.volume_weights
         local = np.einsum("ieqc,iqc->ce", self._strain_operator, stress)
         out = np.zeros(self.ndof)
         np.add.at(out, self._element_dofs.ravel(), local.ravel())

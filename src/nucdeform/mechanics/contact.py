@@ -175,17 +175,15 @@ CATMULL_ROM_POWERS = 0.5 * np.array([[0.0, 2.0, 0.0, 0.0], [-1.0, 0.0, 1.0, 0.0]
 PROJECTION_STEP_TOLERANCE = 1e-7
 
 
-def _closest_on_curve(p, evaluate, t0, lower, upper, iterations=12):
-    """Newton on (p - x(t)) . x_t(t) = 0 for each candidate, t clamped to [lower, upper],
-    for at most ``iterations`` (fewer once every step is below PROJECTION_STEP_TOLERANCE).
+def _closest_parameter(residual, t0, lower, upper, iterations=12):
+    """Newton on f(t) = (p - x(t)) . x_t(t) = 0 for each candidate, t clamped to [lower,
+    upper], for at most ``iterations`` (fewer once every step is below
+    PROJECTION_STEP_TOLERANCE); a step is taken only where f' < 0 (a distance minimum).
 
-    ``evaluate(t)`` returns x, x_t, x_tt with shape t.shape + (2,); p broadcasts."""
+    ``residual(t)`` returns f and f' with the shape of t."""
     t = np.clip(t0, lower, upper)
     for _ in range(iterations):
-        x, xt, xtt = evaluate(t)
-        rho = p - x
-        f = np.sum(rho * xt, axis=-1)
-        df = -np.sum(xt * xt, axis=-1) + np.sum(rho * xtt, axis=-1)
+        f, df = residual(t)
         step = np.where(df < 0, -f / np.where(df < 0, df, -1.0), 0.0)
         moved = np.clip(t + step, lower, upper)
         converged = np.abs(moved - t).max(initial=0.0) < PROJECTION_STEP_TOLERANCE
@@ -193,6 +191,41 @@ def _closest_on_curve(p, evaluate, t0, lower, upper, iterations=12):
         if converged:
             break
     return t
+
+
+def _closest_on_curve(p, evaluate, t0, lower, upper, iterations=12):
+    """:func:`_closest_parameter` on a curve given by ``evaluate(t)``: x, x_t, x_tt with
+    shape t.shape + (2,); p broadcasts."""
+
+    def residual(t):
+        x, xt, xtt = evaluate(t)
+        rho = p - x
+        return np.sum(rho * xt, axis=-1), -np.sum(xt * xt, axis=-1) + np.sum(rho * xtt, axis=-1)
+
+    return _closest_parameter(residual, t0, lower, upper, iterations)
+
+
+def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """u . v over a last axis of two components (r, z)."""
+    return u[..., 0] * v[..., 0] + u[..., 1] * v[..., 1]
+
+
+def _closest_on_cubics(p, D0, D1, D2, D3, t0):
+    """:func:`_closest_parameter` on cubic spans x(t) = D0 + D1 t + D2 t^2 + D3 t^3 (t in
+    [0, 1]; D_k of shape (s, candidates, 2), p of shape (s, 1, 2)). For a cubic,
+    f(t) = (p - x) . x_t is a quintic in t: its coefficients once, then Newton by Horner's
+    rule on scalars, not on the curve's points (a third of the work per iteration)."""
+    a = p - D0
+    d11, d12, d13, d22, d23, d33 = _dot(D1, D1), _dot(D1, D2), _dot(D1, D3), _dot(D2, D2), _dot(D2, D3), _dot(D3, D3)
+    c0, c1, c2 = _dot(a, D1), 2 * _dot(a, D2) - d11, 3 * _dot(a, D3) - 3 * d12
+    c3, c4, c5 = -4 * d13 - 2 * d22, -5 * d23, -3 * d33
+    e2, e3, e4, e5 = 2 * c2, 3 * c3, 4 * c4, 5 * c5
+
+    def residual(t):
+        f = c0 + t * (c1 + t * (c2 + t * (c3 + t * (c4 + t * c5))))
+        return f, c1 + t * (e2 + t * (e3 + t * (e4 + t * e5)))
+
+    return _closest_parameter(residual, t0, 0.0, 1.0)
 
 
 class SplineSurface:
@@ -224,6 +257,7 @@ class SplineSurface:
             else:
                 P[ghost, end], P[ghost, next_] = 2.0, -1.0
         self.extension = P
+        self._ghosts = P[[0, n + 1]]  # the other rows of P are the identity
         spans = np.arange(n - 1)
         self.span_nodes = np.clip(spans[:, None] + np.arange(-1, 3)[None], 0, n - 1)  # (n-1, 4) real nodes
         # Q[i, k, j, c]: weight of span node j in extended row i + k, component c
@@ -242,34 +276,37 @@ class SplineSurface:
     def project(self, p: np.ndarray, u: np.ndarray) -> Projection:
         y = self.positions(u)
         n = len(y)
-        extended = np.einsum("ijc,jc->ic", self.extension, y)
+        extended = np.empty((n + 2, 2))
+        extended[1 : n + 1] = y
+        extended[[0, n + 1]] = np.einsum("gjc,jc->gc", self._ghosts, y)
         control = np.stack([extended[i : i + n - 1] for i in range(4)], axis=1)  # (n-1, 4, 2)
+        # every span as a cubic, x(t) = D0 + D1 t + D2 t^2 + D3 t^3: (n-1, power, 2)
+        cubics = CATMULL_ROM_POWERS @ control
         # candidate spans: both spans at each of the two nearest nodes
-        distance = np.linalg.norm(p[:, None] - y[None], axis=-1)
-        nearest = np.argpartition(distance, 1, axis=1)[:, :2]
+        distance2 = (p[:, None, 0] - y[None, :, 0]) ** 2 + (p[:, None, 1] - y[None, :, 1]) ** 2
+        nearest = np.argpartition(distance2, 1, axis=1)[:, :2]
         cand = np.clip(np.concatenate([nearest - 1, nearest], axis=1), 0, n - 2)  # (s, 4)
-        # each candidate span as a cubic, x(t) = D0 + D1 t + D2 t^2 + D3 t^3, (s, 4, power, 2)
-        D = np.einsum("kq,sjqc->sjkc", CATMULL_ROM_POWERS, control[cand])
+        D = cubics[cand]  # (s, 4, power, 2)
         D0, D1, D2, D3 = D[:, :, 0], D[:, :, 1], D[:, :, 2], D[:, :, 3]
-
-        def evaluate(t):
-            t = t[..., None]
-            return D0 + t * (D1 + t * (D2 + t * D3)), D1 + t * (2 * D2 + 3 * t * D3), 2 * D2 + 6 * t * D3
-
         # Newton starts from the projection on the span's chord x(0) -> x(1): within
         # O(h^2 kappa) of the closest point, so fewer iterations than from mid-span
         chord = D1 + D2 + D3
-        start = np.sum((p[:, None] - D0) * chord, axis=-1) / np.sum(chord * chord, axis=-1)
-        t = _closest_on_curve(p[:, None], evaluate, start, 0.0, 1.0)
-        x, _, _ = evaluate(t)
-        best = np.argmin(np.linalg.norm(p[:, None] - x, axis=-1), axis=1)
+        start = _dot(p[:, None] - D0, chord) / _dot(chord, chord)
+        t = _closest_on_cubics(p[:, None], D0, D1, D2, D3, start)
+        tt = t[..., None]
+        x = D0 + tt * (D1 + tt * (D2 + tt * D3))
+        rho = p[:, None] - x
+        best = np.argmin(_dot(rho, rho), axis=1)
         rows = np.arange(len(p))
         span, t = cand[rows, best], t[rows, best]
-        b, db, ddb = _catmull_rom(t)
-        Cs = control[span]
-        point = np.einsum("sq,sqc->sc", b, Cs)
-        tangent = np.einsum("sq,sqc->sc", db, Cs)
-        second = np.einsum("sq,sqc->sc", ddb, Cs)
+        a1, a2, a3 = D1[rows, best], D2[rows, best], D3[rows, best]
+        tt = t[:, None]
+        point = x[rows, best]
+        tangent = a1 + tt * (2 * a2 + 3 * tt * a3)
+        second = 2 * a2 + 6 * tt * a3
+        ones = np.ones_like(t)
+        b = np.stack([ones, t, t * t, t * t * t], axis=1) @ CATMULL_ROM_POWERS
+        db = np.stack([0 * t, ones, 2 * t, 3 * t * t], axis=1) @ CATMULL_ROM_POWERS
         Q = self.span_weights[span]  # (s, 4 rows, 4 nodes, 2)
         weights = np.einsum("sq,sqjc->sjc", b, Q)
         dweights = np.einsum("sq,sqjc->sjc", db, Q)

@@ -134,22 +134,37 @@ class GrownMaterial:
         components that an axisymmetric displacement changes are all that the
         tangent needs (F must be block-diagonal: F_zt = F_rt = F_tz = F_tr = 0)."""
         mu, lmbda = self.material.shear_modulus_kPa, self.material.lame_lambda_kPa
-        Fe = self.elastic_deformation(F)
-        # F_e^-T of the block-diagonal axisymmetric F_e: the (z, r) block's inverse
-        # transposed, and 1 / F_tt (no component couples theta to z or r)
-        a, b, c, d = Fe[0, 0], Fe[0, 1], Fe[1, 0], Fe[1, 1]
-        planar = a * d - b * c
-        G = np.zeros_like(Fe)
-        G[0, 0], G[0, 1], G[1, 0], G[1, 1] = d / planar, -c / planar, -b / planar, a / planar
-        G[2, 2] = 1.0 / Fe[2, 2]
-        J = planar * Fe[2, 2]
+        G, J = _axisymmetric_inverse_transpose(self.elastic_deformation(F))
         soft = mu - lmbda * np.log(J)
         g, det_g = self.growth, self.growth_determinant
         out = np.empty((len(components), len(components)) + F.shape[2:])
         for m, (i, Jc) in enumerate(components):
-            for n, (k, L) in enumerate(components):
+            for n, (k, L) in enumerate(components[m:], start=m):
                 value = soft * G[i, L] * G[k, Jc] + lmbda * G[i, Jc] * G[k, L]
                 if i == k and Jc == L:
                     value = value + mu
                 out[m, n] = value * det_g / (g[Jc] * g[L])
+                out[n, m] = out[m, n]  # A_iJkL = A_kLiJ (an energy's second derivative)
         return out
+
+    def gradient_components(self, F: np.ndarray, components) -> np.ndarray:
+        """P_iJ for the (i, J) in ``components`` only, shape (n, ...): of the elastic law
+        P_e = mu (F_e - G) + lambda ln J G (G = F_e^-T), scaled by det F_g / g_J (as
+        :meth:`gradient`); F block-diagonal, as for :meth:`hessian_components`."""
+        mu, lmbda = self.material.shear_modulus_kPa, self.material.lame_lambda_kPa
+        Fe = self.elastic_deformation(F)
+        G, J = _axisymmetric_inverse_transpose(Fe)
+        volumetric = lmbda * np.log(J)
+        g, det_g = self.growth, self.growth_determinant
+        return np.stack([(mu * (Fe[i, L] - G[i, L]) + volumetric * G[i, L]) * (det_g / g[L]) for i, L in components])
+
+
+def _axisymmetric_inverse_transpose(Fe: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """F_e^-T and det F_e of a block-diagonal axisymmetric F_e: the (z, r) block's inverse
+    transposed, and 1 / F_tt (no component couples theta to z or r)."""
+    a, b, c, d = Fe[0, 0], Fe[0, 1], Fe[1, 0], Fe[1, 1]
+    planar = a * d - b * c
+    G = np.zeros_like(Fe)
+    G[0, 0], G[0, 1], G[1, 0], G[1, 1] = d / planar, -c / planar, -b / planar, a / planar
+    G[2, 2] = 1.0 / Fe[2, 2]
+    return G, planar * Fe[2, 2]

@@ -121,6 +121,7 @@ class SolveResult:
     snaps: list[dict] = field(default_factory=list)
     instability: dict | None = None
     failed_newton_iterations: int = 0  # spent in steps that were cut, and in relaxations that failed
+    initial_newton_iterations: int = 0  # the equilibrium at load factor 0 (none where x0 is one)
 
     @property
     def augmentations(self) -> int:
@@ -132,7 +133,8 @@ class SolveResult:
 
     @property
     def total_newton_iterations(self) -> int:
-        return int(sum(self.newton_iterations))
+        """The converged Newton solves' iterations: at load factor 0, then every step's."""
+        return int(self.initial_newton_iterations + sum(self.newton_iterations))
 
     def summary(self) -> dict:
         return {
@@ -142,6 +144,7 @@ class SolveResult:
             "step_cuts": self.step_cuts,
             "newton_iterations": self.total_newton_iterations,
             "newton_iterations_per_step": list(self.newton_iterations),
+            "initial_newton_iterations": self.initial_newton_iterations,
             "failed_newton_iterations": self.failed_newton_iterations,
             "augmentations": self.augmentations,
             "contact_violation_history_nm": [1e3 * p for p in self.violation_history_um],
@@ -256,31 +259,59 @@ def _saddle_product(K: sp.csr_matrix, C: sp.csr_matrix | None, x: np.ndarray) ->
 
 def _saddle_upper_triangle(K: sp.csr_matrix, C: sp.csr_matrix | None) -> sp.csc_matrix:
     """The upper triangle of [K C^T; C -diag(delta)] in CSC with every diagonal entry
-    stored: QDLDL's input (delta: LDL_REGULARISATION). K's CSR arrays (sorted) are those of
-    K^T = K in CSC; each column's diagonal is its last entry, and C's row i is column n + i
-    above its diagonal -delta_i."""
-    n = K.shape[0]
-    column = np.repeat(np.arange(n), np.diff(K.indptr))
-    strict = K.indices < column
-    counts = np.bincount(column[strict], minlength=n) + 1
-    m, c_counts = (0, np.zeros(0, dtype=int)) if C is None else (C.shape[0], np.diff(C.indptr) + 1)
-    indptr = np.concatenate([[0], np.cumsum(np.concatenate([counts, c_counts]))])
-    strict_start = np.concatenate([[0], np.cumsum(counts - 1)])
-    at = np.arange(strict.sum()) - strict_start[column[strict]] + indptr[column[strict]]
-    indices = np.empty(indptr[-1], dtype=np.int32)
-    data = np.empty(indptr[-1])
-    indices[at], data[at] = K.indices[strict], K.data[strict]
-    diagonal = indptr[1 : n + 1] - 1
-    k_diagonal = K.diagonal()
-    indices[diagonal], data[diagonal] = np.arange(n), k_diagonal
-    if C is not None:
-        c_column = np.repeat(np.arange(m), np.diff(C.indptr))
-        c_at = indptr[n + c_column] + np.arange(C.nnz) - C.indptr[c_column]
-        indices[c_at], data[c_at] = C.indices, C.data
-        stiffness = np.abs(k_diagonal[C.indices])
-        schur = np.bincount(c_column, weights=C.data**2 / np.where(stiffness > 0, stiffness, 1.0), minlength=m)
-        indices[indptr[n + 1 :] - 1], data[indptr[n + 1 :] - 1] = n + np.arange(m), -LDL_REGULARISATION * schur
-    return sp.csc_matrix((data, indices, indptr), shape=(n + m, n + m))
+    stored: QDLDL's input (delta: LDL_REGULARISATION). Its layout (where each of K's and
+    C's entries goes) is kept per thread while their patterns hold: within a Newton
+    iteration (the Levenberg-Marquardt shifts, the refinements) and across the iterations
+    whose contact pattern is unchanged."""
+    pattern = (K.indptr, K.indices) + (() if C is None else (C.indptr, C.indices))
+    kept = getattr(_ldl, "layout", None)
+    if kept is None or len(kept[0]) != len(pattern) or not all(map(np.array_equal, kept[0], pattern)):
+        kept = (tuple(a.copy() for a in pattern), _SaddleLayout(K, C))
+        _ldl.layout = kept
+    return kept[1].fill(K, C)
+
+
+class _SaddleLayout:
+    """Where :func:`_saddle_upper_triangle` puts K's and C's entries. K's CSR arrays (sorted)
+    are those of K^T = K in CSC; each column's diagonal is its last entry, and C's row i is
+    column n + i above its diagonal -delta_i."""
+
+    def __init__(self, K: sp.csr_matrix, C: sp.csr_matrix | None):
+        n = self.n = K.shape[0]
+        column = np.repeat(np.arange(n), np.diff(K.indptr))
+        self.strict = K.indices < column
+        counts = np.bincount(column[self.strict], minlength=n) + 1
+        m, c_counts = (0, np.zeros(0, dtype=int)) if C is None else (C.shape[0], np.diff(C.indptr) + 1)
+        self.m = m
+        self.indptr = np.concatenate([[0], np.cumsum(np.concatenate([counts, c_counts]))])
+        strict_start = np.concatenate([[0], np.cumsum(counts - 1)])
+        strict_column = column[self.strict]
+        self.at = np.arange(len(strict_column)) - strict_start[strict_column] + self.indptr[strict_column]
+        self.indices = np.empty(self.indptr[-1], dtype=np.int32)
+        self.indices[self.at] = K.indices[self.strict]
+        self.diagonal = self.indptr[1 : n + 1] - 1
+        self.indices[self.diagonal] = np.arange(n)
+        if C is not None:
+            self.c_column = np.repeat(np.arange(m), np.diff(C.indptr))
+            self.c_at = self.indptr[n + self.c_column] + np.arange(C.nnz) - C.indptr[self.c_column]
+            self.indices[self.c_at] = C.indices
+            self.regularised = self.indptr[n + 1 :] - 1
+            self.indices[self.regularised] = n + np.arange(m)
+
+    def fill(self, K: sp.csr_matrix, C: sp.csr_matrix | None) -> sp.csc_matrix:
+        data = np.empty(self.indptr[-1])
+        data[self.at] = K.data[self.strict]
+        k_diagonal = K.diagonal()
+        data[self.diagonal] = k_diagonal
+        if C is not None:
+            data[self.c_at] = C.data
+            stiffness = np.abs(k_diagonal[C.indices])
+            schur = np.bincount(
+                self.c_column, weights=C.data**2 / np.where(stiffness > 0, stiffness, 1.0), minlength=self.m
+            )
+            data[self.regularised] = -LDL_REGULARISATION * schur
+        size = self.n + self.m
+        return sp.csc_matrix((data, self.indices, self.indptr), shape=(size, size))
 
 
 # the saddle matrix built from the tangent's arrays ("direct") or by scipy's bmat ("bmat":
@@ -357,6 +388,9 @@ def newton(
     tangent's direction that is taken whole is doubled while the energy keeps falling."""
     asm, free = problem.assembly, problem.free_dofs
     C = problem.constraint_matrix() if problem.constraints else None
+    # the constraints' columns, dense (a few, on ~10^3 free dofs): the multipliers by an SVD
+    # least squares, which also serves dependent constraints
+    columns = C.T.toarray() if C is not None else None
     residuals: list[float] = []
     energy = asm.energy(x)
     multipliers = np.zeros(len(problem.constraints))
@@ -367,7 +401,7 @@ def newton(
         g_free = g[free]
         if C is not None:
             # multipliers by least squares: the constrained residual is g_f - C^T lam
-            multipliers = spla.lsqr(C.T, g_free, atol=1e-14, btol=1e-14)[0]
+            multipliers = np.linalg.lstsq(columns, g_free, rcond=None)[0]
             g_free = g_free - C.T @ multipliers
         norm = float(np.linalg.norm(g_free))
         residuals.append(norm)
@@ -406,7 +440,7 @@ def newton(
             if asm.admissible(trial):
                 g_trial = asm.gradient(trial)[free]
                 if C is not None:
-                    g_trial = g_trial - C.T @ spla.lsqr(C.T, g_trial, atol=1e-14, btol=1e-14)[0]
+                    g_trial = g_trial - columns @ np.linalg.lstsq(columns, g_trial, rcond=None)[0]
                 if np.linalg.norm(g_trial) < norm:
                     accepted, e_trial = True, asm.energy(trial)
         if not accepted:
@@ -603,7 +637,7 @@ def solve(
         first = newton(problem, x, settings, 0.0)
     except StepFailure as failure:
         return finish(False, f"initial state: {failure}")
-    x = first.x
+    x, result.initial_newton_iterations = first.x, first.iterations
     t, dt = 0.0, min(1.0 / settings.initial_steps, settings.max_step_fraction)
     hard_in_a_row = 0
     while t < 1.0 - 1e-12:
