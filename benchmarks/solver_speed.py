@@ -15,8 +15,11 @@ False: FElupe's field extraction at every call) and the saddle matrix built from
 tangent's arrays (``nucdeform.mechanics.solver.SADDLE``: "direct", or scipy's "bmat"),
 and the factorisation (``nucdeform.mechanics.solver.FACTORISATION``: SuperLU's LU, or
 QDLDL's LDL^T with its symbolic analysis reused). In every row: the bodies' tangents
-scattered into their fixed pattern, their tangent slots found at once, and the
-closest-point Newton started from the chord's projection.
+scattered into their fixed pattern, their tangent slots found at once, the
+closest-point Newton started from the chord's projection and run on the quintic
+(p - x) . x_t of each cubic span, and the saddle's upper-triangle layout kept while the
+patterns hold; with the vectorised assembly also F by one batched product from the
+element dofs and the stress by its five active components.
 """
 
 import argparse
