@@ -5,9 +5,10 @@ wall time of each is printed with the ratio, one JSON line per workload.
 
     python benchmarks/versions.py [--before eb648e2] [--only solve,path] [--repeat 3]
 
-``--before`` is a git revision of this repository (default: eb648e2, the code when issue
-15 was filed, as session 5 measured it), checked out into a temporary clone, or the path
-of another source tree. The workloads (issue 15's targets):
+``--before`` is a git revision of this repository (default: eb648e2, the last commit
+before issue 15's speed work, with the same model: two contact passes), checked out into
+a temporary clone, or the path of another source tree. The workloads (issue 15's
+targets):
 
 - ``solve``: ``nucdeform solve``, the paper's case: the wall time (median of
   ``--repeat``) and the solver's own time and Newton iterations from result.json;

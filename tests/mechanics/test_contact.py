@@ -62,9 +62,19 @@ def _shell(size):
     return ElasticBody(shell_mesh(Nucleus(), MeshSettings(size_um=size), centre_z_um=6.0), NeoHookean(60.0, 0.3))
 
 
+def _catmull_rom(t: np.ndarray):
+    """The uniform Catmull-Rom basis on a span, t in [0, 1], written out (the reference the
+    library's polynomial form is checked against): b, b', b'' of shape t.shape + (4,)."""
+    t2, t3 = t * t, t * t * t
+    b = np.stack([-t3 + 2 * t2 - t, 3 * t3 - 5 * t2 + 2, -3 * t3 + 4 * t2 + t, t3 - t2], axis=-1) / 2
+    db = np.stack([-3 * t2 + 4 * t - 1, 9 * t2 - 10 * t, -9 * t2 + 8 * t + 1, 3 * t2 - 2 * t], axis=-1) / 2
+    ddb = np.stack([-6 * t + 4, 18 * t - 10, -18 * t + 8, 6 * t - 2], axis=-1) / 2
+    return b, db, ddb
+
+
 def _spline_deviation_from_circle(size):
     """Largest distance (um) of the spline through the shell's outer nodes from the sphere."""
-    from nucdeform.mechanics.contact import SplineSurface, _catmull_rom
+    from nucdeform.mechanics.contact import SplineSurface
 
     body = _shell(size)
     surface = SplineSurface(body, "outer")
@@ -95,7 +105,7 @@ def test_spline_surface_converges_to_the_sphere_at_fourth_order():
 
 
 def test_the_polynomial_form_of_the_catmull_rom_basis_is_the_basis():
-    from nucdeform.mechanics.contact import CATMULL_ROM_POWERS, _catmull_rom
+    from nucdeform.mechanics.contact import CATMULL_ROM_POWERS
 
     t = np.linspace(0.0, 1.0, 17)
     b, db, ddb = _catmull_rom(t)
@@ -111,8 +121,6 @@ def test_the_spline_projection_is_the_closest_point_of_the_curve():
     """Against an independent search: the curve sampled span by span from the basis, then
     scipy's bounded minimisation of the distance around the nearest sample."""
     from scipy.optimize import minimize_scalar
-
-    from nucdeform.mechanics.contact import _catmull_rom
 
     _, surface, nodes, extended, _ = _spline_deviation_from_circle(0.3)
     samples = np.linspace(0.0, 1.0, 201)

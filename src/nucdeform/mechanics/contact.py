@@ -156,15 +156,6 @@ class Projection:
     location: np.ndarray  # curve parameter of the closest point (span index + t, or theta)
 
 
-def _catmull_rom(t: np.ndarray):
-    """Uniform Catmull-Rom basis on a span, t in [0, 1]: b, b', b'' of shape t.shape + (4,)."""
-    t2, t3 = t * t, t * t * t
-    b = np.stack([-t3 + 2 * t2 - t, 3 * t3 - 5 * t2 + 2, -3 * t3 + 4 * t2 + t, t3 - t2], axis=-1) / 2
-    db = np.stack([-3 * t2 + 4 * t - 1, 9 * t2 - 10 * t, -9 * t2 + 8 * t + 1, 3 * t2 - 2 * t], axis=-1) / 2
-    ddb = np.stack([-6 * t + 4, 18 * t - 10, -18 * t + 8, 6 * t - 2], axis=-1) / 2
-    return b, db, ddb
-
-
 # projections kept per contact (the states of one Newton iteration and its line search)
 PROJECTIONS_KEPT = 4
 # the Catmull-Rom basis as polynomials: b_q(t) = sum_k CATMULL_ROM_POWERS[k, q] t^k
