@@ -1,7 +1,8 @@
 """Benchmark: two versions of the code side by side in one run, through the command line
 that users run. Each workload is run by the version before, then by this one (the
 source tree this script sits in), one after the other, each in its own processes; the
-wall time of each is printed with the ratio, one JSON line per workload.
+wall time of each is printed with the ratio (only where both runs converged or
+completed), one JSON line per workload.
 
     python benchmarks/versions.py [--before eb648e2] [--only solve,path] [--repeat 3]
 
@@ -11,9 +12,11 @@ a temporary clone, or the path of another source tree. The workloads (issue 15's
 targets):
 
 - ``solve``: ``nucdeform solve``, the paper's case: the wall time (median of
-  ``--repeat``) and the solver's own time and Newton iterations from result.json;
+  ``--repeat``), and from result.json whether it converged, the solver's own time and
+  its Newton iterations;
 - ``segregated``: ``nucdeform solve --set method=segregated``, the paper's point;
-- ``path``: ``nucdeform path --no-fields``, the default engulfment path;
+- ``path``: ``nucdeform path --no-fields``, the default engulfment path (and whether it
+  completed, its positions and f_max);
 - ``sweep``: ``nucdeform sweep``, the Fig 5 grid (8 x 4), 2 workers, warm-started;
 - ``reproduce``: ``nucdeform reproduce`` (the paper's every figure and table);
 - ``tests``: each version's own default test suite, ``python -m pytest -q``.
@@ -24,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import statistics
 import subprocess
 import sys
@@ -44,8 +48,9 @@ WORKLOADS = {
 REPEATED = {"solve"}  # short enough to take the median of --repeat runs
 
 
-def _run(tree: Path, workload: str, out: Path) -> float:
-    """Wall time (s) of one run of ``workload`` by the source tree ``tree``; raises where it fails."""
+def _run(tree: Path, workload: str, out: Path) -> tuple[float, str]:
+    """Wall time (s) and printed output of one run of ``workload`` by the source tree
+    ``tree``; raises where it fails."""
     env = dict(os.environ, PYTHONPATH=str(tree / "src"), MPLBACKEND="Agg")
     if workload == "tests":
         command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider"]
@@ -57,25 +62,42 @@ def _run(tree: Path, workload: str, out: Path) -> float:
     if done.returncode != 0:
         tail = (done.stdout + done.stderr).strip().splitlines()[-5:]
         raise RuntimeError(f"{workload} by {tree} exited {done.returncode}: " + " | ".join(tail))
-    return wall
+    return wall, done.stdout + done.stderr
 
 
-def _solver(out: Path) -> dict:
-    """The solver's time and iterations from a solve's result.json."""
-    solver = json.loads((out / "result.json").read_text())["solver"]
-    return {"solver_s": solver["wall_time_s"], "newton_iterations": solver["newton_iterations"]}
+def _outcome(workload: str, out: Path, printed: str) -> dict:
+    """What a run reached (a time means nothing for a run that stopped early): from
+    result.json, a solve's convergence, its solver's time and iterations, a path's
+    completion, positions and f_max; from reproduce's log, its sweeps' failed points (it
+    exits 0 with them). The sweep exits non-zero where a point fails."""
+    if workload == "reproduce":
+        return {"failed_points": sum(int(n) for n in re.findall(r"(\d+) failed", printed))}
+    if workload not in ("solve", "segregated", "path"):
+        return {}
+    result = json.loads((out / "result.json").read_text())
+    if workload == "path":
+        return {k: result.get(k) for k in ("completed", "positions", "f_max_nN")}
+    reached = {"converged": result["converged"]}
+    if workload == "solve":
+        solver = result["solver"]
+        reached.update(solver_s=solver["wall_time_s"], newton_iterations=solver["newton_iterations"])
+    return reached
 
 
 def _measure(tree: Path, workload: str, repeat: int) -> dict:
-    walls, extra = [], {}
+    walls, outcomes = [], []
     for _ in range(repeat if workload in REPEATED else 1):
         with tempfile.TemporaryDirectory() as scratch:
             out = Path(scratch) / "out"
-            walls.append(_run(tree, workload, out))
-            if workload == "solve":
-                extra = {k: extra.get(k, []) + [v] for k, v in _solver(out).items()}
+            wall, printed = _run(tree, workload, out)
+            walls.append(wall)
+            outcomes.append(_outcome(workload, out, printed))
     result = {"wall_s": round(statistics.median(walls), 2), "walls_s": [round(w, 2) for w in walls]}
-    result.update({k: statistics.median(v) for k, v in extra.items()})
+    for key, first in outcomes[0].items():
+        values = [o[key] for o in outcomes]
+        result[key] = statistics.median(values) if isinstance(first, float) else first
+        if not isinstance(first, float) and any(v != first for v in values):
+            result[key] = values  # the repeats reached different outcomes: all of them
     return result
 
 
@@ -108,7 +130,12 @@ def main():
                     line[label] = _measure(tree, workload, args.repeat)
                 except RuntimeError as error:
                     line[label] = {"failed": str(error)}
-            if "wall_s" in line["before"] and "wall_s" in line["after"]:
+            runs = (line["before"], line["after"])
+            reached = all(
+                run.get("converged", True) and run.get("completed", True) and not run.get("failed_points")
+                for run in runs
+            )
+            if "wall_s" in line["before"] and "wall_s" in line["after"] and reached:
                 line["speed_up"] = round(line["before"]["wall_s"] / line["after"]["wall_s"], 2)
             print(json.dumps(line), flush=True)
 

@@ -402,7 +402,7 @@ def newton(
         if C is not None:
             # multipliers by least squares: the constrained residual is g_f - C^T lam
             multipliers = np.linalg.lstsq(columns, g_free, rcond=None)[0]
-            g_free = g_free - C.T @ multipliers
+            g_free = g_free - columns @ multipliers
         norm = float(np.linalg.norm(g_free))
         residuals.append(norm)
         scale = float(np.linalg.norm(internal))
