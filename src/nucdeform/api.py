@@ -252,7 +252,8 @@ def fit(
     thickness_nm, thickness_sd_nm : float, optional
         The observed actin thickness at contact (nm) and its standard deviation.
     parameters : Parameters, optional
-        The cell (its nu_s and method are used).
+        The cell (its nu_s and method are used); with ``from_sweep``, the sweep's when None
+        (a cell that differs from the sweep's outside its grids is refused).
     bounds_kPa : (float, float)
         The E_s range searched (direct solves).
     from_sweep : path, optional
@@ -274,11 +275,13 @@ def fit(
     >>> fit(2.0, 0.2, from_sweep="sweep").youngs_modulus_kPa  # doctest: +SKIP
     56.2...
     """
+    if from_sweep is not None and parameters is None:  # the sweep's cell, the overrides on top
+        parameters = SweepTable.base_parameters(from_sweep)
     base = parameters_with(parameters, overrides, **keyword_overrides)
     observation = Observation(aspect_ratio, aspect_ratio_sd, thickness_nm, thickness_sd_nm)
     nu = base.nucleus.poisson_ratio
     if from_sweep is not None:
-        model = SweepTable(from_sweep, nu)
+        model = SweepTable(from_sweep, nu, base)
         bounds_kPa = model.bounds
     else:
         model = SegregatedDirectModel(base) if base.method == "segregated" else DirectModel(base)

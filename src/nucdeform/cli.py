@@ -24,11 +24,14 @@ import math
 import os
 import sys
 import time
+import traceback
 from pathlib import Path
 
+from .io.files import check_output_folder, staged_folder, write_json
 from .model.parameters import ParameterError, Parameters, load_parameters
 from .model.quantities import FULL_ENGULFMENT_TABLE, SEGREGATED_TABLE
 from .studies import reference
+from .validation import ComputationError, InputFileError, NucdeformError
 
 
 def _print_table(q, names, paper: dict, error: dict | None = None) -> None:
@@ -85,6 +88,7 @@ def _growth_progress():
 
 def cmd_solve(args) -> int:
     params = _parameters(args)
+    check_output_folder(args.out)
     if params.method == "segregated":
         if args.check_mesh:
             raise ParameterError(
@@ -207,12 +211,14 @@ def _solve_segregated(params: Parameters, out: Path) -> int:
 def cmd_contact_ellipsoid(args) -> int:
     import json as _json
 
-    import numpy as np
-
+    from .io.fields import versions
+    from .io.files import strict_json_data
     from .model.segregated import SegregatedModel
 
     params = _parameters(args)
     a, c = args.a, args.c
+    if args.out:
+        check_output_folder(args.out)
     if not params.actin.inner_radius_um < a < params.nucleus.outer_radius_um:
         raise ParameterError(
             f"--a = {a!r} um must lie between actin.inner_radius_um = "
@@ -226,7 +232,7 @@ def cmd_contact_ellipsoid(args) -> int:
         )
     model = SegregatedModel(params)
     n, t = model.subproblems(a, c)
-    finite = lambda v: None if v is None or not np.isfinite(v) else float(v)
+    finite = lambda v: None if v is None else float(v)
     data = {
         "converged": bool(n.converged and t.converged),
         "message": "; ".join(r.message for r in (n, t)),
@@ -244,12 +250,11 @@ def cmd_contact_ellipsoid(args) -> int:
         "contact_force_actin_nN": finite(t.contact_force_nN),
         "parameters": params.to_json_dict(),
     }
-    text = _json.dumps(data, indent=2)
-    print(text)
     if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "contact_ellipsoid.json").write_text(text + "\n")
+        with staged_folder(args.out) as staging:
+            file = write_json(staging / "contact_ellipsoid.json", {**data, "versions": versions()})
+        print(Path(args.out) / file.name, file=sys.stderr)
+    print(_json.dumps(strict_json_data(data)[0], indent=2))
     return 0 if data["converged"] else 1
 
 
@@ -272,6 +277,7 @@ def cmd_path(args) -> int:
     from .model.path import run_engulfment_path
 
     params = _parameters(args)
+    check_output_folder(args.out)
     start = time.perf_counter()
     n, p = params.nucleus, params.path
     print(
@@ -328,6 +334,8 @@ def cmd_sweep(args) -> int:
         raise ParameterError("nucdeform sweep needs at least one --grid name=start:stop:count or name=v1,v2,...")
     grids = [parse_grid(spec) for spec in args.grid]
     total = len(sweep_points(base, grids))  # every point validated before anything runs
+    _check_workers(args.workers)
+    check_output_folder(args.out)
     where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{args.workers or os.cpu_count()} worker(s)"
     print(
         f"sweep: {total} points on {where}, method {base.method}"
@@ -354,13 +362,18 @@ def cmd_sweep(args) -> int:
         retry_failed=args.retry_failed,
         on_point=progress,
         warm_start=args.warm_start,
+        overwrite=args.overwrite,
     )
     print(f"sweep: {summary.line()}; table {summary.table}")
     return 0 if summary.failed == 0 else 1
 
 
+def _check_workers(workers: int | None) -> None:
+    if workers is not None and workers < 1:
+        raise ParameterError(f"--workers = {workers!r} is not allowed: it must be >= 1 (leave it out for every core)")
+
+
 def cmd_fit(args) -> int:
-    import json as _json
 
     from .studies.fitting import (
         DirectModel,
@@ -374,18 +387,31 @@ def cmd_fit(args) -> int:
     overrides = _overrides(args.set)
     if args.poisson_ratio is not None:
         overrides["nucleus.poisson_ratio"] = str(args.poisson_ratio)
-    base = load_parameters(args.config, overrides) if args.config else Parameters().with_values(overrides)
+    # a fit from a sweep starts from the sweep's cell: only what is set here differs from it
+    start = SweepTable.base_parameters(args.from_sweep) if args.from_sweep else Parameters()
+    base = load_parameters(args.config, overrides) if args.config else start.with_values(overrides)
+    if args.out:
+        check_output_folder(args.out)
+    for option in ("aspect_ratio_sd", "thickness_sd_nm"):
+        value = getattr(args, option)
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise ParameterError(
+                f"--{option.replace('_', '-')} = {value!r} is not allowed: a standard deviation must be a positive, "
+                "finite number (leave --aspect-ratio-sd out for the best fit without an interval)"
+            )
     if args.data:
         observation = read_observations(*args.data)
     elif args.aspect_ratio is not None:
-        observation = Observation(args.aspect_ratio, args.aspect_ratio_sd, args.thickness_nm, args.thickness_sd_nm)
+        observation = Observation(
+            args.aspect_ratio, args.aspect_ratio_sd or 0.0, args.thickness_nm, args.thickness_sd_nm
+        )
     else:
         raise ParameterError("nucdeform fit needs --aspect-ratio (with --aspect-ratio-sd) or --data FILE.csv")
     nu = base.nucleus.poisson_ratio
     if args.poisson_range:
         return _fit_poisson_range(args, base, observation)
     if args.from_sweep:
-        model = SweepTable(args.from_sweep, nu)
+        model = SweepTable(args.from_sweep, nu, base)
         bounds, source = model.bounds, f"sweep table {args.from_sweep}"
     else:
         if not 0 < args.min_kPa < args.max_kPa:
@@ -424,17 +450,26 @@ def cmd_fit(args) -> int:
             for E, q in sorted(getattr(model, "solved", {}).items())
         ],
     }
-    print(f"E_s = {best:.1f} kPa (interval {interval[0]:.1f}-{interval[1]:.1f} kPa) at nu_s = {nu:g}; {message}")
+    if observation.aspect_ratio_sd > 0 or observation.thickness_nm is not None:
+        span = f"interval {interval[0]:.1f}-{interval[1]:.1f} kPa"
+    else:  # no uncertainty given: no interval, rather than one of zero width
+        span, data["interval_kPa"] = "no interval: no --aspect-ratio-sd given", None
+        data["interval_note"] = "no standard deviation of the observation was given"
+    print(f"E_s = {best:.1f} kPa ({span}) at nu_s = {nu:g}; {message}")
     if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "fit.json").write_text(_json.dumps(data, indent=2) + "\n")
+        _write_fit(args.out, base, data)
     return 0
 
 
-def _fit_poisson_range(args, base, observation) -> int:
-    import json as _json
+def _write_fit(directory: str, parameters: Parameters, data: dict) -> None:
+    """fit.json with the parameters and versions, atomically."""
+    from .io.fields import versions
 
+    with staged_folder(directory) as staging:
+        write_json(staging / "fit.json", {**data, "parameters": parameters.to_json_dict(), "versions": versions()})
+
+
+def _fit_poisson_range(args, base, observation) -> int:
     import numpy as np
 
     from .io.figures import likelihood_figure, save_figure
@@ -446,6 +481,10 @@ def _fit_poisson_range(args, base, observation) -> int:
         count = int(parts[2]) if len(parts) > 2 else 4
     except (ValueError, IndexError):
         raise ParameterError(f"--poisson-range expects low:high[:count], got {args.poisson_range!r}") from None
+    if not (math.isfinite(low) and math.isfinite(high) and low < high and count >= 2):
+        raise ParameterError(
+            f"--poisson-range {args.poisson_range!r}: needs finite low < high and a count >= 2 (e.g. 0.1:0.45:4)"
+        )
     ratios = np.linspace(low, high, count)
     if args.from_sweep:  # the sweep's own nu_s inside the range
         ratios = [nu for nu in SweepTable.poisson_ratios(args.from_sweep) if low - 1e-12 <= nu <= high + 1e-12]
@@ -455,7 +494,7 @@ def _fit_poisson_range(args, base, observation) -> int:
     for nu in ratios:
         params = base.with_values({"nucleus.poisson_ratio": float(nu)})  # validates each nu_s
         if args.from_sweep:
-            models[float(nu)] = SweepTable(args.from_sweep, float(nu))
+            models[float(nu)] = SweepTable(args.from_sweep, float(nu), params)
         else:
             models[float(nu)] = SegregatedDirectModel(params) if params.method == "segregated" else DirectModel(params)
     bounds = next(iter(models.values())).bounds if args.from_sweep else (args.min_kPa, args.max_kPa)
@@ -477,13 +516,20 @@ def _fit_poisson_range(args, base, observation) -> int:
     )
     print(f"best: E_s = {best['youngs_modulus_kPa']:.1f} kPa at nu_s = {best['poisson_ratio']:.3f}; {verdict}")
     if args.out:
-        folder = Path(args.out)
-        folder.mkdir(parents=True, exist_ok=True)
-        (folder / "fit.json").write_text(_json.dumps({**out, "observation": observation.__dict__}, indent=2) + "\n")
+        from .io.fields import versions
+
         figure = likelihood_figure(
             out["surface"], best=best, title=f"c/a = {observation.aspect_ratio:g} +- {observation.aspect_ratio_sd:g}"
         )
-        save_figure(figure, folder / "likelihood.png")
+        with staged_folder(args.out) as staging:
+            data = {
+                **out,
+                "observation": observation.__dict__,
+                "parameters": base.to_json_dict(),
+                "versions": versions(),
+            }
+            write_json(staging / "fit.json", data)
+            save_figure(figure, staging / "likelihood.png")
     return 0
 
 
@@ -491,12 +537,19 @@ def _movie_series(file: str, track: str | None) -> tuple[list[float], list[float
     """time_s and aspect_ratio of one track of a ``measure nuclei`` table."""
     import csv as _csv
 
-    with open(file, newline="") as handle:
-        rows = list(_csv.DictReader(handle))
+    path = Path(file)
+    if not path.is_file():
+        raise InputFileError(f"--fit-to {file} " + ("is a folder" if path.is_dir() else "does not exist"), path)
+    try:
+        with open(path, newline="", encoding="utf-8") as handle:
+            rows = list(_csv.DictReader(handle))
+    except (UnicodeDecodeError, _csv.Error) as error:
+        raise InputFileError(f"--fit-to {file} is not a CSV table ({error})", path) from None
     missing = [c for c in ("time_s", "aspect_ratio") if not rows or c not in rows[0]]
     if missing:
-        raise ParameterError(
-            f"--fit-to {file}: no column {', '.join(missing)} (a table from nucdeform measure nuclei on a time-lapse)"
+        raise InputFileError(
+            f"--fit-to {file}: no column {', '.join(missing)} (a table from nucdeform measure nuclei on a time-lapse)",
+            path,
         )
     if "track_id" in rows[0]:
         tracks = sorted({r["track_id"] for r in rows})
@@ -508,19 +561,27 @@ def _movie_series(file: str, track: str | None) -> tuple[list[float], list[float
         if track not in tracks:
             raise ParameterError(f"--track {track!r} is not in {file}; its tracks: {', '.join(tracks)}")
         rows = [r for r in rows if r["track_id"] == track]
-    rows.sort(key=lambda r: float(r["time_s"]))
-    return [float(r["time_s"]) for r in rows], [float(r["aspect_ratio"]) for r in rows], track or "all"
+    try:
+        series = sorted((float(r["time_s"]), float(r["aspect_ratio"])) for r in rows)
+    except (TypeError, ValueError):
+        raise InputFileError(f"--fit-to {file}: time_s and aspect_ratio must be numbers in every row", path) from None
+    if not all(math.isfinite(t) and math.isfinite(c) for t, c in series) or len(series) < 3:
+        raise InputFileError(f"--fit-to {file}: needs at least 3 rows of finite time_s and aspect_ratio", path)
+    return [t for t, _ in series], [c for _, c in series], track or "all"
 
 
 def cmd_kinetics(args) -> int:
-    import json as _json
+    from .kinetics import run_kinetics
 
-    import numpy as np
+    if args.path_from:  # the path's cell: what is set here applies on top of it, and only [kinetics] may differ
+        from .kinetics import profile_from_folder
 
-    from .io.figures import kinetics_fit_figure, save_figure
-    from .kinetics import ForceVelocity, aspect_ratio_course, fit_movie, run_kinetics
-
-    params = _parameters(args)
+        path_cell = profile_from_folder(args.path_from)[1]
+        overrides = _overrides(args.set)
+        params = load_parameters(args.config, overrides) if args.config else path_cell.with_values(overrides)
+    else:
+        params = _parameters(args)
+    check_output_folder(args.out)
     series = _movie_series(args.fit_to, args.track) if args.fit_to else None
     start = time.perf_counter()
     k = params.kinetics
@@ -531,8 +592,6 @@ def cmd_kinetics(args) -> int:
             file=sys.stderr,
         )
     result = run_kinetics(params, path_from=args.path_from, on_point=_path_progress(start))
-    out = Path(args.out)
-    result.save(out)
     course, law = result.course, result.course.law
     print(
         f"kinetics ({k.law} law, v0 = {k.free_velocity_um_per_s:g} um/s, rho_a = {k.filament_density_per_nm2:g} nm^-2, "
@@ -550,44 +609,65 @@ def cmd_kinetics(args) -> int:
         f"  minimal filament density for engulfment within {k.observation_time_s:g} s: "
         + (f"{minimal:.3g} nm^-2" if minimal is not None else "none (v0 alone is too slow)")
     )
+    write_fit = None
     if series is not None:
-        times, ratios, track = series
-        fitted = fit_movie(
-            result.profile,
-            k,
-            np.array(times),
-            np.array(ratios),
-            fix_free_velocity=args.fix == "velocity",
-            fix_filament_density=args.fix == "density",
-        )
-        (out / "fit.json").write_text(_json.dumps({"track": track, **fitted.to_dict()}, indent=2) + "\n")
-        best = ForceVelocity.from_settings(
-            k,
-            result.profile.base_area_um2,
-            free_velocity_um_per_s=fitted.free_velocity_um_per_s,
-            filament_density_per_nm2=fitted.filament_density_per_nm2,
-        )
-        dense = np.linspace(min(times), max(times), 400)
-        curve = aspect_ratio_course(result.profile, best, dense, fitted.contact_time_s)
-        save_figure(kinetics_fit_figure(times, ratios, dense, curve, title=f"track {track}"), out / "fit.png")
-        for name, value, unit in (
-            ("free_velocity_um_per_s", fitted.free_velocity_um_per_s, "um/s"),
-            ("filament_density_per_nm2", fitted.filament_density_per_nm2, "nm^-2"),
-            ("contact_time_s", fitted.contact_time_s, "s"),
-        ):
-            interval = fitted.intervals.get(name)
-            span = f" (95 %: {interval[0]:.3g}-{interval[1]:.3g})" if interval else " (fixed)"
-            print(f"  fit, track {track}: {name} = {value:.4g} {unit}{span}")
-        print(f"  {fitted.message}; rms residual of c/a {fitted.rms_residual:.3g}")
+        write_fit = _kinetics_fit(args, result, series)
+    out = Path(args.out)
+    result.save(out, also=write_fit)
     written = [out / "kinetics.csv", out / "result.json", out / "kinetics.png"]
     written += [out / "fit.json", out / "fit.png"] if series else []
     print("written: " + ", ".join(str(f) for f in written))
     return 0
 
 
+def _kinetics_fit(args, result, series):
+    """Fit v0 and rho_a to the movie's c/a(t), print them; returns the writer of fit.json
+    and fit.png (into the result's folder, as it is written)."""
+    import numpy as np
+
+    from .io.figures import kinetics_fit_figure, save_figure
+    from .kinetics import ForceVelocity, aspect_ratio_course, fit_movie
+
+    k = result.parameters.kinetics
+    times, ratios, track = series
+    fitted = fit_movie(
+        result.profile,
+        k,
+        np.array(times),
+        np.array(ratios),
+        fix_free_velocity=args.fix == "velocity",
+        fix_filament_density=args.fix == "density",
+    )
+    best = ForceVelocity.from_settings(
+        k,
+        result.profile.base_area_um2,
+        free_velocity_um_per_s=fitted.free_velocity_um_per_s,
+        filament_density_per_nm2=fitted.filament_density_per_nm2,
+    )
+    dense = np.linspace(min(times), max(times), 400)
+    curve = aspect_ratio_course(result.profile, best, dense, fitted.contact_time_s)
+    for name, value, unit in (
+        ("free_velocity_um_per_s", fitted.free_velocity_um_per_s, "um/s"),
+        ("filament_density_per_nm2", fitted.filament_density_per_nm2, "nm^-2"),
+        ("contact_time_s", fitted.contact_time_s, "s"),
+    ):
+        interval = fitted.intervals.get(name)
+        span = f" (95 %: {interval[0]:.3g}-{interval[1]:.3g})" if interval else " (fixed)"
+        print(f"  fit, track {track}: {name} = {value:.4g} {unit}{span}")
+    print(f"  {fitted.message}; rms residual of c/a {fitted.rms_residual:.3g}")
+
+    def write(folder: Path) -> None:
+        write_json(folder / "fit.json", {"track": track, "movie": args.fit_to, **fitted.to_dict()})
+        save_figure(kinetics_fit_figure(times, ratios, dense, curve, title=f"track {track}"), folder / "fit.png")
+
+    return write
+
+
 def cmd_reproduce(args) -> int:
     from .studies.reproduce import reproduce
 
+    _check_workers(args.workers)
+    check_output_folder(args.out)
     reproduce(
         args.out, quick=args.quick, workers=args.workers, log_line=lambda text: print(text, file=sys.stderr, flush=True)
     )
@@ -690,9 +770,8 @@ def cmd_measure_nuclei(args) -> int:
 
     imaging = _imaging()
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    rows, columns, failed, movies = [], None, [], []
+    out = check_output_folder(args.out)
+    rows, columns, failed, movies, empty = [], None, [], [], []
     files = _image_files(args.images or [], args.group or [])
     grouped = bool(args.group)
     psf = _nucleus_psf(args)
@@ -731,6 +810,16 @@ def cmd_measure_nuclei(args) -> int:
             continue
         columns = kind + imaging.TIME_COLUMNS
         image, labels, level, found = found_frames[0]
+        out.mkdir(parents=True, exist_ok=True)
+        if not any(f[3] for f in found_frames):
+            how = f"labels from {args.labels[number]}" if args.labels else f"threshold {args.threshold} = {level:.4g}"
+            print(
+                f"warning: {name}: no nucleus found ({how}, --min-size-um {args.min_size_um:g}"
+                + ("" if args.keep_border else ", nuclei touching the border dropped")
+                + ")",
+                file=sys.stderr,
+            )
+            empty.append(name)
         overlay = save_figure(imaging.nuclei_overlay(image, labels, found), out / f"{Path(name).stem}_nuclei.png", 120)
         print(
             f"{name}: {sum(len(f[3]) for f in found_frames)} nuclei in {len(frames)} frame(s) ("
@@ -756,6 +845,11 @@ def cmd_measure_nuclei(args) -> int:
         rows += measured
     if columns is None:
         raise imaging.ImageError(f"none of the {len(files)} image(s) could be measured")
+    if not rows:
+        raise ComputationError(
+            f"no nucleus found in any of the {len(files)} image(s) ({', '.join(empty)}): check the channel, "
+            "--threshold and --min-size-um against the overlays written beside"
+        )
     table = imaging.write_rows(rows, columns + (("group",) if grouped else ()), out / "nuclei.csv")
     if grouped:
         summary = imaging.summarise_groups(rows)
@@ -782,6 +876,7 @@ def cmd_measure_thickness(args) -> int:
 
     imaging = _imaging()
 
+    check_output_folder(args.out)
     image = imaging.read_image(args.image, args.channel, args.pixel_size_um, need_z_step=False)
     lines = [_line(text) for text in (args.line or [])]
     if args.lines:
@@ -797,7 +892,7 @@ def cmd_measure_thickness(args) -> int:
         image, lines, args.width_px, args.background, args.wavelength_nm, args.na, args.z_index, sigma_um
     )
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out.mkdir(parents=True, exist_ok=True)  # checked before the image was read
     for k, w in enumerate(widths):
         flag = " BELOW THE DIFFRACTION LIMIT (not resolved)" if w.below_diffraction_limit else ""
         through = f", width {w.width_nm:.0f} +- {1e3 * w.fit.width_sd_um:.0f} nm through the PSF" if w.fit else ""
@@ -843,7 +938,7 @@ def cmd_verify(args) -> int:
 
 
 def cmd_show(args) -> int:
-    print(_parameters(args).to_toml(), end="")
+    print(_parameters(args).to_toml(ranges=True), end="")
     return 0
 
 
@@ -909,6 +1004,11 @@ def _sweep_parser(sub) -> None:
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask distributed cluster, e.g. tcp://host:8786")
     p.add_argument("--retry-failed", action="store_true", help="rerun the points that failed before")
     p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace a different sweep found in --out (without it, such a folder is refused; the same sweep resumes)",
+    )
+    p.add_argument(
         "--warm-start",
         action="store_true",
         help="continue each point from its neighbour in E_s (coupled method; 3-4x fewer iterations)",
@@ -925,7 +1025,9 @@ def _fit_parser(sub) -> None:
     )
     _add_parameter_options(p)
     p.add_argument("--aspect-ratio", type=float, help="observed c/a (mean)")
-    p.add_argument("--aspect-ratio-sd", type=float, default=0.0, help="its standard deviation (default 0)")
+    p.add_argument(
+        "--aspect-ratio-sd", type=float, help="its standard deviation (> 0; without it: the best fit, no interval)"
+    )
     p.add_argument("--thickness-nm", type=float, help="observed actin thickness at contact (nm)")
     p.add_argument("--thickness-sd-nm", type=float, help="its standard deviation (nm)")
     p.add_argument("--poisson-ratio", type=float, help="the shell's Poisson ratio, fixed (default: the parameters')")
@@ -1114,7 +1216,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="nucdeform", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument("-v", "--verbose", action="store_true", help="log solver steps")
+    parser.add_argument(
+        "-v", "--verbose", action="store_true", help="log solver steps; on an error, print its traceback"
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     _solve_parser(sub)
     _contact_ellipsoid_parser(sub)
@@ -1141,9 +1245,30 @@ def main(argv: list[str] | None = None) -> int:
     )
     try:
         return args.func(args)
-    except (ParameterError, TypeError) as error:
+    except NucdeformError as error:
+        # the user's input or a failed computation: one line, naming what is at fault
+        if args.verbose:
+            traceback.print_exc()
         print(f"error: {error}", file=sys.stderr)
-        return 2
+        return error.exit_status
+    except KeyboardInterrupt:
+        print("interrupted: nothing was written for the unfinished work", file=sys.stderr)
+        return 130
+    except OSError as error:  # the file system refused (full, permissions changed during the run)
+        if args.verbose:
+            traceback.print_exc()
+        where = f" {error.filename}" if error.filename else ""
+        print(f"error:{where}: {error.strerror or error}", file=sys.stderr)
+        return 1
+    except Exception as error:
+        if args.verbose:
+            raise
+        print(
+            f"error: an unexpected failure inside nucdeform ({type(error).__name__}: {error}); rerun with "
+            "--verbose for the traceback, and please report it",
+            file=sys.stderr,
+        )
+        return 1
 
 
 if __name__ == "__main__":

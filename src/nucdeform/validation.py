@@ -1,7 +1,14 @@
-"""Checks of user-set values: each names the setting, its value and the allowed range.
+"""The package's errors, and the checks of user-set values.
 
-The bottom of the package: every layer validates its own settings with these,
-before anything is meshed or solved, and raises the same two errors.
+The bottom of the package. Every error a user can cause is a
+:class:`NucdeformError`, and names what is at fault: the parameter, the file or
+the folder, its value, and what is allowed. The command line prints it as one
+line and exits with its ``exit_status``: 2 for bad input, 1 for a computation
+that failed (:class:`ComputationError`). Library code never raises
+``SystemExit``.
+
+Every layer validates its own settings with the checks below, before anything
+is meshed or solved.
 """
 
 from __future__ import annotations
@@ -10,8 +17,13 @@ import math
 from typing import Any
 
 __all__ = [
+    "NucdeformError",
     "ParameterError",
     "ParameterTypeError",
+    "InputFileError",
+    "ResultFileError",
+    "OutputFolderError",
+    "ComputationError",
     "number",
     "integer",
     "count",
@@ -24,7 +36,13 @@ __all__ = [
 ]
 
 
-class ParameterError(ValueError):
+class NucdeformError(Exception):
+    """The base of every error a user can cause; ``exit_status`` is the CLI's (2: bad input)."""
+
+    exit_status = 2
+
+
+class ParameterError(NucdeformError, ValueError):
     """A parameter value outside its allowed range.
 
     Examples
@@ -36,7 +54,7 @@ class ParameterError(ValueError):
     """
 
 
-class ParameterTypeError(TypeError):
+class ParameterTypeError(ParameterError, TypeError):
     """A parameter value of the wrong type (e.g. a string where a number belongs).
 
     Examples
@@ -46,6 +64,36 @@ class ParameterTypeError(TypeError):
     ...
     nucdeform.validation.ParameterTypeError: nucleus.youngs_modulus_kPa must be a number, got 'sixty' (str)
     """
+
+
+class InputFileError(NucdeformError, ValueError):
+    """A file given as input that cannot be used: missing, a folder, unreadable, not
+    UTF-8, malformed, or holding values outside their ranges. ``path`` names it."""
+
+    def __init__(self, message: str, path: Any = None):
+        super().__init__(message)
+        self.path = path
+
+
+class ResultFileError(InputFileError):
+    """A result folder (result.json, its field files, a sweep's table) that is missing,
+    malformed, or does not match what reads it."""
+
+
+class OutputFolderError(NucdeformError, ValueError):
+    """An output folder that cannot be written: an existing file, not creatable, not
+    writable, or holding files that are not nucdeform's. ``path`` names it."""
+
+    def __init__(self, message: str, path: Any = None):
+        super().__init__(message)
+        self.path = path
+
+
+class ComputationError(NucdeformError, RuntimeError):
+    """A computation that ran on valid input and failed (not converged, no path to
+    follow): the CLI exits with status 1."""
+
+    exit_status = 1
 
 
 def number(name: str, value: Any) -> float:

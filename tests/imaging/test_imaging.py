@@ -119,12 +119,14 @@ def test_a_z_stack_of_an_ellipsoid_gives_its_semiaxes_from_ome_metadata(tmp_path
 
 def test_pixel_size_from_the_command_line_overrides_and_missing_metadata_is_an_error(tmp_path):
     file = tmp_path / "bare.tif"
-    tifffile.imwrite(file, np.zeros((20, 20), np.uint16))
+    tifffile.imwrite(file, np.arange(400, dtype=np.uint16).reshape(20, 20))
     with pytest.raises(ImageError, match="--pixel-size-um"):
         read_image(file)
     assert read_image(file, pixel_size_um=0.065).pixel_size_um == (0.065, 0.065)
     stack = tmp_path / "stack.tif"
-    tifffile.imwrite(stack, np.zeros((3, 20, 20), np.uint16), photometric="minisblack", metadata={"axes": "ZYX"})
+    tifffile.imwrite(
+        stack, np.arange(1200, dtype=np.uint16).reshape(3, 20, 20), photometric="minisblack", metadata={"axes": "ZYX"}
+    )
     with pytest.raises(ImageError, match="--z-step-um"):
         read_image(stack, pixel_size_um=0.1)
 
@@ -137,7 +139,7 @@ def test_unreadable_files_and_missing_channels_are_clear_errors(tmp_path):
     with pytest.raises(ImageError, match="does not exist"):
         read_image(tmp_path / "missing.tif")
     two = tmp_path / "two.tif"
-    tifffile.imwrite(two, np.zeros((2, 20, 20), np.uint16), imagej=True, metadata={"axes": "CYX"})
+    tifffile.imwrite(two, np.arange(800, dtype=np.uint16).reshape(2, 20, 20), imagej=True, metadata={"axes": "CYX"})
     with pytest.raises(ImageError, match="--channel"):
         read_image(two, pixel_size_um=0.1)
     with pytest.raises(ImageError, match="no channel 5"):

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import nucdeform
+from nucdeform.validation import ResultFileError
 
 COARSE = {"mesh.size_um": 0.6}
 
@@ -50,7 +51,7 @@ def test_a_saved_result_loads_back_with_the_same_quantities_and_fields(coarse_re
         np.testing.assert_allclose(read.points_um, live.points_um, atol=1e-12)
         np.testing.assert_allclose(read.displacement_um, live.displacement_um, atol=1e-12)
         assert read.names() == live.names()
-    with pytest.raises(FileNotFoundError, match="not a nucdeform result folder"):
+    with pytest.raises(ResultFileError, match="does not exist"):
         nucdeform.load(tmp_path / "absent")
 
 

@@ -163,7 +163,7 @@ def _path_folder(tmp_path, shape):
         {"z_nuc_um": z, "hold_z_um": z, "direct_force_nN": f, "equatorial_semiaxis_um": a, "polar_semiaxis_um": c}
         for z, f, a, c in zip(shape.position_um, shape.force_nN, shape.equatorial_semiaxis_um, shape.polar_semiaxis_um)
     ]
-    data = {"scenario": "engulfment_path", "direction": "push_in", "snaps": [], "path": rows,
+    data = {"scenario": "engulfment_path", "converged": True, "direction": "push_in", "snaps": [], "path": rows,
             "parameters": Parameters().to_json_dict()}  # fmt: skip
     (folder / "result.json").write_text(json.dumps(data))
     return folder

@@ -16,6 +16,7 @@ from nucdeform.model.parameters import (
     ParameterTypeError,
     load_parameters,
 )
+from nucdeform.validation import InputFileError
 
 
 def test_defaults_are_the_papers_geometry_and_best_fit():
@@ -110,11 +111,11 @@ def test_partial_toml_and_overrides(tmp_path):
 
 
 def test_bad_toml_files_are_clear_errors(tmp_path):
-    with pytest.raises(ParameterError, match="does not exist"):
+    with pytest.raises(InputFileError, match="does not exist"):
         load_parameters(tmp_path / "missing.toml")
     bad = tmp_path / "bad.toml"
     bad.write_text("[nucleus\n")
-    with pytest.raises(ParameterError, match="not valid TOML"):
+    with pytest.raises(InputFileError, match="not valid TOML"):
         load_parameters(bad)
     unknown = tmp_path / "unknown.toml"
     unknown.write_text("[bead]\nradius_um = 2\n")

@@ -137,7 +137,7 @@ def test_filament_arithmetic_matches_a_hand_calculation():
 
 
 def test_path_command_writes_the_table_the_summary_and_the_figures(tmp_path):
-    code = main(["path", "--out", str(tmp_path), "--set", "mesh.size_um=0.6", "--set", "path.step_um=1.0"])
+    code = main(["path", "--out", str(tmp_path), "--set", "mesh.size_um=0.6", "--set", "path.step_um=0.7"])
     assert code == 0
     data = json.loads((tmp_path / "result.json").read_text())
     for key in (

@@ -176,6 +176,7 @@ def test_contact_ellipsoid_command_writes_both_energies(tmp_path, capsys):
     code = main(["contact-ellipsoid", "--a", "1.8", "--c", "4.2", "--out", str(tmp_path), "--set", "mesh.size_um=0.6"])
     assert code == 0
     data = json.loads((tmp_path / "contact_ellipsoid.json").read_text())
+    assert set(data.pop("versions")) >= {"nucdeform", "felupe"}
     assert data == json.loads(capsys.readouterr().out)
     for key in (
         "energy_nucleus_fJ",

@@ -12,7 +12,12 @@ from nucdeform.studies.fitting import DirectModel, Observation, SweepTable, fit_
 
 
 def _write_sweep(directory, moduli, ratio, thickness):
+    """A sweep's folder as nucdeform sweep writes it (sweep.json, sweep.csv), of known curves."""
     directory.mkdir(parents=True, exist_ok=True)
+    grids = [{"name": "nucleus.youngs_modulus_kPa", "values": [float(E) for E in moduli]},
+             {"name": "nucleus.poisson_ratio", "values": [0.3]}]  # fmt: skip
+    description = {"grids": grids, "base_parameters": Parameters().to_json_dict(), "follow_path": False, "keys": []}
+    (directory / "sweep.json").write_text(json.dumps(description))
     with open(directory / "sweep.csv", "w", newline="") as handle:
         writer = csv.DictWriter(
             handle,
@@ -123,7 +128,7 @@ def test_poisson_range_reports_whether_the_data_identify_nu(tmp_path, capsys):
                     "actin_thickness_at_contact_nm": 600 - 100 * np.log(E / 25.0) + 4000 * (nu - 0.2) ** 2,
                 }
             )
-    (tmp_path / "s").mkdir()
+    _write_sweep(tmp_path / "s", np.geomspace(25, 400, 9), lambda E: 0.0, lambda E: 0.0)  # its sweep.json
     with open(tmp_path / "s" / "sweep.csv", "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
         writer.writeheader()

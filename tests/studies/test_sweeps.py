@@ -174,7 +174,7 @@ def test_warm_started_sweep_gives_the_cold_answer_to_the_contact_tolerance(seria
 
 
 def test_sweep_with_the_path_records_its_force_summary(tmp_path):
-    base = BASE.with_values({"path.step_um": 1.0})
+    base = BASE.with_values({"path.step_um": 0.7})
     summary = run_sweep(base, [("nucleus.youngs_modulus_kPa", ["60"])], tmp_path, workers=1, follow_path=True)
     assert summary.failed == 0
     (row,) = _table(tmp_path).values()

@@ -79,7 +79,7 @@ from scipy import ndimage
 from skimage import filters, measure, segmentation
 from skimage.measure import profile_line
 
-from ..validation import ParameterError
+from ..validation import InputFileError, ParameterError
 from .psf import LayerFit, fit_layer_width
 
 __all__ = [
@@ -125,7 +125,7 @@ _UNITS_UM = {
 }
 
 
-class ImageError(ParameterError):
+class ImageError(InputFileError, ParameterError):
     """An image that cannot be read or measured as asked (the message says why)."""
 
 
@@ -285,7 +285,40 @@ def _voxel_size(path: Path, tiff: _TiffContents, stack: bool, pixel_size_um, z_s
             z_step, source_z = float(tiff.imagej["spacing"]) * (tiff.unit_um or 1.0), "ImageJ spacing"
         elif need_z_step:
             raise ImageError(f"{path}: a z-stack without a z step in its metadata; give it with --z-step-um")
+    for name, value, source in (("pixel size", min(pixel), source_xy), ("z step", z_step, source_z)):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            option = "--pixel-size-um" if name == "pixel size" else "--z-step-um"
+            raise ImageError(
+                f"{path}: the {name} from the {source} is {value!r} um: it must be a positive, finite length "
+                f"(give it with {option})"
+            )
     return pixel, source_xy, z_step, source_z
+
+
+def _checked_pixels(path: Path, data: np.ndarray, frame: int | None = None) -> np.ndarray:
+    """The pixels as floats, refused where they cannot be measured: NaN or infinite
+    values, fewer than 3 pixels along an axis, or no signal (one value everywhere)."""
+    where = f"{path}" + (f", frame {frame}" if frame is not None else "")
+    values = np.asarray(data, dtype=float)
+    if min(values.shape[-2:]) < 3:
+        raise ImageError(
+            f"{where}: an image of shape {values.shape} is too small to hold a nucleus (>= 3 pixels a side)"
+        )
+    bad = int(np.count_nonzero(~np.isfinite(values)))
+    if bad:
+        raise ImageError(
+            f"{where}: {bad} of {values.size} pixels are NaN or infinite: replace them (e.g. by the background) "
+            "before measuring"
+        )
+    if values.max() == values.min():
+        raise ImageError(f"{where}: no signal, every pixel is {values.flat[0]:g}: no nucleus can be found in it")
+    return values
+
+
+def _check_voxel_options(pixel_size_um, z_step_um) -> None:
+    for name, value in (("pixel_size_um", pixel_size_um), ("z_step_um", z_step_um)):
+        if value is not None and not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise ImageError(f"{name} = {value!r} is not allowed: it must be a positive, finite number of micrometres")
 
 
 def read_image(
@@ -302,14 +335,12 @@ def read_image(
     path = Path(path)
     if not path.exists():
         raise ImageError(f"image {path} does not exist")
-    for name, value in (("pixel_size_um", pixel_size_um), ("z_step_um", z_step_um)):
-        if value is not None and not (math.isfinite(value) and value > 0):
-            raise ImageError(f"{name} = {value!r} must be a positive number of micrometres")
+    _check_voxel_options(pixel_size_um, z_step_um)
     tiff = _read_tiff(path)
     data, axes = _one_plane_or_stack(path, tiff.data, tiff.axes, channel)
     pixel, source_xy, z_step, source_z = _voxel_size(path, tiff, axes == "ZYX", pixel_size_um, z_step_um, need_z_step)
     metadata = {"axes": axes, "pixel_size_source": source_xy, "z_step_source": source_z}
-    image = Image(np.asarray(data, dtype=float), pixel, z_step, str(path), metadata)
+    image = Image(_checked_pixels(path, data), pixel, z_step, str(path), metadata)
     z_text = f", z step {z_step:.4g} um ({source_z})" if z_step else ""
     log.info("%s: %s %s, pixel %.4g x %.4g um (%s)%s", path, axes, data.shape, pixel[0], pixel[1], source_xy, z_text)
     return image
@@ -353,6 +384,7 @@ def read_frames(
         raise ImageError(f"image {path} does not exist")
     if frame_interval_s is not None and not (math.isfinite(frame_interval_s) and frame_interval_s > 0):
         raise ImageError(f"frame_interval_s = {frame_interval_s!r} must be a positive number of seconds")
+    _check_voxel_options(pixel_size_um, z_step_um)
     tiff = _read_tiff(path)
     count = tiff.data.shape[tiff.axes.index("T")] if "T" in tiff.axes else 1
     interval, source = (
@@ -366,7 +398,8 @@ def read_frames(
         pixel, source_xy, z_step, source_z = voxel
         metadata = {"axes": axes, "pixel_size_source": source_xy, "z_step_source": source_z, "frame": frame,
                     "frame_interval_s": interval, "frame_interval_source": source}  # fmt: skip
-        frames.append(Image(np.asarray(data, dtype=float), pixel, z_step, str(path), metadata))
+        frames.append(Image(_checked_pixels(path, data, frame if count > 1 else None), pixel, z_step, str(path),
+                            metadata))  # fmt: skip
     return frames, interval
 
 

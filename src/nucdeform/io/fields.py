@@ -17,6 +17,7 @@ import numpy as np
 import scipy
 
 from .. import __version__
+from ..validation import ResultFileError
 
 __all__ = ["BodyFields", "body_fields", "read_fields", "write_fields", "write_body_fields", "versions"]
 
@@ -101,9 +102,19 @@ def write_fields(directory: str | Path, fields: BodyFields) -> Path:
 def read_fields(path: str | Path) -> BodyFields:
     """A body's fields back from a VTU file written by :func:`write_fields`."""
     path = Path(path)
-    mesh = meshio.read(path)
+    if not path.is_file():
+        raise ResultFileError(f"field file {path} does not exist", path)
+    try:
+        mesh = meshio.read(path, file_format="vtu")
+        cells = np.asarray(mesh.cells_dict["quad9"])
+    except (Exception, SystemExit) as error:  # meshio's XML reader exits on some malformed files
+        raise ResultFileError(
+            f"field file {path} cannot be read as a VTU file of 9-node cells ({type(error).__name__}: {error}): "
+            "truncated, or not written by nucdeform?",
+            path,
+        ) from None
     data = {k: np.asarray(v)[:, :2] if np.ndim(v) == 2 else np.asarray(v) for k, v in mesh.point_data.items()}
-    return BodyFields(path.stem, np.asarray(mesh.points)[:, :2], np.asarray(mesh.cells_dict["quad9"]), data)
+    return BodyFields(path.stem, np.asarray(mesh.points)[:, :2], cells, data)
 
 
 def write_body_fields(directory: str | Path, body_states) -> list[Path]:

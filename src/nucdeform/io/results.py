@@ -10,7 +10,6 @@ per body (reference coordinates (r, z, 0) with the displacement as a
 from __future__ import annotations
 
 import csv
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,10 +22,12 @@ from ..model.analysis import analyse
 from ..model.engulfment import EngulfmentModel, solve_full_engulfment
 from ..model.parameters import Parameters
 from ..model.path import EngulfmentPath
-from ..model.quantities import PATH_COLUMNS, Quantities
+from ..model.quantities import PATH_COLUMNS, Quantities, quantity_problem
 from ..model.segregated import SegregatedModel, segregated_quantities
+from ..validation import ParameterError, ResultFileError
 from .fields import BodyFields, body_fields, read_fields, versions, write_body_fields
 from .figures import cross_section_figure, energy_curves_figure, path_figures, save_figure
+from .files import read_json, staged_folder, write_json
 
 __all__ = [
     "Result",
@@ -48,11 +49,9 @@ def write_result_files(directory: str | Path, parameters: Parameters, data: dict
     and the versions, and ``parameters.toml`` beside it. Returns the JSON file."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    payload = {**data, "parameters": parameters.to_json_dict(), "versions": versions()}
-    file = directory / "result.json"
-    file.write_text(json.dumps(payload, indent=2) + "\n")
     (directory / "parameters.toml").write_text(parameters.to_toml())
-    return file
+    payload = {**data, "parameters": parameters.to_json_dict(), "versions": versions()}
+    return write_json(directory / "result.json", payload)
 
 
 BODIES = ("nucleus", "actin", "core")
@@ -192,6 +191,51 @@ class Result:
         return SavedResult.load(directory)
 
 
+SCENARIOS = ("full_engulfment", "engulfment_path", "kinetics")
+
+
+def validated_result(data: Any, file: Path) -> dict[str, Any]:
+    """``data`` (a result.json read back) checked against what nucdeform writes: a JSON
+    object with a known ``scenario``, ``parameters`` that validate, a boolean ``converged``,
+    a string ``message`` and, for a solve, ``quantities`` of known names, numbers in their
+    ranges. Raises :class:`~nucdeform.validation.ResultFileError` naming the file and
+    the field at fault."""
+
+    def fault(field_name: str, problem: str) -> ResultFileError:
+        return ResultFileError(f"{file}: field {field_name!r} {problem} (edited by hand, or not nucdeform's?)", file)
+
+    if not isinstance(data, dict):
+        raise ResultFileError(f"{file} holds a JSON {type(data).__name__}, not a nucdeform result object", file)
+    scenario = data.get("scenario")
+    if scenario not in SCENARIOS:
+        raise fault("scenario", f"is {scenario!r}: it must be one of {SCENARIOS}")
+    if not isinstance(data.get("parameters"), dict):
+        raise fault("parameters", "is missing or not an object")
+    try:
+        Parameters.from_dict(data["parameters"])
+    except ParameterError as error:
+        raise fault("parameters", f"does not validate: {error}") from None
+    if scenario == "kinetics":
+        return data
+    if not isinstance(data.get("converged"), bool):
+        raise fault("converged", f"is {data.get('converged')!r}: it must be true or false")
+    if "message" in data and not isinstance(data["message"], str):
+        raise fault("message", f"is {data['message']!r}: it must be a string")
+    if scenario == "full_engulfment":
+        quantities = data.get("quantities")
+        if not isinstance(quantities, dict):
+            raise fault("quantities", "is missing or not an object")
+        if data["converged"] and not quantities:
+            raise fault("quantities", "is empty although the solve converged")
+        for name, value in quantities.items():
+            problem = quantity_problem(name, value)
+            if problem is not None:
+                raise fault(f"quantities.{name}", f"is wrong: {problem}")
+    if scenario == "engulfment_path" and not isinstance(data.get("path"), list):
+        raise fault("path", "is missing or not a list of positions")
+    return data
+
+
 @dataclass
 class SavedResult(Result):
     """A result read back from its folder: result.json and the VTU files beside it."""
@@ -204,12 +248,19 @@ class SavedResult(Result):
     @classmethod
     def load(cls, directory: str | Path) -> "SavedResult":
         directory = Path(directory)
+        if not directory.is_dir():
+            what = "does not exist" if not directory.exists() else "is a file, not a result folder"
+            raise ResultFileError(f"result folder {directory} {what}", directory)
         file = directory / "result.json"
         if not file.exists():
-            raise FileNotFoundError(f"{file} does not exist: not a nucdeform result folder")
-        data = json.loads(file.read_text())
-        if "quantities" not in data:
-            raise ValueError(f"{file} holds no solve of the engulfed state (scenario {data.get('scenario')!r})")
+            raise ResultFileError(f"{file} does not exist: {directory} is not a nucdeform result folder", file)
+        data = validated_result(read_json(file), file)
+        if data["scenario"] != "full_engulfment":
+            raise ResultFileError(
+                f"{file} holds a {data['scenario']} result, not a solve of the engulfed state: "
+                "nucdeform.load reads the folders of nucdeform solve",
+                file,
+            )
         parameters = Parameters.from_dict(data["parameters"])
         values = {k: math.nan if v is None else v for k, v in data["quantities"].items()}
         return cls(directory, data, parameters, Quantities(values))
@@ -227,7 +278,23 @@ class SavedResult(Result):
         return any((self.directory / f"{b}.vtu").exists() for b in BODIES)
 
     def _all_fields(self) -> list[BodyFields]:
-        return [read_fields(self.directory / f"{b}.vtu") for b in BODIES if (self.directory / f"{b}.vtu").exists()]
+        files = [self.directory / f"{b}.vtu" for b in BODIES if (self.directory / f"{b}.vtu").exists()]
+        if not files:
+            raise ResultFileError(
+                f"{self.directory} holds no field files (nucleus.vtu, actin.vtu): written without fields, "
+                "or removed since",
+                self.directory,
+            )
+        return [read_fields(file) for file in files]
+
+    def fields(self, body: str | None = None) -> BodyFields | list[BodyFields]:
+        if body is not None and body in BODIES and not (self.directory / f"{body}.vtu").exists():
+            raise ResultFileError(
+                f"{self.directory / (body + '.vtu')} does not exist: the {body}'s fields were not written "
+                "(or were removed)",
+                self.directory / f"{body}.vtu",
+            )
+        return super().fields(body)
 
 
 @dataclass
@@ -280,8 +347,13 @@ class FullEngulfmentResult(Result):
 
     # ------------------------------------------------------------------ files
     def save(self, directory: str | Path, fields: bool = True, figure: bool = True) -> Path:
-        directory = Path(directory)
-        directory.mkdir(parents=True, exist_ok=True)
+        """Write the folder atomically (:func:`nucdeform.io.files.staged_folder`): result.json,
+        parameters.toml and, where a state exists, the VTU fields and cross_section.png."""
+        with staged_folder(directory) as staging:
+            self._write(staging, fields, figure)
+        return Path(directory)
+
+    def _write(self, directory: Path, fields: bool, figure: bool) -> None:
         write_result_files(directory, self.parameters, self.to_dict())
         # an instability keeps the last converged state before it: written, and labelled so
         state_written = self.converged or self.solve.instability is not None
@@ -297,7 +369,6 @@ class FullEngulfmentResult(Result):
                 )
             )
             save_figure(self.plot(title=title), directory / "cross_section.png")
-        return directory
 
     def body_states(self) -> list[tuple]:
         return list(zip(self.model.assembly.bodies, self.model.assembly.split(self.solve.x)))
@@ -447,8 +518,13 @@ class SegregatedResult(Result):
         }
 
     def save(self, directory: str | Path, fields: bool = True, figure: bool = True) -> Path:
-        directory = Path(directory)
-        directory.mkdir(parents=True, exist_ok=True)
+        """Write the folder atomically: result.json, parameters.toml, energy_curve.png and,
+        where converged, the VTU fields and cross_section.png."""
+        with staged_folder(directory) as staging:
+            self._write(staging, fields, figure)
+        return Path(directory)
+
+    def _write(self, directory: Path, fields: bool, figure: bool) -> None:
         write_result_files(directory, self.parameters, self.to_dict())
         if figure:
             E = self.parameters.nucleus.youngs_modulus_kPa
@@ -463,7 +539,6 @@ class SegregatedResult(Result):
             write_body_fields(directory, self.body_states())
         if self.converged and figure:
             save_figure(self.plot(), directory / "cross_section.png")
-        return directory
 
 
 def run_segregated(parameters: Parameters, on_point=None, model=None) -> SegregatedResult:
@@ -479,16 +554,19 @@ def run_segregated(parameters: Parameters, on_point=None, model=None) -> Segrega
 # --------------------------------------------------------------------------- engulfment path
 def save_path(path: EngulfmentPath, directory, fields: bool = True) -> Path:
     """path.csv, result.json, force_vs_position.png, pressure_profiles.png and, with
-    ``fields``, fields/step_NNN_{nucleus,actin}.vtu with path.pvd (ParaView)."""
+    ``fields``, fields/step_NNN_{nucleus,actin}.vtu with path.pvd (ParaView); written
+    atomically (:func:`nucdeform.io.files.staged_folder`)."""
+    with staged_folder(directory) as staging:
+        _write_path(path, staging, fields)
+    return Path(directory)
 
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
+
+def _write_path(path: EngulfmentPath, directory: Path, fields: bool) -> None:
     with open(directory / "path.csv", "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=PATH_COLUMNS)
         writer.writeheader()
         for row in path.rows():
             writer.writerow({k: f"{row[k]:.10g}" for k in PATH_COLUMNS})
-    finite = lambda v: None if isinstance(v, float) and not math.isfinite(v) else v
     data = {
         "converged": path.converged,
         "completed": path.completed,
@@ -502,7 +580,7 @@ def save_path(path: EngulfmentPath, directory, fields: bool = True) -> Path:
             "wall_time_s": round(path.wall_time_s, 3),
             "dofs": path.model.assembly.ndof,
         },
-        **{k: finite(v) for k, v in path.summary.items()},
+        **path.summary,
         "path": path.rows(),
     }
     write_result_files(directory, path.parameters, data)
@@ -523,4 +601,3 @@ def save_path(path: EngulfmentPath, directory, fields: bool = True) -> Path:
         lines += [f'<DataSet timestep="{z:.6f}" part="{part}" file="{name.as_posix()}"/>' for z, name, part in entries]
         lines += ["</Collection>", "</VTKFile>"]
         (directory / "path.pvd").write_text("\n".join(lines) + "\n")
-    return directory

@@ -4,20 +4,22 @@ course under the chosen law, the minimal filament density, and the files."""
 from __future__ import annotations
 
 import csv
-import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
 from ..io.figures import kinetics_figure, save_figure
-from ..io.results import write_result_files
+from ..io.files import read_json, staged_folder
+from ..io.results import validated_result, write_result_files
 from ..model.parameters import Parameters
 from ..model.path import EngulfmentPath, run_engulfment_path
 from ..model.quantities import KINETICS_COLUMNS
+from ..validation import ComputationError, ParameterError, ResultFileError
 from .laws import ForceVelocity
 from .trajectory import ForceProfile, Trajectory, minimal_filament_density, trajectory
 
-__all__ = ["KineticsResult", "profile_from_path", "profile_from_folder", "run_kinetics"]
+__all__ = ["KineticsResult", "profile_from_path", "profile_from_folder", "fixed_by_path", "run_kinetics"]
 
 
 def profile_from_path(path: EngulfmentPath) -> ForceProfile:
@@ -25,17 +27,58 @@ def profile_from_path(path: EngulfmentPath) -> ForceProfile:
     return ForceProfile.from_path_record(path.rows(), path.snaps, path.direction, path.parameters.actin.base_area_um2)
 
 
+PROFILE_COLUMNS = ("z_nuc_um", "direct_force_nN", "equatorial_semiaxis_um", "polar_semiaxis_um")
+
+
 def profile_from_folder(directory: str | Path) -> tuple[ForceProfile, Parameters]:
-    """The force profile and the parameters of a path folder (``nucdeform path --out``)."""
-    file = Path(directory) / "result.json"
+    """The force profile and the parameters of a path folder (``nucdeform path --out``),
+    checked: a push-in path's result.json with at least two positions of finite numbers."""
+    directory = Path(directory)
+    if not directory.is_dir():
+        what = "does not exist" if not directory.exists() else "is a file"
+        raise ResultFileError(f"--path-from {directory} {what}: it takes a folder written by nucdeform path", directory)
+    file = directory / "result.json"
     if not file.exists():
-        raise FileNotFoundError(f"{file} does not exist: --path-from takes a folder written by nucdeform path")
-    data = json.loads(file.read_text())
-    if data.get("scenario") != "engulfment_path":
-        raise ValueError(f"{file} is not an engulfment path's result (scenario {data.get('scenario')!r})")
+        raise ResultFileError(
+            f"--path-from {directory} holds no result.json: it takes a folder written by nucdeform path", file
+        )
+    data = validated_result(read_json(file), file)
+    if data["scenario"] != "engulfment_path":
+        raise ResultFileError(
+            f"--path-from {directory} holds a {data['scenario']} result, not an engulfment path's: "
+            "write one with nucdeform path --set path.direction=push_in --out DIR",
+            file,
+        )
+    rows = data["path"]
+    if len(rows) < 2:
+        raise ResultFileError(f"{file}: the path has {len(rows)} position(s); the kinetics needs at least two", file)
+    for k, row in enumerate(rows):
+        for column in PROFILE_COLUMNS:
+            value = row.get(column) if isinstance(row, dict) else None
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ResultFileError(f"{file}: position {k} has {column} = {value!r}, not a finite number", file)
+    if data.get("direction") != "push_in":
+        raise ResultFileError(
+            f"--path-from {directory} is a {data.get('direction')!r} path: the kinetics follows a push-in path "
+            "(nucdeform path --set path.direction=push_in); the branches of the two directions differ at their "
+            "snaps",
+            file,
+        )
     parameters = Parameters.from_dict(data["parameters"])
-    rows, snaps = data["path"], data.get("snaps", [])
-    return ForceProfile.from_path_record(rows, snaps, data["direction"], parameters.actin.base_area_um2), parameters
+    profile = ForceProfile.from_path_record(
+        rows, data.get("snaps", []), data["direction"], parameters.actin.base_area_um2
+    )
+    return profile, parameters
+
+
+def fixed_by_path(parameters: Parameters, path_parameters: Parameters) -> list[str]:
+    """The parameters (outside [kinetics]) in which ``parameters`` differ from those of the
+    path they would read: the cell, its mesh and the path are fixed by the path."""
+    return [
+        name
+        for name in Parameters.names()
+        if not name.startswith("kinetics.") and parameters.get(name) != path_parameters.get(name)
+    ]
 
 
 @dataclass
@@ -68,9 +111,17 @@ class KineticsResult:
             **({"path": self.path_summary} if self.path_summary else {}),
         }
 
-    def save(self, directory: str | Path, figure: bool = True) -> Path:
-        directory = Path(directory)
-        directory.mkdir(parents=True, exist_ok=True)
+    def save(self, directory: str | Path, figure: bool = True, also: Callable[[Path], None] | None = None) -> Path:
+        """kinetics.csv, result.json, parameters.toml and kinetics.png, written atomically;
+        ``also(folder)`` writes more files into the same folder before it is moved into
+        place (the command line's fit to a movie)."""
+        with staged_folder(directory) as staging:
+            self._write(staging, figure)
+            if also is not None:
+                also(staging)
+        return Path(directory)
+
+    def _write(self, directory: Path, figure: bool) -> None:
         with open(directory / "kinetics.csv", "w", newline="") as handle:
             writer = csv.DictWriter(handle, fieldnames=KINETICS_COLUMNS)
             writer.writeheader()
@@ -79,30 +130,40 @@ class KineticsResult:
         write_result_files(directory, self.parameters, self.to_dict())
         if figure:
             save_figure(kinetics_figure(self.course), directory / "kinetics.png")
-        return directory
 
 
 def run_kinetics(
-    parameters: Parameters,
+    parameters: Parameters | None,
     path_from: str | Path | None = None,
     on_point: Callable | None = None,
 ) -> KineticsResult:
     """The kinetics of ``parameters``' cell: its push-in path (computed with
     ``parameters.path``, direction push_in; or read from ``path_from``), then the time
-    course under ``parameters.kinetics``."""
+    course under ``parameters.kinetics``.
+
+    With ``path_from``, the cell, its mesh and the path are the path folder's: ``parameters``
+    (None: the folder's own) may differ from them only in [kinetics], and a
+    :class:`~nucdeform.validation.ParameterError` names any other difference, so that no
+    setting is silently ignored. Build them on the folder's with
+    ``profile_from_folder(DIR)[1].with_values({...})``."""
     summary: dict = {}
     if path_from is not None:
         profile, path_parameters = profile_from_folder(path_from)
-        # the cell is the path's; the kinetics settings are this run's
-        parameters = path_parameters.with_values(
-            {f"kinetics.{k}": v for k, v in parameters.to_json_dict()["kinetics"].items()}
-        )
+        if parameters is None:
+            parameters = path_parameters
+        differ = fixed_by_path(parameters, path_parameters)
+        if differ:
+            shown = ", ".join(f"{n} = {parameters.get(n)!r} (the path's: {path_parameters.get(n)!r})" for n in differ)
+            raise ParameterError(
+                f"--path-from {path_from} fixes the cell, its mesh and the path; this run sets {shown}. Only the "
+                "[kinetics] settings apply to a path read from a folder: compute the path anew for another cell"
+            )
         source = f"path read from {path_from}"
     else:
         parameters = parameters.with_values({"path.direction": "push_in"})
         path = run_engulfment_path(parameters, on_point=on_point)
         if not path.completed:
-            raise RuntimeError(f"the push-in path did not reach full engulfment: {path.stop_reason}")
+            raise ComputationError(f"the push-in path did not reach full engulfment: {path.stop_reason}")
         profile = profile_from_path(path)
         source = "push-in path computed for this run"
         summary = dict(path.summary)

@@ -697,10 +697,18 @@ def solve(
             # here, honestly unconverged, with the caller's reason
             return finish(False, stop)
         dt = min(STEP_GROWTH * dt, settings.max_step_fraction)
-    message = f"converged in {result.steps} steps, {result.total_newton_iterations} Newton iterations"
+
+    def converged_message(detail: str = "") -> str:
+        # from the same counts that summary() reports, taken when the solve ends
+        load_steps = result.steps - result.augmentations
+        return (
+            f"converged: {load_steps} load steps and {result.augmentations} contact augmentations "
+            f"({result.steps} steps), {result.total_newton_iterations} Newton iterations" + detail
+        )
+
     augmentations = problem.augmentations
     if not augmentations:
-        return finish(True, message)
+        return finish(True, converged_message())
     histories = result.violation_histories_um = {aug.name: [] for aug in augmentations}
     result.violation_history_um = histories[augmentations[0].name]
     max_updates = max(aug.max_updates for aug in augmentations)
@@ -713,7 +721,7 @@ def solve(
             histories[aug.name].append(aug.violation(x))
         pending = [aug for aug in augmentations if histories[aug.name][-1] > aug.tolerance_um]
         if not pending:
-            return finish(True, message + f", {update} augmentations ({violations_text()})")
+            return finish(True, converged_message(f"; {violations_text()}"))
         if update == max_updates or any(update >= aug.max_updates for aug in pending):
             break
         for aug in pending:

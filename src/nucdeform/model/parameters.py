@@ -24,11 +24,12 @@ import math
 import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from ..mechanics.geometry import core_nodes, graded_coordinates
 from ..mechanics.settings import SolverSettings
 from ..validation import (
+    InputFileError,
     ParameterError,
     ParameterTypeError,
     choice,
@@ -418,6 +419,141 @@ class KineticsSettings:
         set_field(self, "temperature_C", in_range(p + "temperature_C", temperature, 0.0, 100.0))
 
 
+# --------------------------------------------------------------------------- physical ranges
+@dataclass(frozen=True)
+class Limit:
+    """The physical range of one parameter, beyond its type and sign (checked by each
+    section): ``low`` < (or <=) value <= ``high``, either bound a number or a function of
+    the whole :class:`Parameters` (a length relative to the nucleus's), with the text
+    that names it and the reason, as the error and ``show-config`` say them."""
+
+    low: float | Callable[["Parameters"], float] | None
+    high: float | Callable[["Parameters"], float] | None
+    text: str
+    reason: str
+    low_open: bool = True
+
+    def bounds(self, params: "Parameters") -> tuple[float, float]:
+        value = lambda bound, default: default if bound is None else bound(params) if callable(bound) else bound
+        return value(self.low, -math.inf), value(self.high, math.inf)
+
+    def problem(self, name: str, value: float, params: "Parameters") -> str | None:
+        low, high = self.bounds(params)
+        above = value > low if self.low_open else value >= low
+        if above and value <= high:
+            return None
+        return (
+            f"{name} = {value!r} is not allowed: it must lie in {self.text} "
+            f"(here {'(' if self.low_open else '['}{low:.4g}, {high:.4g}]): {self.reason}"
+        )
+
+
+_R = lambda p: p.nucleus.outer_radius_um  # noqa: E731
+_MODULUS = Limit(
+    1e-3,
+    1e6,
+    "(0.001, 1e6] kPa",
+    "1 Pa (softer than any cytoplasm) to 1 GPa (stiffer than collagen); a value outside is most likely in "
+    "another unit (Pa or MPa for kPa)",
+)
+_FORCE_PER_FILAMENT = Limit(
+    0.0, 100.0, "(0, 100] pN", "one actin filament end stalls at ~1-9 pN; 100 pN is ten times any measured"
+)
+# close packing of actin filaments (6-7 nm thick): hexagonal, 2 / (sqrt(3) d^2) = 0.024-0.032 nm^-2
+MAX_FILAMENT_DENSITY_PER_NM2 = 0.03
+LIMITS: dict[str, Limit] = {
+    "nucleus.outer_radius_um": Limit(
+        0.1,
+        100.0,
+        "(0.1, 100] um",
+        "from the smallest nuclei (yeast, ~1 um) to the largest (oocytes' germinal vesicles, ~50 um); a value "
+        "outside is most likely in another unit (nm for um)",
+    ),
+    "nucleus.youngs_modulus_kPa": _MODULUS,
+    "actin.youngs_modulus_kPa": _MODULUS,
+    # an interior may be as soft as wanted: -> 0 is the paper's empty shell (tested as that limit)
+    "nucleus.core_youngs_modulus_kPa": Limit(
+        0.0, 1e6, "(0, 1e6] kPa", "a core softer than anything is the empty shell; 1 GPa is stiffer than collagen"
+    ),
+    "nucleus.interior_bulk_modulus_kPa": Limit(
+        0.0, math.inf, "(0 kPa, inf]", "-> 0 is the empty shell; inf holds the interior's volume exactly"
+    ),
+    "actin.thickness_um": Limit(
+        0.0,
+        _R,
+        "(0, nucleus.outer_radius_um]",
+        "the actin layer is a cortex around the nucleus (0.2-1.5 um); a wall thicker than the nucleus's radius "
+        "is a block, not a layer, and its thickness measured along the inner surface's normal leaves it through "
+        "its ends",
+    ),
+    "actin.length_um": Limit(
+        lambda p: 2.0 * _R(p),
+        lambda p: 25.0 * _R(p),
+        "(2 x nucleus.outer_radius_um, 25 x nucleus.outer_radius_um]",
+        "the tube must be longer than the nucleus to engulf it; the stresses of the squeezed nucleus decay "
+        "within a few radii, so a longer tube adds elements and nothing to the answer",
+    ),
+    "contact.penetration_tolerance_nm": Limit(
+        0.0,
+        lambda p: 10.0 * p.smallest_length_um()[0],
+        "(0, 1 % of the cell's smallest length]",
+        "a penetration beyond 1 % of the thinnest wall changes the thickness at contact by more than 1 %",
+    ),
+    "contact.smoothing_um": Limit(
+        0.0,
+        lambda p: 0.01 * p.smallest_length_um()[0],
+        "(0, 1 % of the cell's smallest length]",
+        "the contact pressure is rounded over this gap: wider, the bodies push apart before they touch",
+    ),
+    "contact.growth_clearance_um": Limit(
+        0.0,
+        lambda p: p.nucleus.outer_radius_um,
+        "(0, nucleus.outer_radius_um]",
+        "the gap between the nucleus and the tube as meshed, closed by the tube's growth; wider than the "
+        "nucleus's radius, the growth path is longer than the squeeze it leads to",
+    ),
+    "contact.max_augmentations": Limit(-1, 1000, "[0, 1000]", "a contact that needs more does not converge"),
+    "path.step_um": Limit(
+        0.0,
+        lambda p: p.nucleus.outer_radius_um / 4.0,
+        "(0, nucleus.outer_radius_um / 4]",
+        "the force rises to f_max over about the nucleus's radius of travel: at least 4 positions sample the "
+        "rise (a longer step skips it, and a jump over the whole rise reads as a snap)",
+    ),
+    "path.jump_step_um": Limit(
+        0.0,
+        lambda p: p.path.step_um,
+        "(0, path.step_um]",
+        "the move past an instability is a small part of one step",
+    ),
+    "path.filament_force_pN": _FORCE_PER_FILAMENT,
+    "kinetics.stall_force_per_filament_pN": _FORCE_PER_FILAMENT,
+    "kinetics.filament_density_per_nm2": Limit(
+        0.0,
+        MAX_FILAMENT_DENSITY_PER_NM2,
+        f"(0, {MAX_FILAMENT_DENSITY_PER_NM2}] nm^-2",
+        "close packing of 6-7 nm actin filaments, 2 / (sqrt(3) d^2) = 0.024-0.032 nm^-2; lamellipodia hold "
+        "~0.001-0.005",
+    ),
+    "kinetics.free_velocity_um_per_s": Limit(
+        0.0,
+        10.0,
+        "(0, 10] um/s",
+        "actin networks grow at up to ~1 um/s (lamellipodia 0.1-1 um/s); 10 um/s is ten times the fastest",
+    ),
+    "kinetics.monomer_step_nm": Limit(
+        0.0, 5.4, "(0, 5.4] nm", "a filament grows by 2.7 nm per subunit, 5.4 nm along one protofilament"
+    ),
+    "kinetics.observation_time_s": Limit(0.0, 86400.0, "(0, 86400] s", "engulfment takes minutes; a day at most"),
+}
+
+
+def allowed(name: str) -> str:
+    """What ``show-config`` says of ``name``'s range: the limit's text and reason, or ""."""
+    limit = LIMITS.get(name)
+    return "" if limit is None else f"allowed {limit.text}: {limit.reason}"
+
+
 # --------------------------------------------------------------------------- mesh guards
 # The largest element size, as a fraction of the cell's smallest length
 # min(R_n, R_i, wall): measured by benchmarks/mesh_limit.py on three cells
@@ -505,6 +641,10 @@ class Parameters:
                 f"nucleus.outer_radius_um = {self.nucleus.outer_radius_um!r}: otherwise the tube "
                 "does not touch the nucleus and there is nothing to compute"
             )
+        for name, limit in LIMITS.items():  # the physical ranges, some relative to the cell
+            problem = limit.problem(name, self.get(name), self)
+            if problem is not None:
+                raise ParameterError(problem)
         self.check_mesh()
 
     # ------------------------------------------------------------ mesh guards
@@ -654,18 +794,23 @@ class Parameters:
         return Parameters(**built, **top)
 
     # ------------------------------------------------------------ TOML
-    def to_toml(self) -> str:
-        """TOML text that :func:`load_parameters` reads back to an equal object."""
+    def to_toml(self, ranges: bool = False) -> str:
+        """TOML text that :func:`load_parameters` reads back to an equal object; with
+        ``ranges``, each value with a physical range has it above, as a comment (what
+        ``nucdeform show-config`` prints)."""
         data = self.to_dict()
         lines = [f"{name} = {_toml_value(data[name])}" for name in _TOP_LEVEL]
+        if ranges:
+            lines.insert(0, f"# method: one of {METHODS}")
         for section in _SECTIONS:
             lines.append("")
             lines.append(f"[{section}]")
-            # a None setting is derived from the cell: absent in TOML, said in a comment
-            lines += [
-                f"{k} = {_toml_value(v)}" if v is not None else f"# {k}: absent, derived from the cell"
-                for k, v in data[section].items()
-            ]
+            for k, v in data[section].items():
+                note = allowed(f"{section}.{k}") if ranges else ""
+                if note:
+                    lines.append(f"# {k}: {note}")
+                # a None setting is derived from the cell: absent in TOML, said in a comment
+                lines.append(f"{k} = {_toml_value(v)}" if v is not None else f"# {k}: absent, derived from the cell")
         return "\n".join(lines) + "\n"
 
     def save_toml(self, path: str | Path) -> Path:
@@ -742,8 +887,10 @@ def load_parameters(path: str | Path, overrides: Mapping[str, Any] | None = None
 
     Raises
     ------
+    InputFileError
+        A missing file, a folder, a binary or non-UTF-8 file, or invalid TOML (duplicate keys too).
     ParameterError
-        A missing file, invalid TOML, or a bad name or value (named, with its range).
+        A bad name or value (named, with the file and the allowed range).
 
     Examples
     --------
@@ -754,11 +901,32 @@ def load_parameters(path: str | Path, overrides: Mapping[str, Any] | None = None
     45.0
     """
     path = Path(path)
+    what = f"configuration file {str(path)!r}"
+    if path.is_dir():
+        raise InputFileError(f"{what} is a folder: give a TOML file (nucdeform show-config writes one)", path)
     try:
-        data = tomllib.loads(path.read_text())
+        raw = path.read_bytes()
     except FileNotFoundError:
-        raise ParameterError(f"configuration file {str(path)!r} does not exist") from None
+        raise InputFileError(f"{what} does not exist", path) from None
+    except OSError as error:
+        raise InputFileError(f"{what} cannot be read: {error.strerror}", path) from None
+    if b"\x00" in raw:
+        raise InputFileError(f"{what} is a binary file, not TOML text", path)
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise InputFileError(
+            f"{what} is not UTF-8 text (byte {error.start}): TOML files are UTF-8; save it as UTF-8", path
+        ) from None
+    try:
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
-        raise ParameterError(f"configuration file {str(path)!r} is not valid TOML: {error}") from None
-    params = Parameters.from_dict(data)
+        # duplicate keys are among these: TOML forbids defining a value twice
+        raise InputFileError(f"{what} is not valid TOML: {error}", path) from None
+    try:
+        params = Parameters.from_dict(data)
+    except ParameterTypeError as error:
+        raise ParameterTypeError(f"{what}: {error}") from None
+    except ParameterError as error:
+        raise ParameterError(f"{what}: {error}") from None
     return params.with_values(overrides) if overrides else params

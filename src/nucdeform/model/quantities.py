@@ -26,6 +26,7 @@ __all__ = [
     "QUANTITIES",
     "Quantities",
     "UnknownQuantityError",
+    "quantity_problem",
     "FULL_ENGULFMENT_TABLE",
     "SEGREGATED_TABLE",
     "SWEEP_COLUMNS",
@@ -280,6 +281,50 @@ KINETICS_COLUMNS = (
     "time_s", "position_um", "force_nN", "velocity_um_per_s", "equatorial_semiaxis_um", "polar_semiaxis_um",
     "aspect_ratio",
 )  # fmt: skip
+
+
+# quantities that may be negative: positions along the axis, forces (signed along z),
+# pressures (an interior under tension), relative errors; every other quantity is a
+# length, an energy, a ratio, a count or a magnitude, >= 0
+SIGNED = frozenset(
+    {
+        "nucleus_centre_z_um", "contact_extent_z_min_um", "contact_extent_z_max_um", "nucleus_holding_force_nN",
+        "base_reaction_nN", "indirect_force_nN", "interior_pressure_kPa", "contact_extent_nucleus_z_min_um",
+        "contact_extent_nucleus_z_max_um", "contact_extent_actin_z_min_um", "contact_extent_actin_z_max_um",
+        "z_nuc_um", "hold_z_um", "direct_force_nN", "holding_force_nN", "contact_z_min_um", "contact_z_max_um",
+        "f_max_nN", "z_at_f_max_um", "indirect_force_error", "force_at_full_engulfment_nN", "position_um",
+        "force_nN", "stall_position_um", "nucleus_cap_inversion_um",
+    }
+)  # fmt: skip
+# ratios of two positive lengths (or areas, volumes): > 0
+RATIOS = frozenset({"aspect_ratio", "aspect_ratio_fit", "contact_ellipsoid_aspect_ratio", "nucleus_area_ratio",
+                    "nucleus_volume_ratio"})  # fmt: skip
+
+
+def quantity_problem(name: str, value) -> str | None:
+    """What is wrong with ``value`` as the quantity ``name`` (a result file's entry), or None:
+    not a quantity of nucdeform, not a number, or outside its sign.
+
+    Examples
+    --------
+    >>> quantity_problem("aspect_ratio", -5)
+    'aspect_ratio = -5 is not allowed: a ratio of lengths must be > 0'
+    >>> quantity_problem("aspect_ratio", 1.93) is None
+    True
+    """
+    if name not in QUANTITIES:
+        return f"{name!r} is not a quantity of nucdeform"
+    if value is None:  # written for a value not defined for that state (strict JSON has no NaN)
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return f"{name} = {value!r} is not a number"
+    if not math.isfinite(value):
+        return f"{name} = {value!r} is not finite"
+    if name in RATIOS and not value > 0:
+        return f"{name} = {value!r} is not allowed: a ratio of lengths must be > 0"
+    if name not in SIGNED and value < 0:
+        return f"{name} = {value!r} is not allowed: it must be >= 0"
+    return None
 
 
 class UnknownQuantityError(KeyError):

@@ -33,11 +33,13 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
+from ..io.files import read_json
 from ..io.results import run_segregated
 from ..model.analysis import analyse
 from ..model.engulfment import continue_full_engulfment, solve_full_engulfment
 from ..model.parameters import ParameterError, Parameters
 from ..model.segregated import SegregatedModel
+from ..validation import ParameterTypeError, ResultFileError
 
 __all__ = [
     "Observation",
@@ -64,6 +66,12 @@ class Observation:
     cells: int | None = None
 
     def __post_init__(self) -> None:
+        for name in ("aspect_ratio", "aspect_ratio_sd", "thickness_nm", "thickness_sd_nm"):
+            value = getattr(self, name)
+            if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))):
+                raise ParameterTypeError(f"the observed {name} must be a number, got {value!r}")
+            if value is not None and not math.isfinite(value):
+                raise ParameterError(f"the observed {name} = {value!r} is not allowed: it must be a finite number")
         if not self.aspect_ratio > 1:
             # the tube squeezes the nucleus radially: c/a > 1 at every modulus (-> 1 as E_s -> inf)
             raise ParameterError(
@@ -194,33 +202,84 @@ class SegregatedDirectModel:
 
 
 class SweepTable:
-    """c/a and the thickness interpolated (linearly in log E_s) from a sweep's table at one nu_s."""
+    """c/a and the thickness interpolated (linearly in log E_s) from a sweep's table at one nu_s.
 
-    def __init__(self, directory: str | Path, poisson_ratio: float):
-        table = Path(directory) / "sweep.csv"
+    The sweep must hold the cell being fitted: ``poisson_ratio`` among its converged
+    points' nu_s (a grid column, or its base parameters' value) and, where
+    ``parameters`` is given, every other parameter equal to the sweep's (its grid
+    columns aside): otherwise a :class:`~nucdeform.validation.ParameterError` names
+    what the sweep holds, so that no answer is relabelled as another cell's."""
+
+    def __init__(self, directory: str | Path, poisson_ratio: float, parameters: Parameters | None = None):
+        directory = Path(directory)
+        table = directory / "sweep.csv"
         if not table.exists():
-            raise ParameterError(f"{table} does not exist: run `nucdeform sweep` first")
-        with open(table, newline="") as handle:
-            rows = [r for r in csv.DictReader(handle) if r["status"] == "converged"]
+            raise ResultFileError(f"{table} does not exist: run `nucdeform sweep --out {directory}` first", table)
+        base = self.base_parameters(directory)
+        description = read_json(directory / "sweep.json", "sweep description")
+        try:
+            grid_names = [g["name"] for g in description["grids"]]
+        except (KeyError, TypeError) as error:
+            raise ResultFileError(f"{directory / 'sweep.json'} is not a sweep's description ({error})") from None
+        try:
+            with open(table, newline="", encoding="utf-8") as handle:
+                rows = [r for r in csv.DictReader(handle) if r.get("status") == "converged"]
+        except (UnicodeDecodeError, csv.Error) as error:
+            raise ResultFileError(f"{table} is not a sweep's CSV table ({error})", table) from None
         if not rows or "nucleus.youngs_modulus_kPa" not in rows[0]:
-            raise ParameterError(f"{table}: a sweep over nucleus.youngs_modulus_kPa is needed")
+            raise ResultFileError(f"{table}: a sweep over nucleus.youngs_modulus_kPa is needed", table)
+        if parameters is not None:
+            fixed = [n for n in Parameters.names() if n not in grid_names and n != "nucleus.poisson_ratio"]
+            differ = [n for n in fixed if base.get(n) != parameters.get(n)]
+            if differ:
+                shown = ", ".join(f"{n} = {parameters.get(n)!r} (the sweep's: {base.get(n)!r})" for n in differ)
+                raise ParameterError(
+                    f"the sweep in {directory} was not run for this cell: {shown}. Fit with the sweep's "
+                    "parameters, or run a sweep of this cell"
+                )
+        held = self.poisson_ratios(directory)
+        if not any(abs(nu - poisson_ratio) < 1e-9 for nu in held):
+            raise ParameterError(
+                f"nucleus.poisson_ratio = {poisson_ratio!r} is not in the sweep {directory}: its converged points "
+                f"hold nu_s = {', '.join(f'{nu:g}' for nu in held) or 'none'}. Fit at one of those, or sweep "
+                "this nu_s (an answer at another nu_s would be relabelled, not computed)"
+            )
         if "nucleus.poisson_ratio" in rows[0]:
             rows = [r for r in rows if abs(float(r["nucleus.poisson_ratio"]) - poisson_ratio) < 1e-9]
         if len(rows) < 2:
-            raise ParameterError(f"{table}: fewer than two converged points at nu_s = {poisson_ratio:g}")
+            raise ResultFileError(f"{table}: fewer than two converged points at nu_s = {poisson_ratio:g}", table)
         rows.sort(key=lambda r: float(r["nucleus.youngs_modulus_kPa"]))
-        self.moduli = np.array([float(r["nucleus.youngs_modulus_kPa"]) for r in rows])
-        self.aspect = np.array([float(r["aspect_ratio"]) for r in rows])
-        self.thickness = np.array([float(r["actin_thickness_at_contact_nm"]) for r in rows])
+        try:
+            self.moduli = np.array([float(r["nucleus.youngs_modulus_kPa"]) for r in rows])
+            self.aspect = np.array([float(r["aspect_ratio"]) for r in rows])
+            self.thickness = np.array([float(r["actin_thickness_at_contact_nm"]) for r in rows])
+        except (KeyError, ValueError) as error:
+            raise ResultFileError(f"{table}: a converged row without a number ({error})", table) from None
+        if not (np.all(np.isfinite(self.moduli)) and np.all(self.moduli > 0) and np.all(np.isfinite(self.aspect))):
+            raise ResultFileError(f"{table}: non-finite E_s or c/a in a converged row", table)
+
+    @staticmethod
+    def base_parameters(directory: str | Path) -> Parameters:
+        """The parameters the sweep in ``directory`` ran on (its grids aside): what a fit
+        from it starts from, its own overrides applied on top."""
+        file = Path(directory) / "sweep.json"
+        description = read_json(file, "sweep description")
+        try:
+            return Parameters.from_dict(description["base_parameters"])
+        except (KeyError, TypeError, ParameterError) as error:
+            raise ResultFileError(f"{file} is not a sweep's description ({error})", file) from None
 
     @staticmethod
     def poisson_ratios(directory: str | Path) -> list[float]:
-        """The distinct nu_s of a sweep's converged points."""
-        with open(Path(directory) / "sweep.csv", newline="") as handle:
-            rows = [r for r in csv.DictReader(handle) if r["status"] == "converged"]
+        """The distinct nu_s of a sweep's converged points: its grid's, or its base's."""
+        directory = Path(directory)
+        with open(directory / "sweep.csv", newline="", encoding="utf-8") as handle:
+            rows = [r for r in csv.DictReader(handle) if r.get("status") == "converged"]
         if rows and "nucleus.poisson_ratio" in rows[0]:
             return sorted({float(r["nucleus.poisson_ratio"]) for r in rows})
-        return []
+        if not rows:
+            return []
+        return [SweepTable.base_parameters(directory).nucleus.poisson_ratio]
 
     @property
     def bounds(self) -> tuple[float, float]:

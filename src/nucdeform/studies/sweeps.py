@@ -21,6 +21,11 @@ Fault tolerance
   has status ``instability``, with where it happened in the reason; one whose
   nucleus grows longer than the tube (an incompressible interior at a small E_s)
   has status ``does_not_fit``.
+- A killed sweep leaves no worker behind: each pool worker exits as soon as
+  its parent is gone (:func:`_exit_with_parent`), so a rerun right after a
+  kill races with nothing.
+- A folder holding a different sweep is refused (naming what differs) unless
+  ``overwrite``; the same sweep is resumed.
 - ``sweep.csv`` (and ``sweep.parquet`` when pandas and pyarrow are
   installed) is rebuilt from the point folders at the end of every run: one
   row per point, units in the column names, a ``status`` column.
@@ -53,6 +58,7 @@ import logging
 import math
 import os
 import shutil
+import threading
 import time
 import traceback
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
@@ -62,11 +68,13 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from ..io.files import check_output_folder, read_json, write_json
 from ..io.results import engulfment_result, run_full_engulfment, run_segregated, save_path
 from ..model.engulfment import continue_full_engulfment
 from ..model.parameters import ParameterError, Parameters
 from ..model.path import run_engulfment_path
 from ..model.quantities import PATH_SUMMARY, SWEEP_COLUMNS
+from ..validation import ResultFileError
 
 __all__ = [
     "SweepError",
@@ -218,7 +226,7 @@ def _solve_point(parameters_dict, grid_values, directory, key, follow_path, warm
             "quantities": {k: _finite(v) for k, v in quantities.items()},
         }
     )
-    (partial / "point.json").write_text(json.dumps(record, indent=2) + "\n")
+    write_json(partial / "point.json", record)
     if final.exists():  # finished meanwhile elsewhere (a retried task): keep the first
         shutil.rmtree(partial, ignore_errors=True)
     else:
@@ -240,8 +248,8 @@ def _finished(points: Path) -> dict[str, dict]:
         file = folder / "point.json"
         if file.exists():
             try:
-                out[folder.name] = json.loads(file.read_text())
-            except json.JSONDecodeError:
+                out[folder.name] = read_json(file, "sweep point")
+            except ResultFileError:
                 continue  # cannot happen with the rename, but never trust a file blindly
     return out
 
@@ -317,8 +325,11 @@ def run_sweep(
     on_point: Callable[[dict, int, int], None] | None = None,
     executor: Executor | None = None,
     warm_start: bool = False,
+    overwrite: bool = False,
 ) -> SweepSummary:
-    """Run (or resume) a sweep; see the module docstring."""
+    """Run (or resume) a sweep; see the module docstring. A folder that holds another sweep
+    (other grids, base parameters or path setting) is refused, naming the difference,
+    unless ``overwrite``: then that sweep's points and tables are removed first."""
     start = time.perf_counter()
     directory = Path(directory)
     points_dir = directory / "points"
@@ -331,6 +342,16 @@ def run_sweep(
     keys = [key for _, _, key in jobs]
     if len(set(keys)) != len(keys):
         raise SweepError("two grid points have the same full parameters (a grid repeats a value)")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise SweepError(f"workers = {workers!r} is not allowed: it must be an integer >= 1 (or None: every core)")
+    description = {
+        "grids": [{"name": n, "values": v} for n, v in grids],
+        "base_parameters": base.to_json_dict(),
+        "follow_path": follow_path,
+        "keys": keys,
+    }
+    check_output_folder(directory)
+    _claim_folder(directory, description, overwrite)
     points_dir.mkdir(parents=True, exist_ok=True)
     for stale in points_dir.glob(".*.partial-*"):  # left by a killed run: redone below
         shutil.rmtree(stale, ignore_errors=True)
@@ -345,18 +366,7 @@ def run_sweep(
         if record is not None:
             shutil.rmtree(points_dir / key, ignore_errors=True)
         todo.append((point, params, key))
-    (directory / "sweep.json").write_text(
-        json.dumps(
-            {
-                "grids": [{"name": n, "values": v} for n, v in grids],
-                "base_parameters": base.to_json_dict(),
-                "follow_path": follow_path,
-                "keys": keys,
-            },
-            indent=2,
-        )
-        + "\n"
-    )
+    write_json(directory / "sweep.json", description)
 
     def account(record: dict) -> None:
         summary.done += 1
@@ -402,12 +412,69 @@ def run_sweep(
             for function, args in tasks:
                 _account_all(function(*args), account)
         else:
-            with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
+            pool = ProcessPoolExecutor(
+                max_workers=workers or os.cpu_count(), initializer=_exit_with_parent, initargs=(os.getpid(),)
+            )
+            with pool:
                 _run_on(pool, tasks, account)
     summary.rows = collect_rows(directory, grid_names, keys)
     summary.table = _write_table(directory, summary.rows)
     summary.wall_time_s = time.perf_counter() - start
     return summary
+
+
+def _claim_folder(directory: Path, description: dict, overwrite: bool) -> None:
+    """Refuse a folder that holds a different sweep (unless ``overwrite``: its points and
+    tables are removed); the same sweep is resumed."""
+    file = directory / "sweep.json"
+    if not file.exists():
+        return
+    held = read_json(file, "sweep description")
+    differences = [
+        what
+        for what, key in (
+            ("the grids", "grids"),
+            ("the base parameters", "base_parameters"),
+            ("the engulfment path (--path)", "follow_path"),
+        )  # fmt: skip
+        if not isinstance(held, dict) or held.get(key) != json.loads(json.dumps(description[key]))
+    ]
+    if not differences:
+        return
+    if not overwrite:
+        detail = ""
+        if isinstance(held, dict) and "grids" in differences[0]:
+            old = "; ".join(f"{g['name']} = {g['values']}" for g in held.get("grids", []) if isinstance(g, dict))
+            new = "; ".join(f"{g['name']} = {g['values']}" for g in description["grids"])
+            detail = f" (it holds {old}; this run asks for {new})"
+        elif isinstance(held, dict) and "base" in differences[0]:
+            base = Parameters.from_dict(held["base_parameters"])
+            asked = Parameters.from_dict(description["base_parameters"])
+            changed = [n for n in Parameters.names() if base.get(n) != asked.get(n)]
+            detail = " (" + ", ".join(f"{n}: {base.get(n)!r} there, {asked.get(n)!r} here" for n in changed) + ")"
+        raise SweepError(
+            f"{directory} holds a different sweep: {', '.join(differences)} differ{detail}. Choose another --out, "
+            "rerun the same sweep to resume it, or give --overwrite to replace it"
+        )
+    log.warning("--overwrite: removing the sweep in %s (%s differ)", directory, ", ".join(differences))
+    shutil.rmtree(directory / "points", ignore_errors=True)
+    for name in ("sweep.csv", "sweep.parquet", "sweep.json"):
+        (directory / name).unlink(missing_ok=True)
+
+
+def _exit_with_parent(parent_pid: int) -> None:
+    """A pool worker's initializer: the worker exits as soon as the sweep that started it
+    is gone (killed, even by SIGKILL, which runs no clean-up of the parent's), so that no
+    worker goes on writing into a folder a rerun may already be using. A thread polls the
+    parent's pid twice a second; os._exit ends the worker at once, whatever it runs."""
+
+    def watch() -> None:
+        while True:
+            if os.getppid() != parent_pid:
+                os._exit(1)
+            time.sleep(0.5)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
 
 
 def _account_all(result, account: Callable[[dict], None]) -> None:
