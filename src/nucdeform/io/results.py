@@ -24,7 +24,7 @@ from ..model.parameters import Parameters
 from ..model.path import EngulfmentPath
 from ..model.quantities import PATH_COLUMNS, Quantities, quantity_problem
 from ..model.segregated import SegregatedModel, segregated_quantities
-from ..validation import ParameterError, ResultFileError
+from ..validation import ComputationError, ParameterError, ResultFileError
 from .fields import BodyFields, body_fields, read_fields, versions, write_body_fields
 from .figures import cross_section_figure, energy_curves_figure, path_figures, save_figure
 from .files import read_json, staged_folder, write_json
@@ -100,7 +100,7 @@ class Result:
 
         Raises
         ------
-        RuntimeError
+        ComputationError
             Where the solve left no state (it did not converge); the message says why.
 
         Examples
@@ -109,7 +109,7 @@ class Result:
         >>> r.max()                                          # the equatorial semiaxis a  # doctest: +SKIP
         """
         if not self.has_state:
-            raise RuntimeError(f"no state to give fields of: {self.message}")
+            raise ComputationError(f"no state to give fields of: {self.message}")
         every = self._all_fields()
         if body is None:
             return every

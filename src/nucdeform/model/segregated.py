@@ -91,6 +91,7 @@ from ..mechanics.geometry import shell_mesh, tube_mesh
 from ..mechanics.materials import NeoHookean
 from ..mechanics.problem import Assembly, LinearConstraint, Problem
 from ..mechanics.solver import solve
+from ..validation import ComputationError
 from .analysis import SHAPE_QUANTITIES, indirect_force_nN, shell_shape, tube_wall, wall_thickness
 from .engulfment import volume_mean_axial_displacement
 from .parameters import Parameters
@@ -110,7 +111,7 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 
-class SegregatedError(RuntimeError):
+class SegregatedError(ComputationError):
     """A subproblem or a contact ellipsoid that could not be computed; says where and why."""
 
 

@@ -39,7 +39,7 @@ from ..model.analysis import analyse
 from ..model.engulfment import continue_full_engulfment, solve_full_engulfment
 from ..model.parameters import ParameterError, Parameters
 from ..model.segregated import SegregatedModel
-from ..validation import ParameterTypeError, ResultFileError
+from ..validation import ComputationError, ParameterTypeError, ResultFileError
 
 __all__ = [
     "Observation",
@@ -71,7 +71,10 @@ class Observation:
             if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))):
                 raise ParameterTypeError(f"the observed {name} must be a number, got {value!r}")
             if value is not None and not math.isfinite(value):
-                raise ParameterError(f"the observed {name} = {value!r} is not allowed: it must be a finite number")
+                label = {"aspect_ratio": "aspect_ratio (c/a)", "aspect_ratio_sd": "aspect_ratio_sd (of c/a)"}
+                raise ParameterError(
+                    f"the observed {label.get(name, name)} = {value!r} is not allowed: it must be a finite number"
+                )
         if not self.aspect_ratio > 1:
             # the tube squeezes the nucleus radially: c/a > 1 at every modulus (-> 1 as E_s -> inf)
             raise ParameterError(
@@ -172,7 +175,7 @@ class DirectModel:
         if result is None:
             model, result = solve_full_engulfment(params)
         if not result.converged:
-            raise RuntimeError(f"the full-engulfment solve at E_s = {E:g} kPa did not converge: {result.message}")
+            raise ComputationError(f"the full-engulfment solve at E_s = {E:g} kPa did not converge: {result.message}")
         q = analyse(model, result)[0]
         self._states[E] = (model, result.x)
         self.solved[E] = q
@@ -194,7 +197,7 @@ class SegregatedDirectModel:
         if E not in self.solved:
             result = run_segregated(self.base.with_values({"nucleus.youngs_modulus_kPa": E}), model=self.model)
             if not result.converged:
-                raise RuntimeError(
+                raise ComputationError(
                     f"the segregated method at E_s = {E:g} kPa found no equilibrium: {result.equilibrium.message}"
                 )
             self.solved[E] = result.quantities
