@@ -17,6 +17,7 @@ nav:
   - The segregated method: segregated.md
   - What fills the nucleus: interiors.md
   - The time course of engulfment: kinetics.md
+  - Errors, ranges and faults: errors.md
   - Reference:
       - nucdeform (API): reference/api.md
       - Parameters: reference/parameters.md

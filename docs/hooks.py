@@ -23,6 +23,12 @@ def on_page_markdown(markdown, page, config, files):
         rows = ["| name | unit | meaning |", "| --- | --- | --- |"]
         rows += [f"| `{q.name}` | {q.unit or '-'} | {q.description} |" for q in QUANTITIES.values()]
         markdown = markdown.replace("{{ quantities_table }}", "\n".join(rows))
+    if "{{ ranges_table }}" in markdown:
+        from nucdeform.model.parameters import LIMITS
+
+        rows = ["| parameter | allowed | why |", "| --- | --- | --- |"]
+        rows += [f"| `{name}` | {limit.text} | {limit.reason} |" for name, limit in LIMITS.items()]
+        markdown = markdown.replace("{{ ranges_table }}", "\n".join(rows))
     return markdown
 
 

@@ -398,3 +398,17 @@ def test_measure_nuclei_takes_the_psf_from_the_optics(tmp_path, capsys):
     assert "--refractive-index missing" in capsys.readouterr().err
     assert main(["measure", "nuclei", str(file), *optics, "--psf-sigma-um", "0.1,0.4", "--out", str(tmp_path)]) == 2
     assert "not both" in capsys.readouterr().err
+
+
+def test_an_image_without_a_nucleus_is_said_and_a_run_that_finds_none_exits_non_zero(tmp_path, capsys):
+    cells = _write_imagej(tmp_path / "cells.tif", _ellipse_image((140, 240), [(60, 60, 36, 18, 10.0)]))
+    # a smooth gradient: signal, but no object larger than the smallest nucleus above its threshold
+    ramp = np.tile(np.linspace(0, 1000, 240), (140, 1)).astype(np.uint16)
+    empty = _write_imagej(tmp_path / "empty.tif", ramp)
+    code = main(["measure", "nuclei", str(empty), str(cells), "--min-size-um", "30", "--out", str(tmp_path / "a")])
+    err = capsys.readouterr().err
+    assert "empty.tif: no nucleus found (threshold otsu" in err and "--min-size-um 30" in err
+    assert code == 1  # the ellipse is smaller than 30 um too: none found anywhere
+    assert main(["measure", "nuclei", str(empty), str(cells), "--out", str(tmp_path / "b")]) == 0
+    err = capsys.readouterr().err
+    assert "empty.tif: no nucleus found" in err and len(list(csv.DictReader(open(tmp_path / "b" / "nuclei.csv")))) == 1

@@ -90,3 +90,22 @@ def test_to_dataframe_without_pandas_says_how_to_get_it(coarse_result, monkeypat
     monkeypatch.setattr(builtins, "__import__", no_pandas)
     with pytest.raises(ImportError, match="pip install pandas"):
         coarse_result.to_dataframe()
+
+
+def test_the_solver_s_message_states_the_counts_result_json_reports(coarse_result, tmp_path):
+    import json
+    import re
+
+    coarse_result.save(tmp_path)
+    solver = json.loads((tmp_path / "result.json").read_text())["solver"]
+    numbers = re.search(
+        r"(\d+) load steps and (\d+) contact augmentations \((\d+) steps\), (\d+) Newton iterations", solver["message"]
+    )
+    assert numbers, solver["message"]
+    load_steps, augmentations, steps, iterations = map(int, numbers.groups())
+    assert steps == solver["steps"] == load_steps + augmentations and augmentations == solver["augmentations"]
+    assert (
+        iterations
+        == solver["newton_iterations"]
+        == sum(solver["newton_iterations_per_step"]) + solver["initial_newton_iterations"]
+    )

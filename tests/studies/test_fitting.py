@@ -189,3 +189,13 @@ def test_a_model_without_results_at_the_soft_end_narrows_the_range_and_says_so()
     assert "no model result at E_s = 10-21.1 kPa: the range narrowed to 30.8-200 kPa" in message
     with pytest.raises(RuntimeError):
         fit_modulus(Observation(2.0, 0.2), lambda E: (_ for _ in ()).throw(RuntimeError("never")), (10.0, 200.0))
+
+
+def test_a_fit_without_a_standard_deviation_reports_no_interval_rather_than_one_of_zero_width(tmp_path, capsys):
+    _write_sweep(tmp_path / "s", np.geomspace(25, 400, 6), lambda E: 4.0 - np.log(E / 25.0), lambda E: 500.0)
+    args = ["fit", "--aspect-ratio", "2.0", "--from-sweep", str(tmp_path / "s"), "--out", str(tmp_path / "f")]
+    assert main(args) == 0
+    assert "no interval" in capsys.readouterr().out
+    fitted = json.loads((tmp_path / "f" / "fit.json").read_text())
+    assert fitted["interval_kPa"] is None and fitted["youngs_modulus_kPa"] == pytest.approx(25 * np.exp(2), rel=1e-4)
+    assert fitted["parameters"]["nucleus"]["poisson_ratio"] == 0.3 and "nucdeform" in fitted["versions"]

@@ -201,3 +201,29 @@ def test_a_sweep_over_interiors_reports_each_and_a_nucleus_longer_than_the_tube(
     assert misfit["status"] == "does_not_fit" and "longer than the 12 um tube" in misfit["reason"]
     assert summary.failed == 0 and summary.stopped == {"does_not_fit": 1}
     assert "1 does_not_fit" in summary.line()
+
+
+def test_a_different_sweep_into_a_sweep_s_folder_is_refused_the_same_resumes_and_overwrite_replaces(serial, tmp_path):
+    import shutil
+
+    folder = tmp_path / "s"
+    shutil.copytree(serial, folder)
+    before = (folder / "sweep.csv").read_text()
+    other = [("nucleus.youngs_modulus_kPa", ["45"])]
+    with pytest.raises(SweepError, match="the grids differ"):
+        run_sweep(BASE, other, folder, workers=1)
+    with pytest.raises(SweepError, match="actin.youngs_modulus_kPa"):
+        run_sweep(BASE.with_values({"actin.youngs_modulus_kPa": 12.0}), GRID, folder, workers=1)
+    assert (folder / "sweep.csv").read_text() == before  # the first table is not lost
+    resumed = run_sweep(BASE, GRID, folder, workers=1)
+    assert resumed.skipped == 4 and resumed.done == 0
+    replaced = run_sweep(BASE, other, folder, workers=1, overwrite=True)
+    assert replaced.done == 1 and len(list((folder / "points").iterdir())) == 1
+    assert len(_table(folder)) == 1
+
+
+@pytest.mark.parametrize("workers", [0, -2, 1.5, True])
+def test_a_sweep_on_no_workers_is_refused(workers, tmp_path):
+    with pytest.raises(SweepError, match="workers"):
+        run_sweep(BASE, GRID, tmp_path / "s", workers=workers)
+    assert not (tmp_path / "s").exists()
