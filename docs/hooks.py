@@ -24,10 +24,15 @@ def on_page_markdown(markdown, page, config, files):
         rows += [f"| `{q.name}` | {q.unit or '-'} | {q.description} |" for q in QUANTITIES.values()]
         markdown = markdown.replace("{{ quantities_table }}", "\n".join(rows))
     if "{{ ranges_table }}" in markdown:
-        from nucdeform.model.parameters import LIMITS
+        from nucdeform.model.parameters import LIMITS, SECTION_RANGES, Parameters
 
         rows = ["| parameter | allowed | why |", "| --- | --- | --- |"]
-        rows += [f"| `{name}` | {limit.text} | {limit.reason} |" for name, limit in LIMITS.items()]
+        for name in Parameters.names():
+            if name in LIMITS:
+                rows.append(f"| `{name}` | {LIMITS[name].text} | {LIMITS[name].reason} |")
+            else:
+                allowed, _, why = SECTION_RANGES[name].partition(": ")
+                rows.append(f"| `{name}` | {allowed} | {why} |")
         markdown = markdown.replace("{{ ranges_table }}", "\n".join(rows))
     return markdown
 

@@ -128,3 +128,38 @@ def test_mesh_settings_validation():
         MeshSettings(size_um=-0.1)
     with pytest.raises(ParameterTypeError, match="integer"):
         MeshSettings(actin_wall_elements=2.5)
+
+
+def test_every_parameter_states_its_range_in_show_config():
+    from nucdeform.model.parameters import LIMITS, SECTION_RANGES, allowed
+
+    assert set(LIMITS) | set(SECTION_RANGES) == set(Parameters.names()) and not set(LIMITS) & set(SECTION_RANGES)
+    text = Parameters().to_toml(ranges=True)
+    for name in Parameters.names():
+        assert allowed(name) and allowed(name) in text, name
+
+
+@pytest.mark.parametrize(
+    "name, limit_value, beyond",
+    [
+        ("path.step_um", 0.7, 0.71),  # R_n / 4 for the paper's R_n = 2.8 um
+        ("actin.thickness_um", 2.8, 2.81),  # R_n
+        ("actin.length_um", 70.0, 70.1),  # 25 R_n
+        ("kinetics.filament_density_per_nm2", 0.03, 0.031),  # close packing
+        ("kinetics.free_velocity_um_per_s", 10.0, 10.5),
+        ("nucleus.youngs_modulus_kPa", 1e6, 1.1e6),
+        ("contact.penetration_tolerance_nm", 7.5, 7.6),  # 1 % of the 0.75 um wall
+    ],
+)
+def test_a_physical_range_admits_its_bound_and_refuses_beyond_it_naming_the_parameter(name, limit_value, beyond):
+    assert Parameters().with_values({name: limit_value}).get(name) == limit_value
+    with pytest.raises(ParameterError, match=name):
+        Parameters().with_values({name: beyond})
+
+
+def test_a_relative_range_follows_the_nucleus():
+    big = Parameters().with_values({"nucleus.inner_radius_um": 5.9, "nucleus.outer_radius_um": 6.0,
+                                    "actin.length_um": 25.0, "path.step_um": 1.5})  # fmt: skip
+    assert big.path.step_um == 1.5  # 6 um / 4 = 1.5 um: allowed for this nucleus, not for the paper's
+    with pytest.raises(ParameterError, match="path.step_um"):
+        Parameters().with_values({"path.step_um": 1.5})

@@ -548,10 +548,64 @@ LIMITS: dict[str, Limit] = {
 }
 
 
+# the ranges the sections check themselves at construction (types, signs, orderings,
+# choices), stated for show-config and the docs: with LIMITS, every parameter has one
+SECTION_RANGES: dict[str, str] = {
+    "method": f"one of {METHODS}",
+    "nucleus.inner_radius_um": "(0, nucleus.outer_radius_um): the shell has a thickness",
+    "nucleus.poisson_ratio": "(-1, 0.5): 0.5 is incompressible and not supported by the compressible law",
+    "nucleus.interior": f"one of {INTERIORS}",
+    "nucleus.core_poisson_ratio": "(-1, 0.5)",
+    "actin.inner_radius_um": "(0, nucleus.outer_radius_um): a wider tube does not touch the nucleus",
+    "actin.poisson_ratio": "(-1, 0.5)",
+    "actin.free_edge_radius_um": "[0, actin.thickness_um / 2]: at most a semicircular edge",
+    "mesh.size_um": "(0, the cell's smallest length]: coarser, the mesh no longer resolves the walls",
+    "mesh.nucleus_wall_elements": "an integer >= 1",
+    "mesh.actin_wall_elements": "an integer >= 1",
+    "mesh.actin_grading": "[1, 2]: the growth of the tube's elements towards its ends",
+    "mesh.max_dofs": "an integer >= 1: larger meshes are refused with their estimated time and memory",
+    "contact.penalty_kPa_per_um": "> 0",
+    "contact.passes": "1 or 2",
+    "solver.residual_tolerance": "> 0",
+    "solver.absolute_tolerance_nN": "> 0",
+    "solver.max_newton_iterations": "an integer >= 1",
+    "solver.initial_steps": "an integer >= 1",
+    "solver.min_step_fraction": "(0, 1], at most solver.max_step_fraction",
+    "solver.max_step_fraction": "(0, 1]",
+    "solver.relaxation_iterations": "an integer >= 0 (0: stop at a limit point)",
+    "solver.relaxation_step": "(0, 0.1]",
+    "segregated.equatorial_semiaxis_min_um": "absent (derived from the cell) or in (actin.inner_radius_um, "
+    "nucleus.outer_radius_um), below the maximum",
+    "segregated.equatorial_semiaxis_max_um": "absent (derived from the cell) or in (actin.inner_radius_um, "
+    "nucleus.outer_radius_um), above the minimum",
+    "segregated.grid_points": "an integer >= 3: the energy curve's minimum needs a bracket",
+    "segregated.equatorial_semiaxis_tolerance_um": "> 0",
+    "segregated.polar_semiaxis_tolerance_um": "> 0",
+    "segregated.coincidence": f"one of {COINCIDENCE}",
+    "segregated.tip_clearance_um": "> 0, below actin.length_um / 2 - the largest semiaxis",
+    "path.direction": f"one of {DIRECTIONS}",
+    "path.hold": f"one of {HOLDS}",
+    "path.hold_cap_angle_deg": "(0, 90] degrees",
+    "path.on_instability": f"one of {ON_INSTABILITY}",
+    "path.jump_iterations": "an integer >= 1",
+    "kinetics.law": f"one of {LAWS}",
+    "kinetics.temperature_C": "[0, 100] degrees Celsius",
+}
+
+
 def allowed(name: str) -> str:
-    """What ``show-config`` says of ``name``'s range: the limit's text and reason, or ""."""
+    """What ``show-config`` says of ``name``'s range: its limit's text and reason, or the
+    range its section checks.
+
+    Examples
+    --------
+    >>> allowed("kinetics.filament_density_per_nm2").split(":")[0]
+    'allowed (0, 0.03] nm^-2'
+    """
     limit = LIMITS.get(name)
-    return "" if limit is None else f"allowed {limit.text}: {limit.reason}"
+    if limit is not None:
+        return f"allowed {limit.text}: {limit.reason}"
+    return f"allowed {SECTION_RANGES[name]}" if name in SECTION_RANGES else ""
 
 
 # --------------------------------------------------------------------------- mesh guards
@@ -801,7 +855,7 @@ class Parameters:
         data = self.to_dict()
         lines = [f"{name} = {_toml_value(data[name])}" for name in _TOP_LEVEL]
         if ranges:
-            lines.insert(0, f"# method: one of {METHODS}")
+            lines.insert(0, f"# method: {allowed('method')}")
         for section in _SECTIONS:
             lines.append("")
             lines.append(f"[{section}]")
