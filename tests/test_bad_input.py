@@ -120,22 +120,12 @@ def files(tmp_path_factory):
     f["stack.tif"] = root / "stack.tif"
     (root / "junk.tif").write_text("not a tiff")
     f["junk.tif"] = root / "junk.tif"
-    # result folders that are not what they claim
-    for name, text in {
-        "truncated": '{"converged": true, "scenario": "engu',
-        "empty": "",
-        "nan_json": '{"converged": true, "scenario": "full_engulfment", "quantities": {"aspect_ratio": NaN}}',
-        "a_list": "[1, 2, 3]",
-    }.items():
-        (root / name).mkdir()
-        (root / name / "result.json").write_text(text)
-        f[name] = root / name
     from nucdeform import Parameters
 
     params = Parameters().to_json_dict()
     solve = {"converged": True, "scenario": "full_engulfment", "message": "", "parameters": params,
              "quantities": {"aspect_ratio": 1.93}}  # fmt: skip
-    for name, data in {
+    records = {
         "solve_folder": solve,
         "aspect_abc": {**solve, "quantities": {"aspect_ratio": "abc"}},
         "aspect_negative": {**solve, "quantities": {"aspect_ratio": -5}},
@@ -151,9 +141,17 @@ def files(tmp_path_factory):
         "path_pull_out": {"converged": True, "scenario": "engulfment_path", "direction": "pull_out",
                           "parameters": params, "path": [{"z_nuc_um": float(z), "direct_force_nN": 1.0,
                           "equatorial_semiaxis_um": 2.8, "polar_semiaxis_um": 2.8} for z in range(3)]},
-    }.items():  # fmt: skip
+    }  # fmt: skip
+    # result folders that are not what they claim: malformed JSON, and valid JSON out of its schema
+    texts = {
+        "truncated": '{"converged": true, "scenario": "engu',
+        "empty": "",
+        "a_list": "[1, 2, 3]",
+        "nan_json": '{"converged": true, "scenario": "full_engulfment", "quantities": {"aspect_ratio": NaN}}',
+    }
+    for name, text in {**texts, **{name: json.dumps(data) for name, data in records.items()}}.items():
         (root / name).mkdir()
-        (root / name / "result.json").write_text(json.dumps(data))
+        (root / name / "result.json").write_text(text)
         f[name] = root / name
     path = {"converged": True, "scenario": "engulfment_path", "direction": "push_in", "snaps": [],
             "parameters": params, "path": [{"z_nuc_um": float(z), "hold_z_um": float(z), "direct_force_nN": 1.0,

@@ -88,7 +88,7 @@ def test_a_fault_while_moving_the_files_leaves_no_marker_of_a_mixed_folder(tmp_p
             (staging / "nucleus.vtu").write_text("two")
     # the new field file is in place, and the old result.json, which would describe it wrongly, is gone
     assert (target / "nucleus.vtu").read_text() == "two" and not (target / "result.json").exists()
-    with pytest.raises(ResultFileError, match="does not exist"):
+    with pytest.raises(ResultFileError, match="holds no result.json"):
         SavedResult.load(target)
 
 

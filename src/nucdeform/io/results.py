@@ -41,6 +41,8 @@ __all__ = [
     "refined_parameters",
     "discretisation_error",
     "save_path",
+    "read_result_folder",
+    "validated_result",
 ]
 
 
@@ -236,6 +238,25 @@ def validated_result(data: Any, file: Path) -> dict[str, Any]:
     return data
 
 
+def read_result_folder(directory: str | Path, scenario: str, what: str, hint: str) -> dict[str, Any]:
+    """The validated result.json (:func:`validated_result`) of a folder that must hold a
+    ``scenario`` result; ``what`` names the folder in the errors (e.g. "--path-from") and
+    ``hint`` says what it takes."""
+    directory = Path(directory)
+    if not directory.is_dir():
+        state = "does not exist" if not directory.exists() else "is a file, not a folder"
+        raise ResultFileError(f"{what} {directory} {state}: {hint}", directory)
+    file = directory / "result.json"
+    if not file.exists():
+        raise ResultFileError(f"{what} {directory} holds no result.json: {hint}", file)
+    data = validated_result(read_json(file), file)
+    if data["scenario"] != scenario:
+        raise ResultFileError(
+            f"{what} {directory} holds a {data['scenario']} result, not a {scenario} one: {hint}", file
+        )
+    return data
+
+
 @dataclass
 class SavedResult(Result):
     """A result read back from its folder: result.json and the VTU files beside it."""
@@ -248,19 +269,8 @@ class SavedResult(Result):
     @classmethod
     def load(cls, directory: str | Path) -> "SavedResult":
         directory = Path(directory)
-        if not directory.is_dir():
-            what = "does not exist" if not directory.exists() else "is a file, not a result folder"
-            raise ResultFileError(f"result folder {directory} {what}", directory)
-        file = directory / "result.json"
-        if not file.exists():
-            raise ResultFileError(f"{file} does not exist: {directory} is not a nucdeform result folder", file)
-        data = validated_result(read_json(file), file)
-        if data["scenario"] != "full_engulfment":
-            raise ResultFileError(
-                f"{file} holds a {data['scenario']} result, not a solve of the engulfed state: "
-                "nucdeform.load reads the folders of nucdeform solve",
-                file,
-            )
+        data = read_result_folder(directory, "full_engulfment", "result folder", "nucdeform.load reads the folders "
+                                  "of nucdeform solve")  # fmt: skip
         parameters = Parameters.from_dict(data["parameters"])
         values = {k: math.nan if v is None else v for k, v in data["quantities"].items()}
         return cls(directory, data, parameters, Quantities(values))

@@ -10,8 +10,8 @@ from pathlib import Path
 from typing import Callable
 
 from ..io.figures import kinetics_figure, save_figure
-from ..io.files import read_json, staged_folder
-from ..io.results import validated_result, write_result_files
+from ..io.files import staged_folder
+from ..io.results import read_result_folder, write_result_files
 from ..model.parameters import Parameters
 from ..model.path import EngulfmentPath, run_engulfment_path
 from ..model.quantities import KINETICS_COLUMNS
@@ -34,21 +34,9 @@ def profile_from_folder(directory: str | Path) -> tuple[ForceProfile, Parameters
     """The force profile and the parameters of a path folder (``nucdeform path --out``),
     checked: a push-in path's result.json with at least two positions of finite numbers."""
     directory = Path(directory)
-    if not directory.is_dir():
-        what = "does not exist" if not directory.exists() else "is a file"
-        raise ResultFileError(f"--path-from {directory} {what}: it takes a folder written by nucdeform path", directory)
     file = directory / "result.json"
-    if not file.exists():
-        raise ResultFileError(
-            f"--path-from {directory} holds no result.json: it takes a folder written by nucdeform path", file
-        )
-    data = validated_result(read_json(file), file)
-    if data["scenario"] != "engulfment_path":
-        raise ResultFileError(
-            f"--path-from {directory} holds a {data['scenario']} result, not an engulfment path's: "
-            "write one with nucdeform path --set path.direction=push_in --out DIR",
-            file,
-        )
+    hint = "it takes a folder written by nucdeform path --set path.direction=push_in --out DIR"
+    data = read_result_folder(directory, "engulfment_path", "--path-from", hint)
     rows = data["path"]
     if len(rows) < 2:
         raise ResultFileError(f"{file}: the path has {len(rows)} position(s); the kinetics needs at least two", file)
