@@ -13,11 +13,16 @@ hooks:
 nav:
   - The science: index.md
   - Tutorial: tutorial.md
+  - The commands: usage.md
   - The Python API: api.md
+  - Any cell: robustness.md
   - The segregated method: segregated.md
+  - The engulfment path: path.md
   - What fills the nucleus: interiors.md
   - The time course of engulfment: kinetics.md
   - Errors, ranges and faults: errors.md
+  - How it works: how-it-works.md
+  - Status and performance: status.md
   - Reference:
       - nucdeform (API): reference/api.md
       - Parameters: reference/parameters.md

@@ -26,13 +26,13 @@ points, for a check in a few minutes; the full run uses the defaults.
 from __future__ import annotations
 
 import csv
-import json
 import logging
 import math
 import time
 from pathlib import Path
 
 from ..io.figures import energy_curves_figure, fig4_figure, fig5_figure, figS8_figure, revolved_figure, save_figure
+from ..io.files import read_json, write_json
 from ..io.results import run_full_engulfment, run_segregated, save_path
 from ..model.parameters import Parameters
 from ..model.path import run_engulfment_path
@@ -49,7 +49,7 @@ FIG4_MODULI = (25.0, 60.0, 100.0, 150.0)
 
 
 def _read_json(path: Path) -> dict:
-    return json.loads(path.read_text()) if path.exists() else {}
+    return read_json(path) if path.exists() else {}
 
 
 def _read_csv(path: Path) -> list[dict]:
@@ -193,7 +193,7 @@ def fig5_and_fit(base: Parameters, out: Path, quick: bool, workers: int | None, 
         }
     except ValueError as error:
         best, fit = None, {"message": str(error)}
-    (out / "fit.json").write_text(json.dumps(fit, indent=2) + "\n")
+    write_json(out / "fit.json", fit)
     log_line(f"fit: {fit.get('youngs_modulus_kPa', 'none')} kPa")
     return best
 
@@ -221,7 +221,7 @@ def figS6(base: Parameters, out: Path, quick: bool, log_line=print) -> None:
         log_line(f"Fig S6: E_s = {E:g} kPa: {eq.message}")
     figure = energy_curves_figure(curves, title="segregated method, nu_s = 0.1", minima=minima)
     save_figure(figure, out / "figS6_energy_curves.png")
-    (out / "figS6_minima.json").write_text(json.dumps({str(k): v for k, v in minima.items()}, indent=2) + "\n")
+    write_json(out / "figS6_minima.json", {str(k): v for k, v in minima.items()})
     run_segregated(base.with_values({"method": "segregated"})).save(out / "segregated_E60", fields=False, figure=False)
 
 
@@ -294,11 +294,8 @@ def _report(out: Path, path_rows: list[dict], quick: bool, elapsed_s: float) -> 
         lines += [f"![{title}]({name})", ""]
     report = out / "report.md"
     report.write_text("\n".join(lines))
-    (out / "report.json").write_text(
-        json.dumps(
-            {k: {"coupled": v[0], "segregated": v[1], "paper": reference.REPORT[k]} for k, v in computed.items()},
-            indent=2,
-        )
-        + "\n"
+    write_json(
+        out / "report.json",
+        {k: {"coupled": v[0], "segregated": v[1], "paper": reference.REPORT[k]} for k, v in computed.items()},
     )
     return report
