@@ -27,10 +27,10 @@ nav:
       - nucdeform (API): reference/api.md
       - Parameters: reference/parameters.md
       - Quantities: reference/quantities.md
-      - Results and fields: reference/io.md
+      - Reading and writing: reference/io.md
       - Model: reference/model.md
       - Mechanics: reference/mechanics.md
-      - Studies: reference/studies.md
+      - Orchestration: reference/orchestration.md
       - Verification: reference/verification.md
       - Kinetics: reference/kinetics.md
       - Imaging: reference/imaging.md

@@ -13,7 +13,7 @@ import json
 import time
 
 from nucdeform.model.parameters import Parameters
-from nucdeform.model.path import run_engulfment_path
+from nucdeform.orchestration.path import run_engulfment_path
 
 RUNS = {"default": {}, "far_pole_stop": {"path.hold": "far_pole", "path.on_instability": "stop"}}
 

@@ -14,9 +14,9 @@ import qdldl
 import scipy.sparse as sp
 from linear_solvers import timed  # benchmarks/ is on the path when run as a script
 
-from nucdeform.io.results import run_full_engulfment
 from nucdeform.mechanics.solver import _saddle_upper_triangle
 from nucdeform.model.parameters import Parameters
+from nucdeform.orchestration.engulfment import run_full_engulfment
 
 STIFF_PLAIN_PENALTY = {
     "contact.penalty_kPa_per_um": 1e4,

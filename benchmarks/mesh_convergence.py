@@ -13,8 +13,8 @@ import json
 
 import numpy as np
 
-from nucdeform.io.results import run_full_engulfment
 from nucdeform.model.parameters import Parameters
+from nucdeform.orchestration.engulfment import run_full_engulfment
 
 KEYS = ("aspect_ratio", "aspect_ratio_fit", "actin_thickness_at_contact_nm", "energy_total_fJ")
 

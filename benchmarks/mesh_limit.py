@@ -24,9 +24,9 @@ import subprocess
 import sys
 import time
 
-from nucdeform.io.results import run_full_engulfment
 from nucdeform.model import parameters as parameters_module
 from nucdeform.model.parameters import Parameters
+from nucdeform.orchestration.engulfment import run_full_engulfment
 
 CELLS = {
     "paper": {},

@@ -28,8 +28,8 @@ from concurrent.futures import ProcessPoolExecutor
 
 from scipy.stats import qmc
 
-from nucdeform.io.results import run_full_engulfment
 from nucdeform.model.parameters import Parameters
+from nucdeform.orchestration.engulfment import run_full_engulfment
 
 NAMES = (
     "nucleus.outer_radius_um",

@@ -14,9 +14,9 @@ import json
 
 from solver_speed import counted, median_wall  # benchmarks/ is on the path when run as a script
 
-from nucdeform.io.results import run_segregated
 from nucdeform.mechanics import contact
 from nucdeform.model.parameters import Parameters
+from nucdeform.orchestration.engulfment import run_segregated
 
 # the segregated case of the tests: E_s 50 kPa, nu_s 0.1 (the paper's Fig 4), mesh 0.6 um
 CASE = {"method": "segregated", "mesh.size_um": 0.6, "nucleus.youngs_modulus_kPa": 50, "nucleus.poisson_ratio": 0.1,

@@ -11,9 +11,9 @@ import argparse
 import json
 import time
 
-from nucdeform.io.results import run_full_engulfment, run_segregated
 from nucdeform.model.parameters import Parameters
 from nucdeform.model.segregated import SegregatedModel
+from nucdeform.orchestration.engulfment import run_full_engulfment, run_segregated
 
 CASES = {0.3: (25.0, 50.0, 60.0, 100.0, 150.0), 0.1: (50.0,)}
 KEYS = (

@@ -29,10 +29,10 @@ import time
 
 import scipy.sparse.linalg as spla
 
-from nucdeform.io.results import run_full_engulfment
 from nucdeform.mechanics import bodies, contact, solver
 from nucdeform.mechanics.problem import Assembly
 from nucdeform.model.parameters import Parameters
+from nucdeform.orchestration.engulfment import run_full_engulfment
 
 VARIANTS = {
     "before (COLAMD, no projection kept, FElupe's F and assembly, bmat)":

@@ -12,7 +12,7 @@ import json
 import tempfile
 
 from nucdeform.model.parameters import Parameters
-from nucdeform.studies.sweeps import parse_grid, run_sweep
+from nucdeform.orchestration.sweeps import parse_grid, run_sweep
 
 GRIDS = ["nucleus.youngs_modulus_kPa=25:150:8", "nucleus.poisson_ratio=0.1,0.2,0.3,0.45"]
 

@@ -19,8 +19,9 @@ import matplotlib.pyplot as plt
 
 import nucdeform
 from nucdeform.io.figures import kinetics_figure, save_figure
-from nucdeform.kinetics import ForceVelocity, minimal_filament_density, profile_from_folder, trajectory
+from nucdeform.kinetics import ForceVelocity, minimal_filament_density, trajectory
 from nucdeform.model.parameters import KineticsSettings
+from nucdeform.orchestration.kinetics import profile_from_folder
 
 size_um = float(sys.argv[1]) if len(sys.argv) > 1 else 0.3
 out = Path(sys.argv[2] if len(sys.argv) > 2 else tempfile.mkdtemp(prefix="nucdeform-kinetics-"))

@@ -16,7 +16,7 @@ from scipy import ndimage
 
 from nucdeform import imaging
 from nucdeform.io.figures import save_figure
-from nucdeform.studies.fitting import read_observations
+from nucdeform.orchestration.fitting import read_observations
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else tempfile.mkdtemp(prefix="nucdeform-measure-"))
 out.mkdir(parents=True, exist_ok=True)

@@ -28,7 +28,7 @@ def test_solve_takes_keyword_overrides_with_double_underscores_for_dots():
 
 
 def test_the_api_and_the_run_function_give_the_same_quantities(coarse_result):
-    from nucdeform.io.results import run_full_engulfment
+    from nucdeform.orchestration.engulfment import run_full_engulfment
 
     direct = run_full_engulfment(Parameters().with_values(COARSE))
     assert coarse_result.converged and direct.converged

@@ -9,8 +9,8 @@ import pytest
 PACKAGE = Path(__file__).resolve().parent.parent / "src" / "nucdeform"
 
 # lower number = lower layer; a module may import from its own layer or below
-LAYERS = {"validation": 0, "mechanics": 1, "model": 2, "imaging": 2, "verification": 3, "io": 3, "studies": 4,
-          "kinetics": 4, "api": 5, "cli": 6, "__init__": 6}  # fmt: skip
+LAYERS = {"validation": 0, "mechanics": 1, "model": 2, "imaging": 2, "kinetics": 2, "verification": 3, "io": 3,
+          "orchestration": 4, "api": 5, "cli": 6, "__init__": 6}  # fmt: skip
 # optional dependencies, and the imaging layer (it needs the imaging extra), imported where used
 OPTIONAL = {"pandas", "distributed", "mpl_toolkits", "trackpy", "skimage", "tifffile", "imaging"}
 

@@ -44,8 +44,8 @@ def test_the_mechanics_imports_and_solves_without_the_imaging_extra():
     done = run_without_imaging(
         """
 import nucdeform
-from nucdeform import api, cli, studies, kinetics, verification  # every layer but imaging
-from nucdeform.studies import fitting, sweeps, reproduce
+from nucdeform import api, cli, orchestration, kinetics, verification  # every layer but imaging
+from nucdeform.orchestration import fitting, sweeps, reproduce
 result = nucdeform.solve(mesh__size_um=0.6)
 assert result.converged, result.message
 print("aspect ratio", result.quantities.aspect_ratio)

@@ -11,11 +11,16 @@ its sections); the quantities' registry (``QUANTITIES``, ``Quantities``).
 The layers, imports flowing downwards only:
 
 - :mod:`nucdeform.cli`, :mod:`nucdeform.api` (top)
-- :mod:`nucdeform.studies`: sweeps, fits, the paper's reference values, reproduce
-- :mod:`nucdeform.io`: result objects and folders, fields, figures
+- :mod:`nucdeform.orchestration`: every driver and its result object: the engulfed state
+  (coupled, segregated, the mesh check), the engulfment path, the kinetics, sweeps, fits,
+  the reproduction of the paper
+- :mod:`nucdeform.io`: reading and writing: strict JSON and atomic folders, result.json
+  and its schema, the VTU fields, the figures
 - :mod:`nucdeform.verification` (beside io): the finite elements against radial
   boundary-value solutions, Lame, finite differences and limits (``nucdeform verify``)
-- :mod:`nucdeform.model`: parameters, quantities, the engulfment scenario, segregated, path
+- :mod:`nucdeform.model`: parameters, quantities, the engulfment scenario, segregated,
+  the paper's reference values
+- :mod:`nucdeform.kinetics` (beside the model): force-velocity laws, z(t), fits to movies
 - :mod:`nucdeform.mechanics`: meshes, materials, bodies, loads, the interior, contact, solver
 - :mod:`nucdeform.imaging` (beside the model): measurements on images
 - :mod:`nucdeform.validation` (bottom): the errors and checks of user-set values
@@ -54,7 +59,7 @@ _LAZY = {
     "measure_nuclei": "nucdeform.api",
     "load": "nucdeform.api",
     "FitResult": "nucdeform.api",
-    "Result": "nucdeform.io.results",
+    "Result": "nucdeform.orchestration.results",
     "BodyFields": "nucdeform.io.fields",
     "QUANTITIES": "nucdeform.model.quantities",
     "Quantities": "nucdeform.model.quantities",

@@ -21,18 +21,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .io.results import (
-    FullEngulfmentResult,
-    Result,
-    SegregatedResult,
-    check_mesh,
-    run_full_engulfment,
-    run_segregated,
-)
 from .model.parameters import Parameters
-from .model.path import EngulfmentPath, run_engulfment_path
-from .studies.fitting import DirectModel, Observation, SegregatedDirectModel, SweepTable, fit_modulus
-from .studies.sweeps import SweepSummary, run_sweep
+from .orchestration.engulfment import check_mesh, run_full_engulfment, run_segregated
+from .orchestration.fitting import DirectModel, Observation, SegregatedDirectModel, SweepTable, fit_modulus
+from .orchestration.path import EngulfmentPath, run_engulfment_path
+from .orchestration.results import FullEngulfmentResult, Result, SegregatedResult
+from .orchestration.sweeps import SweepSummary, run_sweep
 
 __all__ = ["solve", "engulfment_path", "sweep", "fit", "FitResult", "measure_nuclei", "parameters_with"]
 

@@ -27,10 +27,10 @@ import time
 import traceback
 from pathlib import Path
 
-from .io.files import check_output_folder, staged_folder, write_json
+from .io.files import check_output_folder, invoked_as, staged_folder, write_json
+from .model import reference
 from .model.parameters import ParameterError, Parameters, load_parameters
 from .model.quantities import FULL_ENGULFMENT_TABLE, SEGREGATED_TABLE
-from .studies import reference
 from .validation import ComputationError, InputFileError, NucdeformError
 
 
@@ -96,7 +96,7 @@ def cmd_solve(args) -> int:
                 "it is not available with method = segregated"
             )
         return _solve_segregated(params, Path(args.out))
-    from .io.results import check_mesh, run_full_engulfment
+    from .orchestration.engulfment import check_mesh, run_full_engulfment
 
     n = params.nucleus
     print(
@@ -164,7 +164,7 @@ def _report_solution(result, with_mesh_error: bool) -> None:
 
 
 def _solve_segregated(params: Parameters, out: Path) -> int:
-    from .io.results import run_segregated
+    from .orchestration.engulfment import run_segregated
 
     start = time.perf_counter()
     n, seg = params.nucleus, params.segregated
@@ -273,8 +273,7 @@ def _path_progress(start: float):
 
 
 def cmd_path(args) -> int:
-    from .io.results import save_path
-    from .model.path import run_engulfment_path
+    from .orchestration.path import run_engulfment_path
 
     params = _parameters(args)
     check_output_folder(args.out)
@@ -288,7 +287,7 @@ def cmd_path(args) -> int:
 
     path = run_engulfment_path(params, on_point=_path_progress(start))
     out = Path(args.out)
-    save_path(path, out, fields=not args.no_fields)
+    path.save(out, fields=not args.no_fields)
     print(f"path: {path.stop_reason}", file=sys.stderr)
     for snap in path.snaps:
         print(
@@ -324,7 +323,7 @@ def cmd_path(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from .studies.sweeps import parse_grid, run_sweep, sweep_points
+    from .orchestration.sweeps import parse_grid, run_sweep, sweep_points
 
     overrides = _overrides(args.set)
     if args.method:
@@ -375,7 +374,7 @@ def _check_workers(workers: int | None) -> None:
 
 def cmd_fit(args) -> int:
 
-    from .studies.fitting import (
+    from .orchestration.fitting import (
         DirectModel,
         Observation,
         SegregatedDirectModel,
@@ -473,7 +472,7 @@ def _fit_poisson_range(args, base, observation) -> int:
     import numpy as np
 
     from .io.figures import likelihood_figure, save_figure
-    from .studies.fitting import DirectModel, SegregatedDirectModel, SweepTable, fit_over_poisson_ratios
+    from .orchestration.fitting import DirectModel, SegregatedDirectModel, SweepTable, fit_over_poisson_ratios
 
     parts = args.poisson_range.split(":")
     try:
@@ -571,10 +570,10 @@ def _movie_series(file: str, track: str | None) -> tuple[list[float], list[float
 
 
 def cmd_kinetics(args) -> int:
-    from .kinetics import run_kinetics
+    from .orchestration.kinetics import run_kinetics
 
     if args.path_from:  # the path's cell: what is set here applies on top of it, and only [kinetics] may differ
-        from .kinetics import profile_from_folder
+        from .orchestration.kinetics import profile_from_folder
 
         path_cell = profile_from_folder(args.path_from)[1]
         overrides = _overrides(args.set)
@@ -664,7 +663,7 @@ def _kinetics_fit(args, result, series):
 
 
 def cmd_reproduce(args) -> int:
-    from .studies.reproduce import reproduce
+    from .orchestration.reproduce import reproduce
 
     _check_workers(args.workers)
     check_output_folder(args.out)
@@ -1244,7 +1243,8 @@ def main(argv: list[str] | None = None) -> int:
         level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s"
     )
     try:
-        return args.func(args)
+        with invoked_as(sys.argv[1:] if argv is None else list(argv)):
+            return args.func(args)
     except NucdeformError as error:
         # the user's input or a failed computation: one line, naming what is at fault
         if args.verbose:

@@ -20,7 +20,7 @@ from nucdeform.imaging import (
 )
 from nucdeform.imaging.psf import psf_sigmas_um
 from nucdeform.imaging.synthetic import ellipsoid_stack
-from nucdeform.studies.fitting import read_observations
+from nucdeform.orchestration.fitting import read_observations
 
 PIXEL_UM = 0.1
 SEED = 20131316  # every synthetic image has its own fixed noise, whichever tests run

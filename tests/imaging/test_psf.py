@@ -12,7 +12,7 @@ from scipy.special import j0, j1
 from nucdeform.cli import main
 from nucdeform.imaging import Image, fit_layer_width, lateral_psf_sigma_um, measure_thickness
 from nucdeform.imaging.psf import FWHM_PER_SIGMA, _psf_volume, band_profile, debye_intensity, psf_sigmas_um
-from nucdeform.studies.fitting import read_observations
+from nucdeform.orchestration.fitting import read_observations
 
 PSF_FWHM_UM = 0.250
 SIGMA_UM = PSF_FWHM_UM / FWHM_PER_SIGMA

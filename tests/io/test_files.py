@@ -13,8 +13,8 @@ import nucdeform
 from nucdeform.cli import _overrides
 from nucdeform.io import files
 from nucdeform.io.files import read_json, staged_folder, strict_json_data, write_json
-from nucdeform.io.results import SavedResult
 from nucdeform.model.parameters import Parameters, load_parameters
+from nucdeform.orchestration.results import SavedResult
 from nucdeform.validation import NucdeformError, OutputFolderError, ResultFileError
 
 STRICT = dict(parse_constant=lambda name: (_ for _ in ()).throw(ValueError(f"{name} in strict JSON")))

@@ -15,13 +15,13 @@ from nucdeform.kinetics import (
     aspect_ratio_course,
     fit_movie,
     minimal_filament_density,
-    profile_from_path,
     thermal_energy_pN_nm,
     time_to_engulf_s,
     trajectory,
 )
 from nucdeform.model.parameters import KineticsSettings, Parameters
-from nucdeform.model.path import run_engulfment_path
+from nucdeform.orchestration.kinetics import profile_from_path
+from nucdeform.orchestration.path import run_engulfment_path
 
 BASE_AREA_UM2 = Parameters().actin.base_area_um2
 

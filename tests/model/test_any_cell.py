@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 from nucdeform.cli import main
-from nucdeform.io.results import discretisation_error, run_full_engulfment
 from nucdeform.mechanics.geometry import shell_mesh, tube_mesh
 from nucdeform.model.parameters import MAX_SIZE_FRACTION, ParameterError, Parameters, estimated_dofs
-from nucdeform.studies.fitting import Observation
+from nucdeform.orchestration.engulfment import discretisation_error, run_full_engulfment
+from nucdeform.orchestration.fitting import Observation
 
 
 def cell(outer_um, shell_um, tube_ratio, wall_um, actin_kPa, actin_nu, shell_kPa, shell_nu):
@@ -214,8 +214,8 @@ def test_an_aspect_ratio_below_one_is_refused_at_once(capsys):
 def test_a_sweep_point_that_meets_an_instability_has_that_status(tmp_path, monkeypatch):
     # the solve itself is replaced by one that reports an instability (a real one takes
     # half a minute, see the narrow-tube test): the status, not the physics, is tested here
-    import nucdeform.io.results as results
-    import nucdeform.studies.sweeps as sweeps
+    import nucdeform.orchestration.engulfment as results
+    import nucdeform.orchestration.sweeps as sweeps
     from nucdeform.mechanics.solver import SolveResult
 
     real = results.run_full_engulfment

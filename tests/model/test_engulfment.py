@@ -6,9 +6,9 @@ import json
 import numpy as np
 import pytest
 
-from nucdeform.io.results import run_full_engulfment
 from nucdeform.model.engulfment import HOLD
 from nucdeform.model.parameters import Parameters
+from nucdeform.orchestration.engulfment import run_full_engulfment
 
 COARSE = {"mesh.size_um": 0.6}
 

@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from nucdeform.io.results import run_full_engulfment
 from nucdeform.model.parameters import ParameterError, Parameters, estimated_dofs, load_parameters
-from nucdeform.model.path import move_nucleus, run_engulfment_path
+from nucdeform.orchestration.engulfment import run_full_engulfment
+from nucdeform.orchestration.path import move_nucleus, run_engulfment_path
 
 COARSE = {"mesh.size_um": 0.6}
 

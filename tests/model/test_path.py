@@ -9,7 +9,7 @@ import pytest
 
 from nucdeform.cli import main
 from nucdeform.model.parameters import Parameters
-from nucdeform.model.path import filaments, move_nucleus, run_engulfment_path
+from nucdeform.orchestration.path import filaments, move_nucleus, run_engulfment_path
 
 COARSE_PATH = {"mesh.size_um": 0.6, "path.step_um": 0.5}
 

@@ -28,9 +28,11 @@ writes are replaced: nothing else in the folder is touched.
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import json
 import math
 import os
+import shlex
 import shutil
 from collections.abc import Iterator
 from pathlib import Path
@@ -40,6 +42,8 @@ from ..validation import OutputFolderError, ResultFileError
 
 __all__ = [
     "MARKERS",
+    "invoked_as",
+    "current_command",
     "strict_json_data",
     "write_json",
     "read_json",
@@ -50,6 +54,25 @@ __all__ = [
 # the files whose presence makes a folder loadable (by nucdeform.load, kinetics --path-from,
 # fit --from-sweep): moved into place last
 MARKERS = ("result.json", "sweep.json", "fit.json", "contact_ellipsoid.json", "report.md")
+
+
+# the command line that is running, for the records it writes (None from Python)
+_COMMAND: contextvars.ContextVar[str | None] = contextvars.ContextVar("nucdeform_command", default=None)
+
+
+@contextlib.contextmanager
+def invoked_as(argv: list[str]) -> Iterator[None]:
+    """Within this block, every record written says it was made by ``nucdeform ARGV``."""
+    token = _COMMAND.set(shlex.join(["nucdeform", *argv]))
+    try:
+        yield
+    finally:
+        _COMMAND.reset(token)
+
+
+def current_command() -> str | None:
+    """The command line that is writing (``nucdeform solve --set ...``), or None from Python."""
+    return _COMMAND.get()
 
 
 def strict_json_data(data: Any, reason: str = "not defined for this state") -> tuple[Any, dict[str, str]]:

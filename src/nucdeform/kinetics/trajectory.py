@@ -67,7 +67,7 @@ class ForceProfile:
     @classmethod
     def from_path_record(cls, rows: list[dict], snaps: list[dict], direction: str, base_area_um2: float):
         """From a path's rows (``z_nuc_um``, ``direct_force_nN``, the semiaxes) and snaps, as
-        :func:`nucdeform.io.results.save_path` writes them."""
+        :meth:`nucdeform.orchestration.path.EngulfmentPath.save` writes them."""
         if direction != "push_in":
             raise ValueError(
                 f"the kinetics follows a push-in path (path.direction = push_in); this one is {direction!r}: "

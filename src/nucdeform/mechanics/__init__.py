@@ -8,5 +8,5 @@ minimisation by Newton's method with load stepping (:mod:`.solver`).
 
 Imports flow one way: geometry <- materials <- bodies <- loads, problem <-
 contact, solver. Nothing here imports from the layers above
-(:mod:`nucdeform.model`, :mod:`nucdeform.io`, :mod:`nucdeform.studies`).
+(:mod:`nucdeform.model`, :mod:`nucdeform.io`, :mod:`nucdeform.orchestration`).
 """

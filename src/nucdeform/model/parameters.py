@@ -320,7 +320,7 @@ ON_INSTABILITY = ("jump", "stop")
 
 @dataclass(frozen=True)
 class PathSettings:
-    """The engulfment path (see :mod:`nucdeform.model.path`).
+    """The engulfment path (see :mod:`nucdeform.orchestration.path`).
 
     ``direction``: ``"pull_out"`` (from full engulfment towards the free edge
     until the nucleus has left the tube, the direction of the paper's Fig S7)
@@ -334,7 +334,7 @@ class PathSettings:
     prescribed: the shell is held in tension), ``"far_pole"`` (the same cap
     at the pole away from the bead, where the plasma membrane touches it: the
     hollow shell's cap buckles under that compressive hold, see
-    :mod:`nucdeform.model.path`) or ``"mean_position"`` (its volume-weighted mean
+    :mod:`nucdeform.orchestration.path`) or ``"mean_position"`` (its volume-weighted mean
     axial position, i.e. a uniform body force).
     ``on_instability``: ``"jump"`` (default: where the continuation finds no
     nearby equilibrium, the nucleus is moved on by ``jump_step_um`` and the

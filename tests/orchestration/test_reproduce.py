@@ -6,7 +6,7 @@ import json
 import pytest
 
 from nucdeform.cli import main
-from nucdeform.studies.reproduce import report_table
+from nucdeform.orchestration.reproduce import report_table
 
 FIGURES = (
     "fig4_shapes.png",

@@ -11,13 +11,13 @@ from typing import Callable
 
 from ..io.figures import kinetics_figure, save_figure
 from ..io.files import staged_folder
-from ..io.results import read_result_folder, write_result_files
+from ..io.result_files import read_result_folder, write_result_files
+from ..kinetics.laws import ForceVelocity
+from ..kinetics.trajectory import ForceProfile, Trajectory, minimal_filament_density, trajectory
 from ..model.parameters import Parameters
-from ..model.path import EngulfmentPath, run_engulfment_path
 from ..model.quantities import KINETICS_COLUMNS
 from ..validation import ComputationError, ParameterError, ResultFileError
-from .laws import ForceVelocity
-from .trajectory import ForceProfile, Trajectory, minimal_filament_density, trajectory
+from .path import EngulfmentPath, run_engulfment_path
 
 __all__ = ["KineticsResult", "profile_from_path", "profile_from_folder", "fixed_by_path", "run_kinetics"]
 

@@ -69,12 +69,12 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from ..io.files import check_output_folder, read_json, write_json
-from ..io.results import engulfment_result, run_full_engulfment, run_segregated, save_path
 from ..model.engulfment import continue_full_engulfment
 from ..model.parameters import ParameterError, Parameters
-from ..model.path import run_engulfment_path
 from ..model.quantities import PATH_SUMMARY, SWEEP_COLUMNS
 from ..validation import ResultFileError
+from .engulfment import engulfment_result, run_full_engulfment, run_segregated
+from .path import run_engulfment_path
 
 __all__ = [
     "SweepError",
@@ -211,7 +211,7 @@ def _solve_point(parameters_dict, grid_values, directory, key, follow_path, warm
         reason = "" if converged else message
         if converged and follow_path:
             path = run_engulfment_path(params)
-            save_path(path, partial / "path", fields=False)
+            path.save(partial / "path", fields=False)
             quantities.update({k: path.summary.get(k) for k in PATH_SUMMARY})
             quantities["path_completed"] = path.completed
             quantities["path_stop_reason"] = path.stop_reason

@@ -34,12 +34,12 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from ..io.files import read_json
-from ..io.results import run_segregated
 from ..model.analysis import analyse
 from ..model.engulfment import continue_full_engulfment, solve_full_engulfment
 from ..model.parameters import ParameterError, Parameters
 from ..model.segregated import SegregatedModel
 from ..validation import ComputationError, ParameterTypeError, ResultFileError
+from .engulfment import run_segregated
 
 __all__ = [
     "Observation",

@@ -8,7 +8,7 @@ import pytest
 
 from nucdeform.cli import main
 from nucdeform.model.parameters import ParameterError, Parameters
-from nucdeform.studies.fitting import DirectModel, Observation, SweepTable, fit_modulus, read_observations
+from nucdeform.orchestration.fitting import DirectModel, Observation, SweepTable, fit_modulus, read_observations
 
 
 def _write_sweep(directory, moduli, ratio, thickness):
@@ -158,7 +158,7 @@ def test_poisson_range_reports_whether_the_data_identify_nu(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_segregated_fit_recovers_the_modulus_of_its_own_shape():
-    from nucdeform.studies.fitting import SegregatedDirectModel
+    from nucdeform.orchestration.fitting import SegregatedDirectModel
 
     base = Parameters().with_values(
         {

@@ -1,15 +1,15 @@
-"""Result objects of a run, and writing them: JSON, VTU fields, a PNG figure.
+"""Result objects: what a run gives, in memory, and its folder on disk.
 
-``result.json`` holds ``converged``, ``parameters`` (enough to rerun:
-``nucdeform solve --config`` accepts the same values), ``versions``,
-``solver`` and ``quantities`` (units in the names). Fields go to one VTU file
-per body (reference coordinates (r, z, 0) with the displacement as a
-3-component vector, so ParaView's "Warp By Vector" shows the deformed state).
+Every result of the fully engulfed state has ``converged``, ``message``,
+``quantities`` (empty unless converged), ``parameters``, ``method``, ``fields()``,
+``plot()``, ``to_dataframe()`` and ``save(dir)``; ``Result.load(dir)`` (``nucdeform.load``)
+reads a folder back. Fields go to one VTU file per body (reference coordinates
+(r, z, 0) with the displacement as a 3-component vector, so ParaView's "Warp By
+Vector" shows the deformed state).
 """
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,43 +17,17 @@ from typing import Any
 
 import numpy as np
 
+from ..io.fields import BodyFields, body_fields, read_fields, write_body_fields
+from ..io.figures import cross_section_figure, energy_curves_figure, save_figure
+from ..io.files import staged_folder
+from ..io.result_files import read_result_folder, write_result_files
 from ..mechanics.solver import SolveResult
-from ..model.analysis import analyse
-from ..model.engulfment import EngulfmentModel, solve_full_engulfment
+from ..model.engulfment import EngulfmentModel
 from ..model.parameters import Parameters
-from ..model.path import EngulfmentPath
-from ..model.quantities import PATH_COLUMNS, Quantities, quantity_problem
-from ..model.segregated import SegregatedModel, segregated_quantities
-from ..validation import ComputationError, ParameterError, ResultFileError
-from .fields import BodyFields, body_fields, read_fields, versions, write_body_fields
-from .figures import cross_section_figure, energy_curves_figure, path_figures, save_figure
-from .files import read_json, staged_folder, write_json
+from ..model.quantities import Quantities
+from ..validation import ComputationError, ResultFileError
 
-__all__ = [
-    "Result",
-    "SavedResult",
-    "FullEngulfmentResult",
-    "SegregatedResult",
-    "run_full_engulfment",
-    "engulfment_result",
-    "run_segregated",
-    "check_mesh",
-    "refined_parameters",
-    "discretisation_error",
-    "save_path",
-    "read_result_folder",
-    "validated_result",
-]
-
-
-def write_result_files(directory: str | Path, parameters: Parameters, data: dict[str, Any]) -> Path:
-    """The one writer of ``result.json``: ``data`` with the parameters (enough to rerun)
-    and the versions, and ``parameters.toml`` beside it. Returns the JSON file."""
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    (directory / "parameters.toml").write_text(parameters.to_toml())
-    payload = {**data, "parameters": parameters.to_json_dict(), "versions": versions()}
-    return write_json(directory / "result.json", payload)
+__all__ = ["Result", "SavedResult", "FullEngulfmentResult", "SegregatedResult"]
 
 
 BODIES = ("nucleus", "actin", "core")
@@ -191,70 +165,6 @@ class Result:
         >>> again.quantities.aspect_ratio           # doctest: +SKIP
         """
         return SavedResult.load(directory)
-
-
-SCENARIOS = ("full_engulfment", "engulfment_path", "kinetics")
-
-
-def validated_result(data: Any, file: Path) -> dict[str, Any]:
-    """``data`` (a result.json read back) checked against what nucdeform writes: a JSON
-    object with a known ``scenario``, ``parameters`` that validate, a boolean ``converged``,
-    a string ``message`` and, for a solve, ``quantities`` of known names, numbers in their
-    ranges. Raises :class:`~nucdeform.validation.ResultFileError` naming the file and
-    the field at fault."""
-
-    def fault(field_name: str, problem: str) -> ResultFileError:
-        return ResultFileError(f"{file}: field {field_name!r} {problem} (edited by hand, or not nucdeform's?)", file)
-
-    if not isinstance(data, dict):
-        raise ResultFileError(f"{file} holds a JSON {type(data).__name__}, not a nucdeform result object", file)
-    scenario = data.get("scenario")
-    if scenario not in SCENARIOS:
-        raise fault("scenario", f"is {scenario!r}: it must be one of {SCENARIOS}")
-    if not isinstance(data.get("parameters"), dict):
-        raise fault("parameters", "is missing or not an object")
-    try:
-        Parameters.from_dict(data["parameters"])
-    except ParameterError as error:
-        raise fault("parameters", f"does not validate: {error}") from None
-    if scenario == "kinetics":
-        return data
-    if not isinstance(data.get("converged"), bool):
-        raise fault("converged", f"is {data.get('converged')!r}: it must be true or false")
-    if "message" in data and not isinstance(data["message"], str):
-        raise fault("message", f"is {data['message']!r}: it must be a string")
-    if scenario == "full_engulfment":
-        quantities = data.get("quantities")
-        if not isinstance(quantities, dict):
-            raise fault("quantities", "is missing or not an object")
-        if data["converged"] and not quantities:
-            raise fault("quantities", "is empty although the solve converged")
-        for name, value in quantities.items():
-            problem = quantity_problem(name, value)
-            if problem is not None:
-                raise fault(f"quantities.{name}", f"is wrong: {problem}")
-    if scenario == "engulfment_path" and not isinstance(data.get("path"), list):
-        raise fault("path", "is missing or not a list of positions")
-    return data
-
-
-def read_result_folder(directory: str | Path, scenario: str, what: str, hint: str) -> dict[str, Any]:
-    """The validated result.json (:func:`validated_result`) of a folder that must hold a
-    ``scenario`` result; ``what`` names the folder in the errors (e.g. "--path-from") and
-    ``hint`` says what it takes."""
-    directory = Path(directory)
-    if not directory.is_dir():
-        state = "does not exist" if not directory.exists() else "is a file, not a folder"
-        raise ResultFileError(f"{what} {directory} {state}: {hint}", directory)
-    file = directory / "result.json"
-    if not file.exists():
-        raise ResultFileError(f"{what} {directory} holds no result.json: {hint}", file)
-    data = validated_result(read_json(file), file)
-    if data["scenario"] != scenario:
-        raise ResultFileError(
-            f"{what} {directory} holds a {data['scenario']} result, not a {scenario} one: {hint}", file
-        )
-    return data
 
 
 @dataclass
@@ -404,76 +314,6 @@ def _title(result) -> str:
     )
 
 
-# quantities whose value is a force balance (~0) or a tolerance, not a discretised field:
-# a relative change of them says nothing about the mesh
-_NOT_DISCRETISED = ("nucleus_holding_force_nN", "base_reaction_nN", "max_penetration_nm", "energy_contact_penalty_fJ")
-
-
-def refined_parameters(parameters: Parameters) -> Parameters:
-    """The same cell on a mesh half the size: half the element length, twice the
-    elements through each wall."""
-    m = parameters.mesh
-    return parameters.with_values(
-        {
-            "mesh.size_um": 0.5 * m.size_um,
-            "mesh.nucleus_wall_elements": 2 * m.nucleus_wall_elements,
-            "mesh.actin_wall_elements": 2 * m.actin_wall_elements,
-        }
-    )
-
-
-def discretisation_error(coarse: dict[str, float], fine: dict[str, float]) -> dict[str, float]:
-    """A-posteriori discretisation error of each quantity: |q_fine - q| / |q_fine|,
-    the relative change when the mesh is halved (quantities that are balances or
-    tolerances left out)."""
-    out = {}
-    for key, value in coarse.items():
-        if key in _NOT_DISCRETISED or key not in fine:
-            continue
-        reference = fine[key]
-        if np.isfinite(value) and np.isfinite(reference) and reference != 0:
-            out[key] = float(abs(reference - value) / abs(reference))
-    return out
-
-
-def check_mesh(result: "FullEngulfmentResult", on_step=None) -> "FullEngulfmentResult":
-    """Solve ``result``'s cell again on a mesh half the size and store each quantity's
-    relative change in ``result.discretisation_error`` (with the refined mesh's size,
-    its dofs and, where the refined solve fails, why). Returns the refined result."""
-    refined = run_full_engulfment(refined_parameters(result.parameters), on_step=on_step)
-    info: dict[str, Any] = {
-        "refined_mesh_size_um": refined.parameters.mesh.size_um,
-        "refined_dofs": refined.solve.dofs,
-        "refined_converged": refined.converged,
-    }
-    if result.converged and refined.converged:
-        info["relative_change"] = discretisation_error(result.quantities, refined.quantities)
-    else:
-        info["message"] = refined.solve.message
-    result.discretisation_error = info
-    return refined
-
-
-def run_full_engulfment(parameters: Parameters, on_step=None) -> FullEngulfmentResult:
-    """Solve the full-engulfment growth path and analyse the converged state.
-
-    A path that does not converge gives a result with ``converged = False``,
-    its solver message, and no quantities.
-    """
-    model, solved = solve_full_engulfment(parameters, on_step=on_step)
-    return engulfment_result(parameters, model, solved)
-
-
-def engulfment_result(parameters: Parameters, model: EngulfmentModel, solved: SolveResult) -> FullEngulfmentResult:
-    """The result of a solve of ``model``: analysed where it converged."""
-    result = FullEngulfmentResult(parameters, solved, model)
-    if solved.converged:
-        quantities, result.profile = analyse(model, solved)
-        result.quantities = Quantities(quantities)
-    return result
-
-
-# --------------------------------------------------------------------------- segregated
 @dataclass
 class SegregatedResult(Result):
     """The paper's segregated method for one E_s: the energy curve, its minimum and the
@@ -549,65 +389,3 @@ class SegregatedResult(Result):
             write_body_fields(directory, self.body_states())
         if self.converged and figure:
             save_figure(self.plot(), directory / "cross_section.png")
-
-
-def run_segregated(parameters: Parameters, on_point=None, model=None) -> SegregatedResult:
-    """The segregated method at the parameters' E_s (``model``: a SegregatedModel to reuse)."""
-    model = SegregatedModel(parameters) if model is None else model
-    equilibrium = model.equilibrium(parameters.nucleus.youngs_modulus_kPa, on_point=on_point)
-    result = SegregatedResult(parameters, equilibrium, model)
-    if equilibrium.converged:
-        result.quantities = Quantities(segregated_quantities(model, equilibrium))
-    return result
-
-
-# --------------------------------------------------------------------------- engulfment path
-def save_path(path: EngulfmentPath, directory, fields: bool = True) -> Path:
-    """path.csv, result.json, force_vs_position.png, pressure_profiles.png and, with
-    ``fields``, fields/step_NNN_{nucleus,actin}.vtu with path.pvd (ParaView); written
-    atomically (:func:`nucdeform.io.files.staged_folder`)."""
-    with staged_folder(directory) as staging:
-        _write_path(path, staging, fields)
-    return Path(directory)
-
-
-def _write_path(path: EngulfmentPath, directory: Path, fields: bool) -> None:
-    with open(directory / "path.csv", "w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=PATH_COLUMNS)
-        writer.writeheader()
-        for row in path.rows():
-            writer.writerow({k: f"{row[k]:.10g}" for k in PATH_COLUMNS})
-    data = {
-        "converged": path.converged,
-        "completed": path.completed,
-        "stop_reason": path.stop_reason,
-        "snaps": path.snaps,
-        "scenario": "engulfment_path",
-        "direction": path.direction,
-        "solver": {
-            "positions": len(path.points),
-            "newton_iterations": path.newton_iterations,
-            "wall_time_s": round(path.wall_time_s, 3),
-            "dofs": path.model.assembly.ndof,
-        },
-        **path.summary,
-        "path": path.rows(),
-    }
-    write_result_files(directory, path.parameters, data)
-    if path.points:
-        path_figures(path, directory)
-    if fields and path.points:
-        folder = directory / "fields"
-        folder.mkdir(exist_ok=True)
-        entries = []
-        bodies = path.model.assembly.bodies
-        for k, point in enumerate(path.points):
-            step = folder / f"step_{k:03d}"
-            step.mkdir(exist_ok=True)
-            for part, pair in enumerate(zip(bodies, path.model.assembly.split(point.x))):
-                (file,) = write_body_fields(step, [pair])
-                entries.append((point.z_nuc_um, file.relative_to(directory), part))
-        lines = ['<?xml version="1.0"?>', '<VTKFile type="Collection" version="0.1">', "<Collection>"]
-        lines += [f'<DataSet timestep="{z:.6f}" part="{part}" file="{name.as_posix()}"/>' for z, name, part in entries]
-        lines += ["</Collection>", "</VTKFile>"]
-        (directory / "path.pvd").write_text("\n".join(lines) + "\n")

@@ -16,7 +16,7 @@ import pytest
 
 from nucdeform.cli import main
 from nucdeform.model.parameters import Parameters
-from nucdeform.studies.sweeps import SweepError, parse_grid, run_sweep, sweep_points
+from nucdeform.orchestration.sweeps import SweepError, parse_grid, run_sweep, sweep_points
 
 BASE = Parameters().with_values({"mesh.size_um": 0.6})
 GRID = [("nucleus.youngs_modulus_kPa", ["40", "70"]), ("nucleus.poisson_ratio", ["0.2", "0.35"])]

@@ -33,12 +33,12 @@ from pathlib import Path
 
 from ..io.figures import energy_curves_figure, fig4_figure, fig5_figure, figS8_figure, revolved_figure, save_figure
 from ..io.files import read_json, write_json
-from ..io.results import run_full_engulfment, run_segregated, save_path
+from ..model import reference
 from ..model.parameters import Parameters
-from ..model.path import run_engulfment_path
 from ..model.segregated import SegregatedModel
-from . import reference
+from .engulfment import run_full_engulfment, run_segregated
 from .fitting import Observation, SweepTable, fit_modulus
+from .path import run_engulfment_path
 from .sweeps import parse_grid, run_sweep
 
 __all__ = ["reproduce", "report_table"]
@@ -228,7 +228,7 @@ def figS6(base: Parameters, out: Path, quick: bool, log_line=print) -> None:
 def figS7(base: Parameters, out: Path, log_line=print) -> None:
     """Fig S7: the paper's case (E_s = 50 kPa, nu_s = 0.1) along the engulfment path."""
     s7 = run_engulfment_path(base.with_values({"nucleus.youngs_modulus_kPa": 50.0, "nucleus.poisson_ratio": 0.1}))
-    save_path(s7, out / "figS7_path", fields=False)
+    s7.save(out / "figS7_path", fields=False)
     log_line(f"Fig S7: {len(s7.points)} positions; {s7.stop_reason}")
     for name, new in (
         ("pressure_profiles.png", "figS7A_pressure_profiles.png"),

@@ -105,22 +105,28 @@ leaves.
 
 from __future__ import annotations
 
+import csv
 import dataclasses
 import logging
 import math
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
+from ..io.fields import write_body_fields
+from ..io.figures import path_figures
+from ..io.files import staged_folder
+from ..io.result_files import write_result_files
 from ..mechanics.contact import tributary_areas
 from ..mechanics.problem import LinearConstraint
 from ..mechanics.solver import SolveResult, solve
-from .analysis import analyse_state
-from .engulfment import HOLD, EngulfmentModel, build_full_engulfment, cap_inversion_um, grown_problem
-from .parameters import Parameters
-from .quantities import PATH_COLUMNS
+from ..model.analysis import analyse_state
+from ..model.engulfment import HOLD, EngulfmentModel, build_full_engulfment, cap_inversion_um, grown_problem
+from ..model.parameters import Parameters
+from ..model.quantities import PATH_COLUMNS
 
 __all__ = [
     "PathPoint",
@@ -196,6 +202,14 @@ class EngulfmentPath:
 
     def rows(self) -> list[dict[str, float]]:
         return [p.row() for p in self.points]
+
+    def save(self, directory: str | Path, fields: bool = True) -> Path:
+        """path.csv, result.json, force_vs_position.png, pressure_profiles.png and, with
+        ``fields``, fields/step_NNN/{nucleus,actin}.vtu with path.pvd (ParaView); written
+        atomically (:func:`nucdeform.io.files.staged_folder`)."""
+        with staged_folder(directory) as staging:
+            _write_path(self, staging, fields)
+        return Path(directory)
 
 
 def _z_nuc(model: EngulfmentModel, x: np.ndarray) -> float:
@@ -516,3 +530,46 @@ def _summary(parameters: Parameters, model: EngulfmentModel, path: EngulfmentPat
     if f_max > 0:
         out.update(filaments(f_max, parameters.path.filament_force_pN, parameters.actin.base_area_um2))
     return out
+
+
+def _write_path(path: EngulfmentPath, directory: Path, fields: bool) -> None:
+    """path.csv, result.json, the figures and the fields of every position, into ``directory``."""
+    with open(directory / "path.csv", "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=PATH_COLUMNS)
+        writer.writeheader()
+        for row in path.rows():
+            writer.writerow({k: f"{row[k]:.10g}" for k in PATH_COLUMNS})
+    data = {
+        "converged": path.converged,
+        "completed": path.completed,
+        "stop_reason": path.stop_reason,
+        "snaps": path.snaps,
+        "scenario": "engulfment_path",
+        "direction": path.direction,
+        "solver": {
+            "positions": len(path.points),
+            "newton_iterations": path.newton_iterations,
+            "wall_time_s": round(path.wall_time_s, 3),
+            "dofs": path.model.assembly.ndof,
+        },
+        **path.summary,
+        "path": path.rows(),
+    }
+    write_result_files(directory, path.parameters, data)
+    if path.points:
+        path_figures(path, directory)
+    if fields and path.points:
+        folder = directory / "fields"
+        folder.mkdir(exist_ok=True)
+        entries = []
+        bodies = path.model.assembly.bodies
+        for k, point in enumerate(path.points):
+            step = folder / f"step_{k:03d}"
+            step.mkdir(exist_ok=True)
+            for part, pair in enumerate(zip(bodies, path.model.assembly.split(point.x))):
+                (file,) = write_body_fields(step, [pair])
+                entries.append((point.z_nuc_um, file.relative_to(directory), part))
+        lines = ['<?xml version="1.0"?>', '<VTKFile type="Collection" version="0.1">', "<Collection>"]
+        lines += [f'<DataSet timestep="{z:.6f}" part="{part}" file="{name.as_posix()}"/>' for z, name, part in entries]
+        lines += ["</Collection>", "</VTKFile>"]
+        (directory / "path.pvd").write_text("\n".join(lines) + "\n")
