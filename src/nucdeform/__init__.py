@@ -57,6 +57,7 @@ _LAZY = {
     "sweep": "nucdeform.api",
     "fit": "nucdeform.api",
     "measure_nuclei": "nucdeform.api",
+    "measure_images": "nucdeform.api",
     "load": "nucdeform.api",
     "FitResult": "nucdeform.api",
     "Result": "nucdeform.orchestration.results",

@@ -22,13 +22,16 @@ from pathlib import Path
 from typing import Any
 
 from .model.parameters import Parameters
-from .orchestration.engulfment import check_mesh, run_full_engulfment, run_segregated
-from .orchestration.fitting import DirectModel, Observation, SegregatedDirectModel, SweepTable, fit_modulus
+from .orchestration.engulfment import check_mesh, run_method
+from .orchestration.fitting import Observation, SweepTable, direct_model, fit_modulus
+from .orchestration.measurement import NucleiMeasurement, measure_images
 from .orchestration.path import EngulfmentPath, run_engulfment_path
 from .orchestration.results import FullEngulfmentResult, Result, SegregatedResult
 from .orchestration.sweeps import SweepSummary, run_sweep
+from .validation import ParameterError
 
-__all__ = ["solve", "engulfment_path", "sweep", "fit", "FitResult", "measure_nuclei", "parameters_with"]
+__all__ = ["solve", "engulfment_path", "sweep", "fit", "FitResult", "measure_nuclei", "measure_images",
+           "NucleiMeasurement", "parameters_with"]  # fmt: skip
 
 
 def parameters_with(parameters: Parameters | None = None, overrides: Mapping[str, Any] | None = None,
@@ -66,6 +69,8 @@ def solve(
     *,
     check_mesh_error: bool = False,
     on_step: Callable[[float, Any], None] | None = None,
+    on_point: Callable[[Any], None] | None = None,
+    on_stage: Callable[[str], None] | None = None,
     overrides: Mapping[str, Any] | None = None,
     **keyword_overrides: Any,
 ) -> FullEngulfmentResult | SegregatedResult:
@@ -85,15 +90,19 @@ def solve(
         in ``result.discretisation_error`` (coupled only).
     on_step : callable, optional
         ``on_step(t, x)`` after each converged step of the growth path (t in [0, 1]).
+    on_point : callable, optional
+        The segregated method's ``on_point(point)`` after each point of its energy curve.
+    on_stage : callable, optional
+        ``on_stage(text)`` when a stage begins (the mesh check's second solve).
     overrides, **keyword_overrides
         As for :func:`parameters_with`.
 
     Returns
     -------
     Result
-        ``converged``; ``message`` (where and why, if not); ``quantities`` (empty
-        unless converged: no result dressed as one); ``fields(body)``, ``plot()``,
-        ``to_dataframe()``, ``save(directory)``.
+        ``converged``; ``message`` (where and why, if not); ``instability``;
+        ``quantities`` (empty unless converged: no result dressed as one);
+        ``fields(body)``, ``plot()``, ``to_dataframe()``, ``save(directory)``.
 
     Examples
     --------
@@ -102,13 +111,15 @@ def solve(
     (True, True)
     """
     params = parameters_with(parameters, overrides, **keyword_overrides)
-    if params.method == "segregated":
-        if check_mesh_error:
-            raise ValueError("check_mesh_error is available for the coupled method only")
-        params.check_method("segregated")
-        return run_segregated(params)
-    result = run_full_engulfment(params, on_step=on_step)
+    if params.method == "segregated" and check_mesh_error:
+        raise ParameterError(
+            "--check-mesh (check_mesh_error) estimates the coupled solve's discretisation error; it is not "
+            "available with method = segregated"
+        )
+    result = run_method(params, on_step=on_step, on_point=on_point)
     if check_mesh_error and result.converged:
+        if on_stage is not None:
+            on_stage(f"checking the mesh: the same cell at mesh size {params.mesh.size_um / 2:g} um")
         check_mesh(result, on_step=on_step)
     return result
 
@@ -278,7 +289,7 @@ def fit(
         model = SweepTable(from_sweep, nu, base)
         bounds_kPa = model.bounds
     else:
-        model = SegregatedDirectModel(base) if base.method == "segregated" else DirectModel(base)
+        model = direct_model(base)
     best, interval, message = fit_modulus(observation, model, bounds_kPa)
     return FitResult(best, tuple(interval), nu, base.method, message, dict(getattr(model, "solved", {})))
 

@@ -30,7 +30,7 @@ from pathlib import Path
 from .io.files import check_output_folder, invoked_as, staged_folder, write_json
 from .model import reference
 from .model.parameters import ParameterError, Parameters, load_parameters
-from .model.quantities import FULL_ENGULFMENT_TABLE, SEGREGATED_TABLE
+from .model.quantities import FULL_ENGULFMENT_TABLE, PATH_TABLE, SEGREGATED_TABLE, Quantities
 from .validation import ComputationError, InputFileError, NucdeformError
 
 
@@ -87,45 +87,45 @@ def _growth_progress():
 
 
 def cmd_solve(args) -> int:
+    from .api import solve
+
     params = _parameters(args)
     check_output_folder(args.out)
-    if params.method == "segregated":
-        if args.check_mesh:
-            raise ParameterError(
-                "--check-mesh estimates the coupled solve's discretisation error; "
-                "it is not available with method = segregated"
-            )
-        return _solve_segregated(params, Path(args.out))
-    from .orchestration.engulfment import check_mesh, run_full_engulfment
-
     n = params.nucleus
-    print(
-        f"full engulfment: E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, "
-        f"mesh size {params.mesh.size_um:g} um",
-        file=sys.stderr,
+    head = f"E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, mesh size {params.mesh.size_um:g} um"
+    if params.method == "segregated":
+        params.check_method("segregated")
+        low, high = params.segregated_semiaxis_range_um()
+        print(f"segregated method: {head}; energy curve on a = {low:g}..{high:g} um "
+              f"({params.segregated.grid_points} points, then refined)", file=sys.stderr)  # fmt: skip
+    else:
+        print(f"full engulfment: {head}", file=sys.stderr)
+    result = solve(
+        params,
+        check_mesh_error=args.check_mesh,
+        on_step=_growth_progress(),
+        on_point=_segregated_progress(),
+        on_stage=lambda text: print(f"\n{text}", file=sys.stderr),
     )
-    result = run_full_engulfment(params, on_step=_growth_progress())
     print(file=sys.stderr)
-    if args.check_mesh and result.converged:
-        print(f"checking the mesh: the same cell at mesh size {params.mesh.size_um / 2:g} um", file=sys.stderr)
-        check_mesh(result, on_step=_growth_progress())
-        print(file=sys.stderr)
     out = Path(args.out)
     result.save(out)
-    for snap in result.solve.snaps:
+    for snap in result.solver_summary().get("snaps", []):
         print(f"  {snap['message']}", file=sys.stderr)
     if not result.converged:
         return _report_no_solution(result, out)
     _report_solution(result, args.check_mesh)
-    print(f"written: {out / 'result.json'}, {out / 'nucleus.vtu'}, {out / 'actin.vtu'}, {out / 'cross_section.png'}")
+    written = ["result.json"] + (["energy_curve.png"] if params.method == "segregated" else [])
+    written += ["nucleus.vtu", "actin.vtu", "cross_section.png"]
+    print("written: " + ", ".join(str(out / name) for name in written))
     return 0
 
 
 def _report_no_solution(result, out: Path) -> int:
     """An instability or a solve that did not converge: what happened, what was written; exit 1."""
-    if result.solve.instability is not None:
-        label = "DOES NOT FIT" if result.solve.instability.get("kind") == "does_not_fit" else "INSTABILITY"
-        print(f"{label}: {result.solve.message}", file=sys.stderr)
+    if result.instability is not None:
+        label = "DOES NOT FIT" if result.instability.get("kind") == "does_not_fit" else "INSTABILITY"
+        print(f"{label}: {result.message}", file=sys.stderr)
         print(
             f"(no full engulfment, so no quantities; the last converged state, growth factor "
             f"{result.solve.load_factor:.4g}, written to {out / 'nucleus.vtu'}, {out / 'actin.vtu'} and "
@@ -133,13 +133,21 @@ def _report_no_solution(result, out: Path) -> int:
             file=sys.stderr,
         )
     else:
-        print(f"NOT CONVERGED: {result.solve.message}", file=sys.stderr)
+        print(f"NOT CONVERGED: {result.message}", file=sys.stderr)
         print(f"(parameters and solver history written to {out / 'result.json'}; no quantities)", file=sys.stderr)
     return 1
 
 
 def _report_solution(result, with_mesh_error: bool) -> None:
     """The quantities beside the paper's (and the mesh error), warnings, the solver's work."""
+    if result.method == "segregated":
+        _print_table(result.quantities, SEGREGATED_TABLE, reference.BY_QUANTITY_SEGREGATED)
+        s = result.solver_summary()
+        print(
+            f"solver: {s['steps']} points of the energy curve, {s['subproblem_solves']} subproblem solves, "
+            f"{s['newton_iterations']} Newton iterations, {s['wall_time_s']:.1f} s"
+        )
+        return
     check = result.discretisation_error
     error = check.get("relative_change", {}) if with_mesh_error else None
     _print_table(result.quantities, FULL_ENGULFMENT_TABLE, reference.BY_QUANTITY, error)
@@ -156,26 +164,16 @@ def _report_solution(result, with_mesh_error: bool) -> None:
             "extents measures the shoulders, not the poles",
             file=sys.stderr,
         )
-    s = result.solve
+    s = result.solver_summary()
     print(
-        f"solver: {s.steps - s.augmentations} load steps ({s.step_cuts} cut), {s.augmentations} contact "
-        f"augmentations, {s.total_newton_iterations} Newton iterations, {s.dofs} dofs, {s.wall_time_s:.1f} s"
+        f"solver: {s['steps'] - s['augmentations']} load steps ({s['step_cuts']} cut), {s['augmentations']} contact "
+        f"augmentations, {s['newton_iterations']} Newton iterations, {s['dofs']} dofs, {s['wall_time_s']:.1f} s"
     )
 
 
-def _solve_segregated(params: Parameters, out: Path) -> int:
-    from .orchestration.engulfment import run_segregated
-
+def _segregated_progress():
+    """A progress line per point of the segregated method's energy curve (on stderr)."""
     start = time.perf_counter()
-    n, seg = params.nucleus, params.segregated
-    params.check_method("segregated")
-    low, high = params.segregated_semiaxis_range_um()
-    print(
-        f"segregated method: E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, mesh size "
-        f"{params.mesh.size_um:g} um; energy curve on a = {low:g}.."
-        f"{high:g} um ({seg.grid_points} points, then refined)",
-        file=sys.stderr,
-    )
 
     def progress(point):
         state = (
@@ -189,23 +187,7 @@ def _solve_segregated(params: Parameters, out: Path) -> int:
             flush=True,
         )
 
-    result = run_segregated(params, on_point=progress)
-    result.save(out)
-    if not result.converged:
-        print(f"NOT CONVERGED: {result.equilibrium.message}", file=sys.stderr)
-        print(f"(parameters and the energy curve written to {out / 'result.json'}; no quantities)", file=sys.stderr)
-        return 1
-    _print_table(result.quantities, SEGREGATED_TABLE, reference.BY_QUANTITY_SEGREGATED)
-    s = result.solver_summary()
-    print(
-        f"solver: {s['steps']} points of the energy curve, {s['subproblem_solves']} subproblem solves, "
-        f"{s['newton_iterations']} Newton iterations, {s['wall_time_s']:.1f} s"
-    )
-    print(
-        f"written: {out / 'result.json'}, {out / 'energy_curve.png'}, {out / 'nucleus.vtu'}, "
-        f"{out / 'actin.vtu'}, {out / 'cross_section.png'}"
-    )
-    return 0
+    return progress
 
 
 def cmd_contact_ellipsoid(args) -> int:
@@ -298,20 +280,7 @@ def cmd_path(args) -> int:
     if not path.converged:
         print(f"NOT CONVERGED: no position of the path converged ({path.stop_reason})", file=sys.stderr)
         return 1
-    s = path.summary
-    rows = [
-        ("f_max_nN", "f_max (largest direct force)", "nN", "~7.6 at the best fit; ~10 for E_s = 60-100 kPa"),
-        ("z_at_f_max_um", "z_nuc at f_max", "um", "~1 (mid-penetration)"),
-        ("indirect_force_nN", "indirect estimate (full engulfment)", "nN", "the paper's method"),
-        ("filament_count", "filaments n = f_max / f_filament", "", ""),
-        ("area_per_filament_nm2", "area per filament end", "nm^2", ""),
-        ("filament_density_per_nm2", "filament density", "nm^-2", "~0.0012"),
-        ("shell_2d_modulus_mN_per_m", "2D shell modulus E_s h", "mN/m", "~6"),
-    ]
-    print(f"{'quantity':38s} {'value':>12s}  unit   paper")
-    for key, label, unit, paper in rows:
-        if key in s:
-            print(f"{label:38s} {s[key]:12.4g}  {unit:5s}  {paper}")
+    _print_table(Quantities(path.summary), PATH_TABLE, reference.BY_PATH_QUANTITY)
     if not path.completed:
         print("note: the path stopped before its end (see above); f_max is the largest force before that")
     print(f"solver: {len(path.points)} positions, {path.newton_iterations} Newton iterations, {path.wall_time_s:.1f} s")
@@ -374,14 +343,7 @@ def _check_workers(workers: int | None) -> None:
 
 def cmd_fit(args) -> int:
 
-    from .orchestration.fitting import (
-        DirectModel,
-        Observation,
-        SegregatedDirectModel,
-        SweepTable,
-        fit_modulus,
-        read_observations,
-    )
+    from .orchestration.fitting import Observation, SweepTable, direct_model, fit_modulus, read_observations
 
     overrides = _overrides(args.set)
     if args.poisson_ratio is not None:
@@ -415,8 +377,7 @@ def cmd_fit(args) -> int:
     else:
         if not 0 < args.min_kPa < args.max_kPa:
             raise ParameterError(f"--min-kPa {args.min_kPa!r} and --max-kPa {args.max_kPa!r}: need 0 < min < max")
-        direct = SegregatedDirectModel(base) if base.method == "segregated" else DirectModel(base)
-        model, bounds, source = direct, (args.min_kPa, args.max_kPa), f"direct solves ({base.method})"
+        model, bounds, source = direct_model(base), (args.min_kPa, args.max_kPa), f"direct solves ({base.method})"
     print(
         f"fit: c/a = {observation.aspect_ratio:g} +- {observation.aspect_ratio_sd:g}"
         + (
@@ -472,7 +433,7 @@ def _fit_poisson_range(args, base, observation) -> int:
     import numpy as np
 
     from .io.figures import likelihood_figure, save_figure
-    from .orchestration.fitting import DirectModel, SegregatedDirectModel, SweepTable, fit_over_poisson_ratios
+    from .orchestration.fitting import SweepTable, direct_model, fit_over_poisson_ratios
 
     parts = args.poisson_range.split(":")
     try:
@@ -495,7 +456,7 @@ def _fit_poisson_range(args, base, observation) -> int:
         if args.from_sweep:
             models[float(nu)] = SweepTable(args.from_sweep, float(nu), params)
         else:
-            models[float(nu)] = SegregatedDirectModel(params) if params.method == "segregated" else DirectModel(params)
+            models[float(nu)] = direct_model(params)
     bounds = next(iter(models.values())).bounds if args.from_sweep else (args.min_kPa, args.max_kPa)
     try:
         out = fit_over_poisson_ratios(observation, models, bounds, np.geomspace(bounds[0], bounds[1], 9))
@@ -765,107 +726,58 @@ def _imaging():
 
 
 def cmd_measure_nuclei(args) -> int:
-    from .io.figures import save_figure
+    from .orchestration.measurement import measure_images
 
-    imaging = _imaging()
-
+    _imaging()  # the extra installed, or a clear error
     out = check_output_folder(args.out)
-    rows, columns, failed, movies, empty = [], None, [], [], []
     files = _image_files(args.images or [], args.group or [])
-    grouped = bool(args.group)
-    psf = _nucleus_psf(args)
-    if args.labels and len(args.labels) != len(files):
-        raise ParameterError(
-            f"--labels given {len(args.labels)} time(s) for {len(files)} image(s): one label image per image"
-        )
-    for number, (name, group) in enumerate(files):
-        try:  # one bad file is reported and the others are still measured
-            frames, interval = imaging.read_frames(
-                name, args.channel, args.pixel_size_um, args.z_step_um, args.frame_interval_s
-            )
-            given = imaging.read_labels(args.labels[number], frames) if args.labels else None
-            if len(frames) > 1 and interval is None:
-                raise imaging.ImageError(
-                    f"{name}: a time-lapse of {len(frames)} frames without a frame interval in its metadata: "
-                    "give it with --frame-interval-s"
-                )
-            found_frames = []
-            for k, image in enumerate(frames):
-                if given is not None:  # the user's segmentation replaces the threshold
-                    labels, level = given[k], math.nan
-                else:
-                    labels, level = imaging.segment_nuclei(
-                        image, args.smoothing_um, args.threshold, args.min_size_um, args.keep_border
-                    )
-                kind = imaging.NUCLEUS_COLUMNS_3D if image.is_3d else imaging.NUCLEUS_COLUMNS_2D
-                if columns is not None and kind != columns[: len(kind)]:
-                    raise imaging.ImageError(
-                        "a z-stack among 2D images (or the reverse): measure them in separate runs"
-                    )
-                found_frames.append((image, labels, level, imaging.measure_nuclei(image, labels, psf)))
-        except ParameterError as error:
-            print(f"error: {error}", file=sys.stderr)
-            failed.append(name)
+    measured = measure_images(
+        files,
+        labels=args.labels,
+        channel=args.channel,
+        pixel_size_um=args.pixel_size_um,
+        z_step_um=args.z_step_um,
+        frame_interval_s=args.frame_interval_s,
+        smoothing_um=args.smoothing_um,
+        threshold=args.threshold,
+        min_size_um=args.min_size_um,
+        keep_border=args.keep_border,
+        max_displacement_um=args.max_displacement_um,
+        psf_sigma_um=_nucleus_psf(args),
+    )
+    written = measured.save(out)
+    for image in measured.images:
+        if image.error:
+            print(f"error: {image.error}", file=sys.stderr)
             continue
-        columns = kind + imaging.TIME_COLUMNS
-        image, labels, level, found = found_frames[0]
-        out.mkdir(parents=True, exist_ok=True)
-        if not any(f[3] for f in found_frames):
-            how = f"labels from {args.labels[number]}" if args.labels else f"threshold {args.threshold} = {level:.4g}"
-            print(
-                f"warning: {name}: no nucleus found ({how}, --min-size-um {args.min_size_um:g}"
-                + ("" if args.keep_border else ", nuclei touching the border dropped")
-                + ")",
-                file=sys.stderr,
-            )
-            empty.append(name)
-        overlay = save_figure(imaging.nuclei_overlay(image, labels, found), out / f"{Path(name).stem}_nuclei.png", 120)
-        print(
-            f"{name}: {sum(len(f[3]) for f in found_frames)} nuclei in {len(frames)} frame(s) ("
-            + (f"labels from {args.labels[number]}" if args.labels else f"threshold {level:.4g}")
-            + ", "
-            f"pixel {image.pixel_size_um[1]:.4g} um from {image.metadata['pixel_size_source']}); overlay {overlay}",
-            file=sys.stderr,
-        )
-        measured = []
-        for frame, (*_, found) in enumerate(found_frames):
-            time_s = frame * interval if interval is not None else 0.0
-            measured += [{**row, "frame": frame, "time_s": time_s, "group": group} for row in found]
-        if len(frames) > 1:
-            measured = imaging.link_nuclei(measured, args.max_displacement_um)
-            movies.append((name, measured))
-        else:
-            measured = [{**row, "track_id": row["label"]} for row in measured]
-            for row in measured:
-                print(
-                    f"  nucleus {row['label']}: semiaxes {row['major_semiaxis_um']:.3f} / "
-                    f"{row['minor_semiaxis_um']:.3f} um, aspect ratio {row['aspect_ratio']:.3f}"
-                )
-        rows += measured
-    if columns is None:
-        raise imaging.ImageError(f"none of the {len(files)} image(s) could be measured")
-    if not rows:
+        if image.empty:
+            dropped = "" if args.keep_border else ", nuclei touching the border dropped"
+            print(f"warning: {image.file}: no nucleus found ({image.how}, --min-size-um {args.min_size_um:g}{dropped})",
+                  file=sys.stderr)  # fmt: skip
+        print(f"{image.file}: {len(image.rows)} nuclei in {image.frames} frame(s) ({image.how}, {image.pixel_text}); "
+              f"overlay {written[f'overlay:{image.file}']}", file=sys.stderr)  # fmt: skip
+        if image.frames == 1:
+            for row in image.rows:
+                print(f"  nucleus {row['label']}: semiaxes {row['major_semiaxis_um']:.3f} / "
+                      f"{row['minor_semiaxis_um']:.3f} um, aspect ratio {row['aspect_ratio']:.3f}")  # fmt: skip
+    for g in measured.groups() if measured.grouped else []:
+        print(f"group {g['group'] or '(none)'}: n = {g['n']}, c/a {g['mean_aspect_ratio']:.3f} "
+              f"+- {g['sd_aspect_ratio']:.3f} (median {g['median_aspect_ratio']:.3f})")  # fmt: skip
+    if measured.grouped:
+        print(f"-> {written['groups']}, {written['groups_figure']}", file=sys.stderr)
+    for movie in measured.movies:
+        tracks = {r["track_id"] for r in movie.rows}
+        print(f"{movie.file}: {len(tracks)} track(s) over {len({r['frame'] for r in movie.rows})} frames; "
+              f"{written[f'movie:{movie.file}']}")  # fmt: skip
+    table = written["table"]
+    print(f"{len(measured.rows)} nuclei -> {table} (nucdeform fit --data {table})", file=sys.stderr)
+    if not measured.rows:
         raise ComputationError(
-            f"no nucleus found in any of the {len(files)} image(s) ({', '.join(empty)}): check the channel, "
-            "--threshold and --min-size-um against the overlays written beside"
+            f"no nucleus found in any of the {len(files)} image(s): check the channel, --threshold and "
+            "--min-size-um against the overlays written beside the table"
         )
-    table = imaging.write_rows(rows, columns + (("group",) if grouped else ()), out / "nuclei.csv")
-    if grouped:
-        summary = imaging.summarise_groups(rows)
-        groups_table = imaging.write_rows(summary, imaging.GROUP_COLUMNS, out / "groups.csv")
-        figure = save_figure(imaging.groups_figure(rows), out / "aspect_ratio_by_group.png")
-        for g in summary:
-            print(f"group {g['group'] or '(none)'}: n = {g['n']}, c/a {g['mean_aspect_ratio']:.3f} "
-                  f"+- {g['sd_aspect_ratio']:.3f} (median {g['median_aspect_ratio']:.3f})")  # fmt: skip
-        print(f"-> {groups_table}, {figure}", file=sys.stderr)
-    for name, measured in movies:
-        figure = save_figure(imaging.aspect_ratio_tracks_figure(measured, title=Path(name).name),
-                             out / f"{Path(name).stem}_aspect_ratio_vs_time.png")  # fmt: skip
-        tracks = sorted({r["track_id"] for r in measured})
-        print(f"{name}: {len(tracks)} track(s) over {len({r['frame'] for r in measured})} frames; {figure}")
-    print(f"{len(rows)} nuclei -> {table} (nucdeform fit --data {table})", file=sys.stderr)
-    if failed:
-        print(f"NOT MEASURED ({len(failed)}): {', '.join(failed)}", file=sys.stderr)
+    if measured.failed:
+        print(f"NOT MEASURED ({len(measured.failed)}): {', '.join(i.file for i in measured.failed)}", file=sys.stderr)
         return 1
     return 0
 

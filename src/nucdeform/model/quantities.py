@@ -31,6 +31,7 @@ __all__ = [
     "SEGREGATED_TABLE",
     "SWEEP_COLUMNS",
     "PATH_SUMMARY",
+    "PATH_TABLE",
     "PATH_COLUMNS",
     "KINETICS_COLUMNS",
 ]
@@ -269,6 +270,9 @@ SWEEP_COLUMNS = (
     "energy_total_fJ", "nucleus_area_ratio", "nucleus_volume_ratio", "interior_pressure_kPa", "energy_core_fJ",
     "nucleus_holding_force_nN", "base_reaction_nN", "max_penetration_nm", "indirect_force_nN",
 )  # fmt: skip
+# the engulfment path's summary, as the CLI shows it
+PATH_TABLE = ("f_max_nN", "z_at_f_max_um", "indirect_force_nN", "filament_count", "area_per_filament_nm2",
+              "filament_density_per_nm2", "shell_2d_modulus_mN_per_m")  # fmt: skip
 PATH_SUMMARY = ("f_max_nN", "z_at_f_max_um", "filament_density_per_nm2", "area_per_filament_nm2")
 PATH_COLUMNS = (
     "z_nuc_um", "hold_z_um", "direct_force_nN", "holding_force_nN", "equatorial_semiaxis_um", "polar_semiaxis_um",

@@ -7,7 +7,7 @@ print beside what nucdeform computes. Nothing here is used to tune a solve.
 from __future__ import annotations
 
 __all__ = ["OBSERVED_ASPECT_RATIO", "OBSERVED_ASPECT_RATIO_SD", "OBSERVED_THICKNESS_NM", "OBSERVED_THICKNESS_SD_NM",
-           "BY_QUANTITY", "BY_QUANTITY_SEGREGATED", "REPORT"]  # fmt: skip
+           "BY_QUANTITY", "BY_QUANTITY_SEGREGATED", "BY_PATH_QUANTITY", "REPORT"]  # fmt: skip
 
 # the observed shape of T-cell nuclei in the actin tube (the paper's Fig 2, text): c/a ~ 2
 OBSERVED_ASPECT_RATIO = 2.0
@@ -22,6 +22,14 @@ BY_QUANTITY = {
     "actin_thickness_at_contact_nm": "500 at E_s = 50 kPa, 400 at 150 kPa (measured 410 +/- 92)",
     "actin_thickness_at_base_nm": "750",
     "indirect_force_nN": "~7.6 at the best fit; ~10 for E_s = 60-100 kPa",
+}
+# beside the engulfment path's summary (the CLI's table of nucdeform path)
+BY_PATH_QUANTITY = {
+    "f_max_nN": "~7.6 at the best fit; ~10 for E_s = 60-100 kPa",
+    "z_at_f_max_um": "~1 (mid-penetration)",
+    "indirect_force_nN": "the paper's method",
+    "filament_density_per_nm2": "~0.0012",
+    "shell_2d_modulus_mN_per_m": "~6",
 }
 BY_QUANTITY_SEGREGATED = {
     **BY_QUANTITY,

@@ -46,6 +46,7 @@ __all__ = [
     "DirectModel",
     "SegregatedDirectModel",
     "SweepTable",
+    "direct_model",
     "fit_modulus",
     "read_observations",
     "chi2",
@@ -202,6 +203,12 @@ class SegregatedDirectModel:
                 )
             self.solved[E] = result.quantities
         return self.solved[E]
+
+
+def direct_model(parameters: Parameters) -> "DirectModel | SegregatedDirectModel":
+    """The forward model E_s -> quantities by direct solves, by the parameters' method: the
+    one place the fit dispatches on it."""
+    return SegregatedDirectModel(parameters) if parameters.method == "segregated" else DirectModel(parameters)
 
 
 class SweepTable:

@@ -60,6 +60,15 @@ class Result:
         """A converged state, or the last converged state before an instability."""
         return self.converged
 
+    @property
+    def instability(self) -> dict | None:
+        """Where the growth path met an instability (the model's answer: where, how), or None."""
+        return None
+
+    def solver_summary(self) -> dict[str, Any]:
+        """The solver's work: steps, Newton iterations, wall time (s), dofs."""
+        return {}
+
     def fields(self, body: str | None = None) -> BodyFields | list[BodyFields]:
         """The nodal fields of a body in (r, z).
 
@@ -240,6 +249,13 @@ class FullEngulfmentResult(Result):
     @property
     def has_state(self) -> bool:
         return self.converged or self.solve.instability is not None
+
+    @property
+    def instability(self) -> dict | None:
+        return self.solve.instability
+
+    def solver_summary(self) -> dict[str, Any]:
+        return self.solve.summary()
 
     def to_dict(self) -> dict[str, Any]:
         return {

@@ -1,0 +1,177 @@
+"""The measurement of nuclei in many images: 2D images, z-stacks and time-lapses, with
+their own label images or segmented here, in groups, linked into tracks across frames.
+
+:func:`measure_images` measures every file (one that cannot be read or measured is
+recorded with its reason, and the others are still measured) and returns a
+:class:`NucleiMeasurement`; its ``save(dir)`` writes ``nuclei.csv`` (one row per nucleus
+per frame, units in the column names), per group ``groups.csv`` and a figure, an overlay
+per image and c/a against time per time-lapse. Needs the ``imaging`` extra, imported
+where used.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+from ..io.figures import save_figure
+from ..io.files import staged_folder
+from ..validation import ParameterError
+
+__all__ = ["ImageOutcome", "NucleiMeasurement", "measure_images"]
+
+
+@dataclass
+class ImageOutcome:
+    """One file: its nuclei (rows), frames, how it was segmented (``how``), and, where it
+    could not be measured, ``error``; ``empty`` where no nucleus was found."""
+
+    file: str
+    group: str = ""
+    rows: list[dict] = field(default_factory=list)
+    frames: int = 0
+    how: str = ""
+    pixel_text: str = ""
+    error: str = ""
+    overlay: Any = None  # (image, labels, rows) of its first frame, for the overlay figure
+
+    @property
+    def empty(self) -> bool:
+        return not self.error and not self.rows
+
+
+@dataclass
+class NucleiMeasurement:
+    """Every image's outcome, the table's columns, and whether groups were given."""
+
+    images: list[ImageOutcome]
+    columns: tuple[str, ...] | None
+    grouped: bool
+
+    @property
+    def rows(self) -> list[dict]:
+        return [row for image in self.images for row in image.rows]
+
+    @property
+    def failed(self) -> list[ImageOutcome]:
+        return [image for image in self.images if image.error]
+
+    @property
+    def empty(self) -> list[ImageOutcome]:
+        return [image for image in self.images if image.empty]
+
+    @property
+    def movies(self) -> list[ImageOutcome]:
+        return [image for image in self.images if image.frames > 1 and image.rows]
+
+    def groups(self) -> list[dict]:
+        from .. import imaging
+
+        return imaging.summarise_groups(self.rows)
+
+    def save(self, directory: str | Path) -> dict[str, Path]:
+        """nuclei.csv, the overlays, per group groups.csv and aspect_ratio_by_group.png, per
+        time-lapse its c/a against time; written atomically. Returns what was written."""
+        from .. import imaging
+
+        written: dict[str, Path] = {}
+        final = Path(directory)
+        with staged_folder(directory) as staging:
+            for image in self.images:
+                if image.overlay is not None:
+                    name = f"{Path(image.file).stem}_nuclei.png"
+                    save_figure(imaging.nuclei_overlay(*image.overlay), staging / name, 120)
+                    written[f"overlay:{image.file}"] = final / name
+            columns = self.columns + (("group",) if self.grouped else ())
+            imaging.write_rows(self.rows, columns, staging / "nuclei.csv")
+            written["table"] = final / "nuclei.csv"
+            if self.grouped:
+                imaging.write_rows(self.groups(), imaging.GROUP_COLUMNS, staging / "groups.csv")
+                save_figure(imaging.groups_figure(self.rows), staging / "aspect_ratio_by_group.png")
+                written["groups"] = final / "groups.csv"
+                written["groups_figure"] = final / "aspect_ratio_by_group.png"
+            for movie in self.movies:
+                name = f"{Path(movie.file).stem}_aspect_ratio_vs_time.png"
+                figure = imaging.aspect_ratio_tracks_figure(movie.rows, title=Path(movie.file).name)
+                save_figure(figure, staging / name)
+                written[f"movie:{movie.file}"] = final / name
+        return written
+
+
+def measure_images(
+    files: Sequence[tuple[str, str]],
+    *,
+    labels: Sequence[str] | None = None,
+    channel: int | None = None,
+    pixel_size_um: float | None = None,
+    z_step_um: float | None = None,
+    frame_interval_s: float | None = None,
+    smoothing_um: float = 0.1,
+    threshold: str | float = "otsu",
+    min_size_um: float = 2.0,
+    keep_border: bool = False,
+    max_displacement_um: float = 5.0,
+    psf_sigma_um: Sequence[float] | None = None,
+) -> NucleiMeasurement:
+    """Measure the nuclei of every (file, group) of ``files``.
+
+    ``labels``: a label image per file, replacing the segmentation. A time-lapse's
+    nuclei are linked into tracks (``max_displacement_um`` between frames); a single
+    image's nucleus is its own track. A file that cannot be measured is recorded with
+    its error and the others go on; an :class:`~nucdeform.imaging.ImageError` where none
+    could be measured. An image without a nucleus is recorded as such (``empty``).
+    """
+    from .. import imaging
+
+    if labels and len(labels) != len(files):
+        raise ParameterError(
+            f"--labels given {len(labels)} time(s) for {len(files)} image(s): one label image per image"
+        )
+    outcomes, columns = [], None
+    for number, (name, group) in enumerate(files):
+        outcome = ImageOutcome(name, group)
+        outcomes.append(outcome)
+        try:  # one bad file is recorded and the others are still measured
+            frames, interval = imaging.read_frames(name, channel, pixel_size_um, z_step_um, frame_interval_s)
+            given = imaging.read_labels(labels[number], frames) if labels else None
+            if len(frames) > 1 and interval is None:
+                raise imaging.ImageError(
+                    f"{name}: a time-lapse of {len(frames)} frames without a frame interval in its metadata: "
+                    "give it with --frame-interval-s"
+                )
+            found_frames = []
+            for k, image in enumerate(frames):
+                if given is not None:  # the user's segmentation replaces the threshold
+                    segmented, level = given[k], math.nan
+                else:
+                    segmented, level = imaging.segment_nuclei(image, smoothing_um, threshold, min_size_um, keep_border)
+                kind = imaging.NUCLEUS_COLUMNS_3D if image.is_3d else imaging.NUCLEUS_COLUMNS_2D
+                if columns is not None and kind != columns[: len(kind)]:
+                    raise imaging.ImageError(
+                        f"{name}: a z-stack among 2D images (or the reverse): measure them in separate runs"
+                    )
+                found_frames.append((image, segmented, level, imaging.measure_nuclei(image, segmented, psf_sigma_um)))
+        except ParameterError as error:
+            outcome.error = str(error)
+            continue
+        columns = kind + imaging.TIME_COLUMNS
+        image, segmented, level, found = found_frames[0]
+        outcome.frames = len(frames)
+        outcome.how = f"labels from {labels[number]}" if labels else f"threshold {threshold} = {level:.4g}"
+        outcome.pixel_text = f"pixel {image.pixel_size_um[1]:.4g} um from {image.metadata['pixel_size_source']}"
+        outcome.overlay = (image, segmented, found)
+        measured = []
+        for frame, (*_, rows) in enumerate(found_frames):
+            time_s = frame * interval if interval is not None else 0.0
+            measured += [{**row, "frame": frame, "time_s": time_s, "group": group} for row in rows]
+        if len(frames) > 1:
+            measured = imaging.link_nuclei(measured, max_displacement_um)
+        else:
+            measured = [{**row, "track_id": row["label"]} for row in measured]
+        outcome.rows = measured
+    if columns is None:
+        reasons = "; ".join(o.error for o in outcomes)
+        raise imaging.ImageError(f"none of the {len(files)} image(s) could be measured: {reasons}")
+    return NucleiMeasurement(outcomes, columns, any(group for _, group in files))
