@@ -214,7 +214,7 @@ def cmd_contact_ellipsoid(args) -> int:
         )
     model = SegregatedModel(params)
     n, t = model.subproblems(a, c)
-    finite = lambda v: None if v is None else float(v)
+    finite = lambda v: None if v is None else float(v)  # numpy scalars as floats; NaN stays, for write_json
     data = {
         "converged": bool(n.converged and t.converged),
         "message": "; ".join(r.message for r in (n, t)),

@@ -105,7 +105,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .bodies import ElasticBody
-from .geometry import BodyMesh, EdgeQuadrature
+from .geometry import BodyMesh, EdgeQuadrature, node_dofs
 from .problem import Augmentation
 
 __all__ = [
@@ -545,10 +545,10 @@ class AugmentedLagrangianContact:
         G, H = _gap_derivatives(p[active], sub)
         nodes_s = self.slave_nodes[active]
         ns = self.slave.ndof
-        # X in (r, z) order; FElupe dofs of node k: 2k (z), 2k + 1 (r)
-        columns = [2 * nodes_s + 1, 2 * nodes_s]
+        # X in (r, z) order
+        columns = [node_dofs(nodes_s, "r"), node_dofs(nodes_s, "z")]
         for j in range(sub.nodes.shape[1]):
-            columns += [ns + 2 * sub.nodes[:, j] + 1, ns + 2 * sub.nodes[:, j]]
+            columns += [ns + node_dofs(sub.nodes[:, j], "r"), ns + node_dofs(sub.nodes[:, j], "z")]
         return active, shifted[active], G, H, np.stack(columns, axis=1)
 
     def _ndof(self) -> int:

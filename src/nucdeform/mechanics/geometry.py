@@ -42,6 +42,9 @@ __all__ = [
     "core_nodes",
     "tube_mesh",
     "graded_coordinates",
+    "node_dofs",
+    "FINE_ZONE_RADII",
+    "fine_zone_half_length_um",
 ]
 
 
@@ -113,6 +116,36 @@ class BodyMesh:
 
     def boundary_nodes(self, name: str) -> np.ndarray:
         return self.boundaries[name].nodes
+
+    def dofs(self, boundary: str, component: str) -> np.ndarray:
+        """The ``component`` ("r" or "z") dofs of a boundary's nodes (:func:`node_dofs`)."""
+        return node_dofs(self.boundary_nodes(boundary), component)
+
+
+def node_dofs(nodes: np.ndarray, component: str) -> np.ndarray:
+    """The dofs of ``nodes`` for one displacement component, in FElupe's order (node n:
+    2n is u_z, 2n + 1 is u_r, the axisymmetric (z, r) order), so that no module spells
+    the arithmetic.
+
+    Examples
+    --------
+    >>> node_dofs(np.array([0, 3]), "r").tolist(), node_dofs(np.array([0, 3]), "z").tolist()
+    ([1, 7], [0, 6])
+    """
+    offsets = {"z": 0, "r": 1}
+    if component not in offsets:
+        raise ValueError(f"component {component!r}: 'r' or 'z'")
+    return 2 * np.asarray(nodes) + offsets[component]
+
+
+# the zone of fine tube elements reaches this many of the nucleus's radii either side of
+# its centre: the elongated nucleus's poles stay inside it up to c/a ~ 2.6 at a = 0.6 R_n
+FINE_ZONE_RADII = 1.6
+
+
+def fine_zone_half_length_um(nucleus: Nucleus) -> float:
+    """Half the length of the tube's fine zone around the nucleus's centre (um)."""
+    return FINE_ZONE_RADII * nucleus.outer_radius_um
 
 
 # --------------------------------------------------------------------------- helpers

@@ -29,7 +29,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .bodies import ElasticBody
-from .geometry import BodyMesh, Boundary, EdgeQuadrature
+from .geometry import BodyMesh, Boundary, EdgeQuadrature, node_dofs
 
 __all__ = ["FollowerPressure", "EnclosedVolume", "enclosed_volume"]
 
@@ -61,11 +61,10 @@ class EnclosedVolume:
         self.orientation = 1.0 if reference >= 0 else -1.0
         self.reference_um3 = abs(reference)
         edges = self.boundary.edges
-        # FElupe dof order: node n -> (2n: u_z, 2n+1: u_r)
-        self.dof_r = 2 * edges + 1
-        self.dof_z = 2 * edges
+        self.dof_r = node_dofs(edges, "r")
+        self.dof_z = node_dofs(edges, "z")
         nodes = self.boundary.nodes
-        self.dofs = np.stack([2 * nodes, 2 * nodes + 1], axis=1).ravel()
+        self.dofs = np.stack([node_dofs(nodes, "z"), node_dofs(nodes, "r")], axis=1).ravel()  # per node (z, r)
 
     def _terms(self, u: np.ndarray):
         x = self.body.mesh.points_rz + BodyMesh.to_rz(u)

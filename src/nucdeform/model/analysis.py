@@ -49,7 +49,7 @@ import math
 import numpy as np
 
 from ..mechanics.contact import contact_force_nN, tributary_areas
-from ..mechanics.geometry import BodyMesh
+from ..mechanics.geometry import BodyMesh, node_dofs
 from ..mechanics.interior import core_pressure_kPa
 from ..mechanics.loads import EnclosedVolume
 from .engulfment import HOLD, EngulfmentModel, cap_inversion_um
@@ -262,7 +262,7 @@ def tube_wall(body, u: np.ndarray, in_contact: np.ndarray) -> dict[str, float]:
     return {
         "actin_thickness_at_contact_nm": 1e3 * at_contact,  # nan where the inner surface touches nothing
         "actin_thickness_at_base_nm": 1e3 * float(thickness[-1]),
-        "base_reaction_nN": float(body.gradient(u)[2 * base].sum()),
+        "base_reaction_nN": float(body.gradient(u)[node_dofs(base, "z")].sum()),
     }
 
 

@@ -43,7 +43,7 @@ import numpy as np
 
 from ..mechanics.bodies import ElasticBody
 from ..mechanics.contact import AugmentedLagrangianContact, SplineSurface, joint_augmentation
-from ..mechanics.geometry import core_mesh, shell_mesh, tube_mesh
+from ..mechanics.geometry import core_mesh, fine_zone_half_length_um, node_dofs, shell_mesh, tube_mesh
 from ..mechanics.interior import PENALTY_PER_MODULUS, CompressibleFluid, IncompressibleFluid, bonded_core
 from ..mechanics.materials import NeoHookean
 from ..mechanics.problem import Assembly, LinearConstraint, Problem
@@ -146,8 +146,8 @@ def build_full_engulfment(
     mesh_inner = nuc.outer_radius_um + clearance
     shift = mesh_inner - act.inner_radius_um
     nucleus_mesh = shell_mesh(nuc, mesh, centre_z_um=centre)
-    # fine elements where the elongated nucleus can reach (1.6 x its radius either side)
-    half = 1.6 * nuc.outer_radius_um
+    # fine elements where the elongated nucleus can reach
+    half = fine_zone_half_length_um(nuc)
     zone = (middle - half, middle + half) if fine_zone_um is None else fine_zone_um
     tube = tube_mesh(act, mesh, fine_zone_um=zone, inner_radius_um=mesh_inner)
     nucleus = ElasticBody(nucleus_mesh, NeoHookean(nuc.youngs_modulus_kPa, nuc.poisson_ratio))
@@ -187,8 +187,9 @@ def build_full_engulfment(
     if unknown or not supports:
         raise ValueError(f"supports must be a non-empty choice of 'base' and 'free_edge', got {supports!r}")
     base = np.concatenate([tube.boundary_nodes(name) for name in supports])
-    core_axis = [] if core is None else [assembly.slice(core).start + 2 * core.mesh.boundary_nodes("axis") + 1]
-    fixed = np.concatenate([2 * axis + 1, offset + 2 * base + 1, offset + 2 * base, *core_axis])
+    core_axis = [] if core is None else [assembly.slice(core).start + core.mesh.dofs("axis", "r")]
+    fixed = np.concatenate([node_dofs(axis, "r"), offset + node_dofs(base, "r"), offset + node_dofs(base, "z"),
+                            *core_axis])  # fmt: skip
     n_axis, n_base = len(axis), len(base)
     n_core_axis = len(fixed) - n_axis - 2 * n_base
 

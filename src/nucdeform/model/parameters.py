@@ -26,7 +26,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
-from ..mechanics.geometry import core_nodes, graded_coordinates
+from ..mechanics.geometry import core_nodes, fine_zone_half_length_um, graded_coordinates
 from ..mechanics.settings import SolverSettings
 from ..validation import (
     InputFileError,
@@ -632,7 +632,7 @@ def estimated_dofs(nucleus: Nucleus, actin: Actin, mesh: MeshSettings) -> int:
     shell_nodes = (2 * mesh.nucleus_wall_elements + 1) * (2 * n_arc + 1)
     if nucleus.interior == "solid":
         shell_nodes += core_nodes(nucleus, mesh)
-    middle, half = 0.5 * actin.length_um, 1.6 * nucleus.outer_radius_um
+    middle, half = 0.5 * actin.length_um, fine_zone_half_length_um(nucleus)
     zone = min(actin.length_um, 2 * half)
     n_fine = max(1, math.ceil(zone / mesh.size_um - 1e-9))
     wall_nodes = 2 * mesh.actin_wall_elements + 1

@@ -87,7 +87,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 from ..mechanics.bodies import ElasticBody
 from ..mechanics.contact import AugmentedLagrangianContact, RigidEllipse
-from ..mechanics.geometry import shell_mesh, tube_mesh
+from ..mechanics.geometry import fine_zone_half_length_um, node_dofs, shell_mesh, tube_mesh
 from ..mechanics.materials import NeoHookean
 from ..mechanics.problem import Assembly, LinearConstraint, Problem
 from ..mechanics.solver import solve
@@ -323,11 +323,11 @@ def _nucleus_subproblem(parameters: Parameters, centre: float) -> EllipsoidSubpr
 
 def _tube_subproblem(parameters: Parameters, centre: float) -> EllipsoidSubproblem:
     act, nuc = parameters.actin, parameters.nucleus
-    half = 1.6 * nuc.outer_radius_um
+    half = fine_zone_half_length_um(nuc)
     mesh = tube_mesh(act, parameters.mesh, fine_zone_um=(centre - half, centre + half))
     body = ElasticBody(mesh, NeoHookean(act.youngs_modulus_kPa, act.poisson_ratio))
     base = mesh.boundary_nodes("base")
-    fixed = np.concatenate([2 * base, 2 * base + 1])
+    fixed = np.concatenate([node_dofs(base, "z"), node_dofs(base, "r")])
     thin = act.inner_radius_um - parameters.contact.growth_clearance_um
 
     def thickness(x):
@@ -604,7 +604,7 @@ def segregated_quantities(model, equilibrium) -> dict[str, float]:
         "indirect_force_nN": indirect_force_nN(
             model.centre_z_um,
             model.actin.contact.slave_points(t.x)[:, 1],
-            -model.actin.contact.gradient(t.x)[0][2 * model.actin.contact.slave_nodes],
+            -model.actin.contact.gradient(t.x)[0][node_dofs(model.actin.contact.slave_nodes, "z")],
         ),
         "max_contact_pressure_nucleus_kPa": float(pressure_n.max()),
         "max_contact_pressure_actin_kPa": float(model.actin.contact.pressure_kPa(t.x).max()),

@@ -121,6 +121,7 @@ from ..io.figures import path_figures
 from ..io.files import staged_folder
 from ..io.result_files import write_result_files
 from ..mechanics.contact import tributary_areas
+from ..mechanics.geometry import fine_zone_half_length_um
 from ..mechanics.problem import LinearConstraint
 from ..mechanics.solver import SolveResult, solve
 from ..model.analysis import analyse_state
@@ -434,7 +435,7 @@ def run_engulfment_path(parameters: Parameters, on_point: Callable[[PathPoint], 
     model = build_full_engulfment(
         parameters,
         contact_boundary="lumen",
-        fine_zone_um=(0.0, middle + 1.6 * nuc.outer_radius_um),
+        fine_zone_um=(0.0, middle + fine_zone_half_length_um(nuc)),
         nucleus_centre_z_um=z_start,
     )
     path = EngulfmentPath(parameters, model, settings.direction)

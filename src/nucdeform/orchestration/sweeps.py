@@ -55,7 +55,6 @@ import hashlib
 import itertools
 import json
 import logging
-import math
 import os
 import shutil
 import threading
@@ -71,7 +70,7 @@ import numpy as np
 from ..io.files import check_output_folder, read_json, write_json
 from ..model.engulfment import continue_full_engulfment
 from ..model.parameters import ParameterError, Parameters
-from ..model.quantities import PATH_SUMMARY, SWEEP_COLUMNS
+from ..model.quantities import PATH_SUMMARY, SWEEP_COLUMNS, finite_or_none
 from ..validation import ResultFileError
 from .engulfment import engulfment_result, run_full_engulfment, run_segregated
 from .path import run_engulfment_path
@@ -147,10 +146,6 @@ def point_key(parameters: Parameters, follow_path: bool) -> str:
 
 
 # --------------------------------------------------------------------------- one point
-def _finite(value):
-    return None if isinstance(value, float) and not math.isfinite(value) else value
-
-
 def run_point(parameters_dict: dict, grid_values: dict, directory: str, key: str, follow_path: bool) -> dict:
     """Solve one point and write it atomically to ``directory/<key>``; returns its record.
 
@@ -223,7 +218,7 @@ def _solve_point(parameters_dict, grid_values, directory, key, follow_path, warm
             "status": status,
             "reason": reason,
             "wall_time_s": round(time.perf_counter() - start, 3),
-            "quantities": {k: _finite(v) for k, v in quantities.items()},
+            "quantities": {k: finite_or_none(v) for k, v in quantities.items()},
         }
     )
     write_json(partial / "point.json", record)

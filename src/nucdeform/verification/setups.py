@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..mechanics.bodies import ElasticBody
-from ..mechanics.geometry import core_mesh, shell_mesh, tube_mesh
+from ..mechanics.geometry import core_mesh, node_dofs, shell_mesh, tube_mesh
 from ..mechanics.interior import (
     PENALTY_PER_MODULUS,
     CompressibleFluid,
@@ -158,7 +158,7 @@ def pressurised_sphere(
         start = assembly.slice(body).start
         points = body.mesh.points_rz
         equator = np.flatnonzero(np.isclose(points[:, 1], 0.0, atol=1e-12))
-        fixed += [start + 2 * body.mesh.boundary_nodes("axis") + 1, start + 2 * equator]
+        fixed += [start + body.mesh.dofs("axis", "r"), start + node_dofs(equator, "z")]
     fixed = np.unique(np.concatenate(fixed))
     bonds = [] if core is None else bonded_core(assembly, shell, core, fixed)
     augmentation = None
