@@ -1,5 +1,10 @@
 """Measurements on microscope images: nuclear semiaxes and actin layer widths.
 
+By concern: :mod:`.reading` (TIFF / OME-TIFF, voxel sizes, time-lapses, label images),
+:mod:`.segmentation`, :mod:`.nuclei` (moment semiaxes, groups), :mod:`.layer` (the
+layer's width along lines), :mod:`.psf` (the PSF and fits through it), :mod:`.tracking`
+(nuclei linked across frames), :mod:`.figures` and :mod:`.tables`.
+
 Independent of the mechanics; imports only :mod:`nucdeform.validation`. Needs the
 ``imaging`` extra (scikit-image, tifffile; trackpy for time-lapses):
 ``pip install "nucdeform[imaging]"``.
@@ -15,14 +20,23 @@ except ImportError as error:
         '".[imaging]")'
     ) from None
 
-from . import psf, synthetic, tracking
-from .measure import *  # noqa: F403  (the public names of measure, listed once there)
-from .measure import __all__ as _measure_names
+from . import figures, layer, nuclei, psf, reading, segmentation, synthetic, tables, tracking
+from .figures import *  # noqa: F403  (each module's public names, listed once there)
+from .layer import *  # noqa: F403
+from .nuclei import *  # noqa: F403
 from .psf import LayerFit, fit_layer_width, lateral_psf_sigma_um, psf_sigmas_um
+from .reading import *  # noqa: F403
+from .segmentation import *  # noqa: F403
+from .tables import *  # noqa: F403
 from .tracking import TIME_COLUMNS, aspect_ratio_tracks_figure, link_nuclei
 
 __all__ = [
-    *_measure_names,
+    *reading.__all__,
+    *segmentation.__all__,
+    *nuclei.__all__,
+    *layer.__all__,
+    *figures.__all__,
+    *tables.__all__,
     "psf",
     "tracking",
     "synthetic",

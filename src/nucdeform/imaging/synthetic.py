@@ -8,7 +8,7 @@ import math
 import numpy as np
 from scipy import ndimage
 
-from .measure import Image
+from .reading import Image
 
 __all__ = ["ellipsoid_stack"]
 
