@@ -200,9 +200,9 @@ def _solve_saddle(K_ff: sp.spmatrix, rhs: np.ndarray, C: sp.spmatrix | None, c_r
 
 # the sparse direct factorisation of the (symmetric) Newton systems: "ldl", LDL^T by QDLDL
 # (AMD-ordered, its symbolic analysis reused while the pattern is unchanged), or "superlu",
-# SuperLU's LU with partial pivoting. Measured on the paper's saddle system
-# (benchmarks/linear_solvers.py): LDL^T 0.89 ms refactorised, 2.6 ms from scratch (fill 51k),
-# SuperLU 4.0 ms (fill 114k); the paper's solve 1.28 -> 1.03 s (benchmarks/solver_speed.py)
+# SuperLU's LU with partial pivoting. LDL^T is the faster on the paper's saddle systems, with
+# less fill (benchmarks/linear_solvers.py and solver_speed.py print both; docs/status.md
+# quotes them with the commit that measured them)
 FACTORISATION = "ldl"
 # LDL^T does not pivot, and the saddle's constraint block is zero: a constraint on a few
 # dofs, ordered before them, is a zero pivot. So the factorised matrix has -delta_i on that

@@ -610,15 +610,15 @@ def allowed(name: str) -> str:
 
 # --------------------------------------------------------------------------- mesh guards
 # The largest element size, as a fraction of the cell's smallest length
-# min(R_n, R_i, wall): measured by benchmarks/mesh_limit.py on three cells
-# spanning the box of plausible cells (README, "Any cell"), against a mesh
-# four times finer: at 1 x L_min c/a moves by at most 1.1 % and the wall at
-# contact by at most 1.2 %; at 2 x L_min the wall moves by up to 5.3 %.
-# (``nucdeform solve --check-mesh`` measures the error of a given mesh.)
+# min(R_n, R_i, wall): where benchmarks/mesh_limit.py, on three cells spanning the
+# box of plausible cells against a mesh four times finer, finds c/a and the wall at
+# contact within about 1 % (its table, with the commit that measured it, is in
+# docs/robustness.md, "Mesh guards"). ``nucdeform solve --check-mesh`` measures the
+# error of a given mesh.
 MAX_SIZE_FRACTION = 1.0
-# Measured by the same benchmark on the paper's cell (2,000-11,000 dofs): a
-# full-engulfment solve takes 2.5-4.7 ms per dof, and its peak memory is
-# ~150 MiB (the imports) plus ~4 kB per dof.
+# The cost of a full-engulfment solve per degree of freedom (time, peak memory above
+# the imports'), for the estimate a too-large mesh is refused with: the upper end of
+# what the same benchmark measures on the paper's cell (docs/robustness.md)
 SECONDS_PER_DOF = 4e-3
 BASE_MEBIBYTES = 150.0
 MEBIBYTES_PER_DOF = 4e-3
