@@ -63,7 +63,13 @@ def test_plot_draws_into_the_given_axes_and_returns_its_figure(coarse_result):
 
     fig, ax = plt.subplots()
     assert coarse_result.plot(ax=ax) is fig
-    assert len(ax.collections) == 4  # two bodies, each mirrored about the axis
+    # what is drawn is the deformed cross-section, mirrored about the axis: its radial extent is
+    # the tube's deformed outer radius on both sides, and the nucleus's equator lies within it
+    drawn = np.vstack([c.get_datalim(ax.transData).get_points() for c in ax.collections])
+    r_min, r_max = drawn[:, 0].min(), drawn[:, 0].max()
+    tube = coarse_result.fields("actin").deformed_um
+    assert r_max == pytest.approx(tube[:, 0].max(), rel=1e-6) and r_min == pytest.approx(-r_max, rel=1e-6)
+    assert coarse_result.quantities.equatorial_semiaxis_um < r_max
     plt.close(fig)
     new = coarse_result.plot()
     assert new is not fig

@@ -1,6 +1,6 @@
 """Any plausible cell, not only the paper's: settings checked for the method that uses
 them, the coupled solve over the corners of the box of plausible cells (converged,
-or an instability reported as such), the mesh guards and the a-posteriori
+each to its expected outcome, with the physical reason), the mesh guards and the a-posteriori
 discretisation error, and impossible observations refused at once."""
 
 import json
@@ -38,6 +38,19 @@ CORNERS = {
     "large_wide_thin_soft_stiff_tube": cell(4.0, 0.05, 0.6, 1.5, 30, 0.2, 10, 0.45),
     "small_narrow_thin_soft": cell(2.0, 0.05, 0.2, 0.3, 2, 0.45, 10, 0.05),
     "middle": cell(3.0, 0.2, 0.4, 0.9, 16, 0.33, 55, 0.25),
+}
+# each corner's outcome, and why: a tube as wide as 0.6 R_n squeezes any shell gently; a
+# shell a fifth of its radius thick carries the narrow tube's squeeze by bending (its
+# bending stiffness goes as h^3); the thin shell (h / R_n = 2.5 %), soft, in a tube of
+# 0.2 R_n, must fold its equator's circumference by 80 %: it wrinkles there (the README's
+# instabilities are all of this kind), an instability the growth path reports
+EXPECTED = {
+    "small_wide_thin_stiff": "converged",
+    "large_wide_thick_soft": "converged",
+    "small_narrow_thick_soft": "converged",
+    "large_wide_thin_soft_stiff_tube": "converged",
+    "small_narrow_thin_soft": "instability",
+    "middle": "converged",
 }
 SLOW_CORNERS = {"large_narrow_thin_stiff": cell(4.0, 0.05, 0.2, 0.3, 2, 0.45, 300, 0.05)}
 
@@ -110,14 +123,22 @@ def _assert_reached_or_reported(result):
 
 
 @pytest.mark.parametrize("name", sorted(CORNERS))
-def test_a_corner_of_the_box_reaches_full_engulfment_or_reports_an_instability(name):
-    _assert_reached_or_reported(run_full_engulfment(Parameters().with_values(CORNERS[name])))
+def test_a_corner_of_the_box_reaches_its_expected_outcome(name):
+    result = run_full_engulfment(Parameters().with_values(CORNERS[name]))
+    _assert_reached_or_reported(result)
+    assert ("converged" if result.converged else result.solve.instability["kind"]) == EXPECTED[name], result.message
+    if EXPECTED[name] == "instability":  # the thin shell wrinkles where the tube squeezes it: at its equator
+        assert result.solve.instability["body"] == "nucleus"
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(SLOW_CORNERS))
-def test_a_slow_corner_of_the_box_reaches_full_engulfment_or_reports_an_instability(name):
-    _assert_reached_or_reported(run_full_engulfment(Parameters().with_values(SLOW_CORNERS[name])))
+def test_a_slow_corner_of_the_box_reaches_full_engulfment(name):
+    # the thin shell is 150 times stiffer than the tube: the soft tube bulges around it, and
+    # the shell, squeezed less than it would fold under, reaches full engulfment
+    result = run_full_engulfment(Parameters().with_values(SLOW_CORNERS[name]))
+    _assert_reached_or_reported(result)
+    assert result.converged, result.message
 
 
 def test_the_narrow_tube_instability_is_reported_with_where_and_the_last_state_written(tmp_path, capsys):

@@ -22,7 +22,11 @@ def coarse():
 
 def test_full_engulfment_converges_to_a_prolate_nucleus(coarse):
     q = coarse.quantities
-    assert q["aspect_ratio"] > 1.5  # squeezed into a prolate shape
+    # squeezed radially into the tube: the equator lies between the tube's stress-free inner
+    # radius and the free nucleus's, and the poles are pushed out along the axis
+    params = coarse.parameters
+    assert params.actin.inner_radius_um < q["equatorial_semiaxis_um"] < params.nucleus.outer_radius_um
+    assert q["aspect_ratio"] > 1.5
     assert q["equatorial_semiaxis_um"] < 2.8 and q["polar_semiaxis_um"] > 2.8
     assert q["nucleus_area_ratio"] < 1.0  # the outer area shrinks (MODEL.md)
     assert q["actin_thickness_at_contact_nm"] < q["actin_thickness_at_base_nm"]
@@ -30,6 +34,18 @@ def test_full_engulfment_converges_to_a_prolate_nucleus(coarse):
     # tilts with the inner surface next to the clamp, by a few 1e-4
     assert q["actin_thickness_at_base_nm"] == pytest.approx(750.0, rel=1e-3)
     assert 0 <= q["max_penetration_nm"] <= coarse.parameters.contact.penetration_tolerance_nm
+
+
+def test_the_coarse_mesh_is_within_the_mesh_guard_s_error_of_one_twice_as_fine(coarse):
+    # convergence under refinement: the 0.6 um mesh (within mesh.size_um <= L_min) against 0.3 um
+    finer = run_full_engulfment(Parameters().with_values({"mesh.size_um": 0.3}))
+    assert finer.converged, finer.message
+    for name, tolerance in (
+        ("aspect_ratio", 0.015),
+        ("actin_thickness_at_contact_nm", 0.015),
+        ("energy_total_fJ", 5e-3),
+    ):
+        assert coarse.quantities[name] == pytest.approx(finer.quantities[name], rel=tolerance), name
 
 
 def test_global_equilibrium_base_reaction_balances_holding_force(coarse):
