@@ -110,8 +110,8 @@ def cmd_solve(args) -> int:
     print(file=sys.stderr)
     out = Path(args.out)
     result.save(out)
-    for snap in result.solver_summary().get("snaps", []):
-        print(f"  {snap['message']}", file=sys.stderr)
+    for snap in getattr(result, "events", ()):
+        print(f"  {snap.message}", file=sys.stderr)
     if not result.converged:
         return _report_no_solution(result, out)
     _report_solution(result, args.check_mesh)
@@ -124,7 +124,7 @@ def cmd_solve(args) -> int:
 def _report_no_solution(result, out: Path) -> int:
     """An instability or a solve that did not converge: what happened, what was written; exit 1."""
     if result.instability is not None:
-        label = "DOES NOT FIT" if result.instability.get("kind") == "does_not_fit" else "INSTABILITY"
+        label = "DOES NOT FIT" if result.instability.kind == "does_not_fit" else "INSTABILITY"
         print(f"{label}: {result.message}", file=sys.stderr)
         print(
             f"(no full engulfment, so no quantities; the last converged state, growth factor "
@@ -272,11 +272,7 @@ def cmd_path(args) -> int:
     path.save(out, fields=not args.no_fields)
     print(f"path: {path.stop_reason}", file=sys.stderr)
     for snap in path.snaps:
-        print(
-            f"snap-through ({snap['kind']}): z_nuc {snap['z_before_um']:.3f} -> {snap['z_after_um']:.3f} um, "
-            f"holding force {snap['holding_force_before_nN']:.3f} -> {snap['holding_force_after_nN']:.3f} nN, "
-            f"{snap['energy_released_fJ']:.3f} fJ released, largest node jump {snap['largest_jump_um']:.3f} um"
-        )
+        print(snap.message)
     if not path.converged:
         print(f"NOT CONVERGED: no position of the path converged ({path.stop_reason})", file=sys.stderr)
         return 1

@@ -237,6 +237,7 @@ def test_a_sweep_point_that_meets_an_instability_has_that_status(tmp_path, monke
     # half a minute, see the narrow-tube test): the status, not the physics, is tested here
     import nucdeform.orchestration.engulfment as results
     import nucdeform.orchestration.sweeps as sweeps
+    from nucdeform.mechanics.events import Event, EventKind
     from nucdeform.mechanics.solver import SolveResult
 
     real = results.run_full_engulfment
@@ -244,13 +245,13 @@ def test_a_sweep_point_that_meets_an_instability_has_that_status(tmp_path, monke
     def unstable_above_100_kPa(parameters, on_step=None):
         if parameters.nucleus.youngs_modulus_kPa < 100:
             return real(parameters, on_step)
-        event = {
-            "kind": "instability",
-            "message": "instability at load factor 0.9: the shell wrinkles",
-            "load_factor_before": 0.9,
-            "body": "nucleus",
-        }
-        solved = SolveResult(False, event["message"], np.zeros(1), 0.9, instability=event)
+        event = Event(
+            EventKind.INSTABILITY,
+            "instability at load factor 0.9: the shell wrinkles",
+            load_factor_before=0.9,
+            body="nucleus",
+        )
+        solved = SolveResult(False, event.message, np.zeros(1), 0.9, instability=event)
         return results.FullEngulfmentResult(parameters, solved, model=None)
 
     monkeypatch.setattr(sweeps, "run_full_engulfment", unstable_above_100_kPa)

@@ -122,7 +122,8 @@ def force_position_figure(path, ax=None):
     holding = np.array([p.holding_force_nN for p in path.points])
     fig, ax = _axes(ax, (5.5, 4))
     # a snap-through is a jump between two equilibria, not a curve: break the line there
-    breaks = [k for k in range(1, len(z)) for snap in path.snaps if abs(snap["z_after_um"] - z[k]) < 1e-9]
+    snaps = [snap.details for snap in path.snaps]
+    breaks = [k for k in range(1, len(z)) for snap in snaps if abs(snap["z_after_um"] - z[k]) < 1e-9]
     pieces = np.split(np.arange(len(z)), breaks)
     for n, piece in enumerate(pieces):
         ax.plot(
@@ -133,7 +134,7 @@ def force_position_figure(path, ax=None):
             color="tab:blue",
             label="direct: -(axial reaction of the bead on the base)" if n == 0 else None,
         )
-    for n, snap in enumerate(path.snaps):
+    for n, snap in enumerate(snaps):
         ax.axvspan(
             min(snap["z_before_um"], snap["z_after_um"]),
             max(snap["z_before_um"], snap["z_after_um"]),

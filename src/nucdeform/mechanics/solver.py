@@ -66,6 +66,7 @@ import qdldl
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from .events import Event, EventKind
 from .problem import Assembly, Problem
 from .settings import SolverSettings
 
@@ -118,8 +119,8 @@ class SolveResult:
     multipliers_nN: dict[str, float] = field(default_factory=dict)
     violation_history_um: list[float] = field(default_factory=list)  # the first augmentation's (the contact's)
     violation_histories_um: dict[str, list[float]] = field(default_factory=dict)  # every augmentation's, by name
-    snaps: list[dict] = field(default_factory=list)
-    instability: dict | None = None
+    snaps: list[Event] = field(default_factory=list)
+    instability: Event | None = None
     failed_newton_iterations: int = 0  # spent in steps that were cut, and in relaxations that failed
     initial_newton_iterations: int = 0  # the equilibrium at load factor 0 (none where x0 is one)
 
@@ -151,8 +152,8 @@ class SolveResult:
             "violation_histories_nm": {k: [1e3 * p for p in v] for k, v in self.violation_histories_um.items()},
             "wall_time_s": round(self.wall_time_s, 3),
             "dofs": self.dofs,
-            "snaps": self.snaps,
-            "instability": self.instability,
+            "snaps": [event.to_dict() for event in self.snaps],
+            "instability": None if self.instability is None else self.instability.to_dict(),
         }
 
 
@@ -531,12 +532,12 @@ def relax_past_limit(problem: Problem, x: np.ndarray, t: float, t_past: float, s
     move the load on to ``t_past`` and let Newton's method relax the state for up to
     ``solver.relaxation_iterations`` iterations.
 
-    Returns (the converged step, a record of the snap) when it settles, or
-    (None, a record) when it does not: an ``"instability"`` when the state was
-    losing stability (an indefinite tangent) and the relaxation released energy
-    and changed shape, a ``"failure"`` otherwise. Records say where (body and
-    deformed r, z of the node that moved most), the load factors, the largest
-    move (um) and the elastic energy change (fJ)."""
+    Returns (the converged step, its :class:`~nucdeform.mechanics.events.Event`: a snap or a
+    hard step) when it settles, or (None, the event) when it does not: an instability
+    when the state was losing stability (an indefinite tangent) and the relaxation
+    released energy and changed shape, a failure otherwise. Events say where (body and
+    deformed r, z of the node that moved most), the load factors, the largest move (um)
+    and the elastic energy change (fJ)."""
     asm = problem.assembly
     problem.set_load(t)
     energy_before = asm.energy(x)
@@ -550,54 +551,45 @@ def relax_past_limit(problem: Problem, x: np.ndarray, t: float, t_past: float, s
         after = failure.x if failure.x is not None else start
     energy_after = asm.energy(after)
     move, body, where = _largest_move(asm, x, after)
-    record = {
-        "load_factor_before": t,
-        "load_factor_after": t_past,
-        "largest_jump_um": move,
-        "body": body,
-        "where_r_um": float(where[0]),
-        "where_z_um": float(where[1]),
-        "energy_change_fJ": float(energy_after - energy_before),
-        "indefinite_iterations": int(indefinite),
-        "iterations": int(iterations),
-    }
+    change = float(energy_after - energy_before)
     place = f"{body} near (r, z) = ({where[0]:.3f}, {where[1]:.3f}) um"
     if step is not None:
-        if move > SNAP_JUMP_UM:
-            record.update(
-                kind="snap",
-                message=(
-                    f"snap at load factor {t:.6g}: past a limit point the state jumped to another equilibrium "
-                    f"(largest move {move:.3f} um, {place}; "
-                    f"elastic energy change {energy_after - energy_before:+.3f} fJ)"
-                ),
-            )
-        else:
-            record.update(
-                kind="hard_step",
-                message=(
-                    f"hard step at load factor {t:.6g}: no equilibrium within the step cuts, relaxed on the same "
-                    f"branch (largest move {move:.3f} um, {place})"
-                ),
-            )
-        problem.set_load(t_past)
-        return step, record
-    problem.set_load(t)
-    # lost stability (an indefinite tangent on the way) and left the branch (a jump of
-    # the shape): an instability; the energy change also holds the load step's work
-    if indefinite > 0 and move > SNAP_JUMP_UM:
-        record.update(
-            kind="instability",
-            message=(
-                f"instability at load factor {t:.6g}: the equilibrium loses stability there (the tangent is not "
-                f"positive definite in {indefinite} relaxation iterations); relaxing past it moved the {place} "
-                f"by {move:.3f} um (elastic energy change {energy_after - energy_before:+.3f} fJ) towards a state "
-                f"this model cannot reach ({reason}). The last converged state is kept"
-            ),
+        kind = EventKind.SNAP if move > SNAP_JUMP_UM else EventKind.HARD_STEP
+        message = (
+            f"snap at load factor {t:.6g}: past a limit point the state jumped to another equilibrium "
+            f"(largest move {move:.3f} um, {place}; elastic energy change {change:+.3f} fJ)"
+            if kind is EventKind.SNAP
+            else f"hard step at load factor {t:.6g}: no equilibrium within the step cuts, relaxed on the same "
+            f"branch (largest move {move:.3f} um, {place})"
         )
+        problem.set_load(t_past)
     else:
-        record.update(kind="failure", message=reason or "no equilibrium found")
-    return None, record
+        problem.set_load(t)
+        # lost stability (an indefinite tangent on the way) and left the branch (a jump of
+        # the shape): an instability; the energy change also holds the load step's work
+        kind = EventKind.INSTABILITY if indefinite > 0 and move > SNAP_JUMP_UM else EventKind.FAILURE
+        message = (
+            f"instability at load factor {t:.6g}: the equilibrium loses stability there (the tangent is not "
+            f"positive definite in {indefinite} relaxation iterations); relaxing past it moved the {place} "
+            f"by {move:.3f} um (elastic energy change {change:+.3f} fJ) towards a state "
+            f"this model cannot reach ({reason}). The last converged state is kept"
+            if kind is EventKind.INSTABILITY
+            else reason or "no equilibrium found"
+        )
+    event = Event(
+        kind,
+        message,
+        load_factor_before=t,
+        load_factor_after=t_past,
+        body=body,
+        where_r_um=float(where[0]),
+        where_z_um=float(where[1]),
+        largest_jump_um=move,
+        energy_change_fJ=change,
+        iterations=int(iterations),
+        indefinite_iterations=int(indefinite),
+    )
+    return step, event
 
 
 def solve(
@@ -667,24 +659,24 @@ def solve(
                 return finish(False, stop)
             relaxed, event = relax_past_limit(problem, x, t, min(1.0, t + settings.relaxation_step), settings)
             if relaxed is None:
-                result.failed_newton_iterations += event["iterations"]
-                if event["kind"] == "instability":
+                result.failed_newton_iterations += event.iterations
+                if event.kind is EventKind.INSTABILITY:
                     result.instability = event
-                    return finish(False, event["message"])
-                return finish(False, stop + f"; relaxing past it did not settle either ({event['message']})")
+                    return finish(False, event.message)
+                return finish(False, stop + f"; relaxing past it did not settle either ({event.message})")
             result.snaps.append(event)
-            log.info(event["message"])
-            hard_in_a_row = hard_in_a_row + 1 if event["kind"] == "hard_step" else 0
+            log.info(event.message)
+            hard_in_a_row = hard_in_a_row + 1 if event.kind is EventKind.HARD_STEP else 0
             if hard_in_a_row >= HARD_STEPS_IN_A_ROW:
-                relaxations = ", ".join(str(e["iterations"]) for e in result.snaps[-hard_in_a_row:])
+                relaxations = ", ".join(str(e.iterations) for e in result.snaps[-hard_in_a_row:])
                 return finish(
                     False,
                     f"{stop}; {hard_in_a_row} hard steps in a row from load factor "
-                    f"{result.snaps[-hard_in_a_row]['load_factor_before']:.6g}: no step converges within "
+                    f"{result.snaps[-hard_in_a_row].load_factor_before:.6g}: no step converges within "
                     f"solver.max_newton_iterations = {settings.max_newton_iterations} Newton iterations, while the "
                     f"relaxations on the same branch took {relaxations} (raise solver.max_newton_iterations)",
                 )
-            step, t_new = relaxed, event["load_factor_after"]
+            step, t_new = relaxed, event.load_factor_after
             dt = settings.relaxation_step
         else:
             hard_in_a_row = 0

@@ -35,6 +35,7 @@ moduli continuation and the engulfment path.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 from dataclasses import dataclass
 from typing import Callable
@@ -43,6 +44,7 @@ import numpy as np
 
 from ..mechanics.bodies import ElasticBody
 from ..mechanics.contact import AugmentedLagrangianContact, SplineSurface, joint_augmentation
+from ..mechanics.events import Event, EventKind
 from ..mechanics.geometry import core_mesh, fine_zone_half_length_um, node_dofs, shell_mesh, tube_mesh
 from ..mechanics.interior import PENALTY_PER_MODULUS, CompressibleFluid, IncompressibleFluid, bonded_core
 from ..mechanics.materials import NeoHookean
@@ -292,9 +294,10 @@ class _FitWatch:
         return "does not fit"
 
 
-def _does_not_fit(result: SolveResult, parameters: Parameters, t: float, where: dict, along: str) -> None:
-    """Mark ``result`` as stopped where the nucleus no longer fits the tube (at load factor
-    ``t`` of the path ``along``): the model's answer for the cell, in ``result.instability``."""
+def _does_not_fit(result: SolveResult, parameters: Parameters, t: float, where: dict, along: str) -> SolveResult:
+    """``result`` as the model reads it where the nucleus no longer fits the tube (at load
+    factor ``t`` of the path ``along``): the model's answer for the cell, a new result
+    with its ``does_not_fit`` event (the solver's own record is not changed)."""
     nuc, length = parameters.nucleus, parameters.actin.length_um
     message = (
         f"does not fit: the nucleus ({_interior_text(nuc)}, E_s = {nuc.youngs_modulus_kPa:g} kPa) grows longer "
@@ -302,15 +305,9 @@ def _does_not_fit(result: SolveResult, parameters: Parameters, t: float, where: 
         f"{where['z_min_um']:.3f} to {where['z_max_um']:.3f} um, past the tube's {where['end']}, so it is no "
         "longer engulfed. The state there is kept"
     )
-    result.instability = {
-        "kind": "does_not_fit",
-        "cause": "nucleus_longer_than_tube",
-        "message": message,
-        "load_factor_before": t,
-        "body": "nucleus",
-        **where,
-    }
-    result.converged, result.message = False, message
+    event = Event(EventKind.DOES_NOT_FIT, message, load_factor_before=t, body="nucleus",
+                  cause="nucleus_longer_than_tube", details=where)  # fmt: skip
+    return dataclasses.replace(result, converged=False, message=message, instability=event)
 
 
 def solve_full_engulfment(
@@ -344,7 +341,7 @@ def solve_full_engulfment(
 
     result = solve(model.problem, parameters.solver, on_step=step)
     if fits.first is not None:
-        _does_not_fit(result, parameters, *fits.first, "growth factor")
+        result = _does_not_fit(result, parameters, *fits.first, "growth factor")
     elif not result.converged and result.instability is None and inverted_at:
         depth = max(cap_inversion_um(model, result.x))
         message = (
@@ -354,16 +351,11 @@ def solve_full_engulfment(
             f"past load factor {result.load_factor:.6g} no equilibrium was found ({result.message}). "
             "The last converged state is kept"
         )
-        result.instability = {
-            "kind": "instability",
-            "cause": "cap_inversion",
-            "message": message,
-            "load_factor_before": result.load_factor,
-            "first_inverted_load_factor": inverted_at[0],
-            "cap_inversion_um": depth,
-            "body": "nucleus",
-        }
-        result.message = message
+        # the model reads the solver's failure as the instability it is: a new result with its event
+        event = Event(EventKind.INSTABILITY, message, load_factor_before=result.load_factor, body="nucleus",
+                      cause="cap_inversion", details={"first_inverted_load_factor": inverted_at[0],
+                                                      "cap_inversion_um": depth})  # fmt: skip
+        result = dataclasses.replace(result, message=message, instability=event)
     if not result.converged:
         log.warning("full engulfment did not converge: %s", result.message)
     return model, result
@@ -416,7 +408,7 @@ def continue_full_engulfment(
     fits = _FitWatch(model)
     result = solve(grown_problem(model, set_load=set_load), settings or new.solver, x0=x, on_step=fits)
     if fits.first is not None:
-        _does_not_fit(result, new, *fits.first, f"the continuation from E_s = {E0:g} kPa, load factor")
+        result = _does_not_fit(result, new, *fits.first, f"the continuation from E_s = {E0:g} kPa, load factor")
     if result.converged:
         model.parameters = new
     else:

@@ -24,7 +24,8 @@ __all__ = ["KineticsResult", "profile_from_path", "profile_from_folder", "fixed_
 
 def profile_from_path(path: EngulfmentPath) -> ForceProfile:
     """The force profile of a computed push-in path."""
-    return ForceProfile.from_path_record(path.rows(), path.snaps, path.direction, path.parameters.actin.base_area_um2)
+    snaps = [snap.to_dict() for snap in path.snaps]
+    return ForceProfile.from_path_record(path.rows(), snaps, path.direction, path.parameters.actin.base_area_um2)
 
 
 PROFILE_COLUMNS = ("z_nuc_um", "direct_force_nN", "equatorial_semiaxis_um", "polar_semiaxis_um")

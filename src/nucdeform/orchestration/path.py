@@ -121,6 +121,7 @@ from ..io.figures import path_figures
 from ..io.files import staged_folder
 from ..io.result_files import write_result_files
 from ..mechanics.contact import tributary_areas
+from ..mechanics.events import Event, EventKind
 from ..mechanics.geometry import fine_zone_half_length_um
 from ..mechanics.problem import LinearConstraint
 from ..mechanics.solver import SolveResult, solve
@@ -194,7 +195,7 @@ class EngulfmentPath:
     newton_iterations: int = 0
     initial: SolveResult | None = None
     holding: LinearConstraint | None = None
-    snaps: list[dict] = field(default_factory=list)
+    snaps: list[Event] = field(default_factory=list)
 
     @property
     def converged(self) -> bool:
@@ -271,24 +272,27 @@ def _left_the_branch(shape_change_um: float, energy_change_fJ: float, work_fJ: f
 
 
 def _snap(
-    model: EngulfmentModel, before: tuple[np.ndarray, float], after: SolveResult, kind: str, holding: LinearConstraint
-) -> dict:
-    """Where a snap-through happened, how far the shape jumped, the elastic energy it released."""
+    model: EngulfmentModel, before: tuple[np.ndarray, float], after: SolveResult, how: str, holding: LinearConstraint
+) -> Event:
+    """A snap-through of the path (``how``: a jump past a limit point, or within a move): where
+    it happened (the nucleus's positions before and after), how far the shape jumped, the
+    elastic energy it released and the holding force's jump."""
     x0, force0 = before
     x1 = after.x
     holding_change = float(holding.weights @ (x1 - x0)[holding.dofs])
     nucleus = model.assembly.slice(model.nucleus)
-    released = model.stored_energy(x0) - model.stored_energy(x1)
-    return {
-        "kind": kind,
-        "z_before_um": _z_nuc(model, x0),
-        "z_after_um": _z_nuc(model, x1),
-        "holding_force_before_nN": force0,
-        "holding_force_after_nN": after.multipliers_nN[holding.name],
-        "largest_jump_um": _shape_change_um(x1[nucleus] - x0[nucleus], holding_change),
-        "energy_released_fJ": float(released),
-        "newton_iterations": after.total_newton_iterations,
-    }
+    released = float(model.stored_energy(x0) - model.stored_energy(x1))
+    z0, z1 = _z_nuc(model, x0), _z_nuc(model, x1)
+    jump = _shape_change_um(x1[nucleus] - x0[nucleus], holding_change)
+    force1 = after.multipliers_nN[holding.name]
+    message = (
+        f"snap-through ({how}): z_nuc {z0:.3f} -> {z1:.3f} um, holding force {force0:.3f} -> {force1:.3f} nN, "
+        f"{released:.3f} fJ released, largest node jump {jump:.3f} um"
+    )
+    details = {"z_before_um": z0, "z_after_um": z1, "holding_force_before_nN": force0,
+               "holding_force_after_nN": force1, "energy_released_fJ": released}  # fmt: skip
+    return Event(EventKind.SNAP, message, body="nucleus", largest_jump_um=jump, energy_change_fJ=-released,
+                 iterations=after.total_newton_iterations, cause=how, details=details)  # fmt: skip
 
 
 def _leading_pole_inverted(model: EngulfmentModel, x: np.ndarray, moving_up: bool) -> bool:
@@ -376,7 +380,7 @@ class _Continuation:
             return relaxed, d1, None, f"relaxing past it did not settle either: {relaxed.message}"
         snap = _snap(self.model, before, relaxed, "limit point", self.holding)
         # a relaxation that stays on the branch was a hard step, not a snap
-        return relaxed, d1, snap if snap["largest_jump_um"] > SHAPE_JUMP_UM else None, ""
+        return relaxed, d1, snap if snap.largest_jump_um > SHAPE_JUMP_UM else None, ""
 
     def left_the_branch(self, moved: SolveResult, d1: float) -> tuple[str, float, float] | None:
         """Why ``moved`` is on another branch than the state (None where it is not), with
@@ -483,7 +487,8 @@ def run_engulfment_path(parameters: Parameters, on_point: Callable[[PathPoint], 
                 snapped = True
                 path.snaps.append(snap)
                 log.warning("snap-through at z_nuc = %.3f um -> %.3f um, %.2f fJ released",
-                            snap["z_before_um"], snap["z_after_um"], snap["energy_released_fJ"])  # fmt: skip
+                            snap.details["z_before_um"], snap.details["z_after_um"],
+                            snap.details["energy_released_fJ"])  # fmt: skip
         branch_change = None if snapped else walk.left_the_branch(moved, d1)
         if branch_change is not None:
             if settings.on_instability == "stop":
@@ -544,7 +549,7 @@ def _write_path(path: EngulfmentPath, directory: Path, fields: bool) -> None:
         "converged": path.converged,
         "completed": path.completed,
         "stop_reason": path.stop_reason,
-        "snaps": path.snaps,
+        "snaps": [snap.to_dict() for snap in path.snaps],
         "scenario": "engulfment_path",
         "direction": path.direction,
         "solver": {

@@ -21,6 +21,7 @@ from ..io.fields import BodyFields, body_fields, read_fields, write_body_fields
 from ..io.figures import cross_section_figure, energy_curves_figure, save_figure
 from ..io.files import staged_folder
 from ..io.result_files import read_result_folder, write_result_files
+from ..mechanics.events import Event
 from ..mechanics.solver import SolveResult
 from ..model.engulfment import EngulfmentModel
 from ..model.parameters import Parameters
@@ -61,9 +62,15 @@ class Result:
         return self.converged
 
     @property
-    def instability(self) -> dict | None:
+    def instability(self) -> Event | None:
         """Where the growth path met an instability (the model's answer: where, how), or None."""
         return None
+
+    @property
+    def events(self) -> tuple[Event, ...]:
+        """What happened on the way, in order: snaps and hard steps passed, and the event that
+        stopped the path, if one did (:class:`~nucdeform.mechanics.events.Event`)."""
+        return ()
 
     def solver_summary(self) -> dict[str, Any]:
         """The solver's work: steps, Newton iterations, wall time (s), dofs."""
@@ -251,8 +258,12 @@ class FullEngulfmentResult(Result):
         return self.converged or self.solve.instability is not None
 
     @property
-    def instability(self) -> dict | None:
+    def instability(self) -> Event | None:
         return self.solve.instability
+
+    @property
+    def events(self) -> tuple[Event, ...]:
+        return tuple(self.solve.snaps) + (() if self.solve.instability is None else (self.solve.instability,))
 
     def solver_summary(self) -> dict[str, Any]:
         return self.solve.summary()
@@ -263,7 +274,7 @@ class FullEngulfmentResult(Result):
             "message": self.solve.message,
             "scenario": "full_engulfment",
             "solver": self.solve.summary(),
-            "instability": self.solve.instability,
+            "instability": None if self.solve.instability is None else self.solve.instability.to_dict(),
             "state_written": (
                 "converged full engulfment"
                 if self.converged
@@ -315,7 +326,7 @@ class FullEngulfmentResult(Result):
 
 def _stop_label(instability: dict) -> str:
     """How a growth path that is the model's answer, not a failure, ended."""
-    return "does not fit the tube" if instability.get("kind") == "does_not_fit" else "instability"
+    return "does not fit the tube" if instability.kind == "does_not_fit" else "instability"
 
 
 def _title(result) -> str:

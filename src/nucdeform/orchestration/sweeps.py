@@ -187,13 +187,11 @@ def _solve_point(parameters_dict, grid_values, directory, key, follow_path, warm
     try:
         if params.method == "segregated":
             result = run_segregated(params)
-            converged, message = result.converged, result.equilibrium.message
         elif warm is not None:
             result = _continued(params, *warm)
-            converged, message = result.converged, result.solve.message
         else:
             result = run_full_engulfment(params)
-            converged, message = result.converged, result.solve.message
+        converged, message = result.converged, result.message
         if converged:
             result.save(partial, fields=True, figure=False)
             if params.method == "coupled":
@@ -201,8 +199,8 @@ def _solve_point(parameters_dict, grid_values, directory, key, follow_path, warm
         quantities = dict(result.quantities) if converged else {}
         # an instability, or a nucleus grown longer than the tube, is the model's answer for
         # that cell, not a failure of the solve: its kind is the point's status
-        stop = None if converged else getattr(getattr(result, "solve", None), "instability", None)
-        status = "converged" if converged else (stop["kind"] if stop is not None else "failed")
+        stop = None if converged else result.instability
+        status = "converged" if converged else (stop.kind.value if stop is not None else "failed")
         reason = "" if converged else message
         if converged and follow_path:
             path = run_engulfment_path(params)
