@@ -115,3 +115,33 @@ def test_the_solver_s_message_states_the_counts_result_json_reports(coarse_resul
         == solver["newton_iterations"]
         == sum(solver["newton_iterations_per_step"]) + solver["initial_newton_iterations"]
     )
+
+
+def test_a_loaded_result_saves_again_unchanged_and_keeps_its_events(coarse_result, tmp_path):
+    coarse_result.save(tmp_path / "first")
+    loaded = nucdeform.load(tmp_path / "first")
+    assert loaded.scenario == "full_engulfment" and loaded.events == coarse_result.events
+    loaded.save(tmp_path / "again")
+    for file in (tmp_path / "first").iterdir():
+        assert (tmp_path / "again" / file.name).read_bytes() == file.read_bytes(), file.name
+    assert nucdeform.load(tmp_path / "again").quantities.aspect_ratio == coarse_result.quantities.aspect_ratio
+
+
+def test_a_path_folder_loads_as_its_own_scenario_with_its_summary_and_snaps(tmp_path):
+    import json
+
+    from nucdeform.mechanics.events import EventKind
+
+    rows = [{"z_nuc_um": float(z), "direct_force_nN": 1.0 + z, "equatorial_semiaxis_um": 2.8, "polar_semiaxis_um": 2.8}
+            for z in range(3)]  # fmt: skip
+    snap = {"kind": "snap", "message": "snap-through", "z_before_um": 0.5, "z_after_um": 1.0, "largest_jump_um": 0.3}
+    record = {"scenario": "engulfment_path", "converged": True, "stop_reason": "the nucleus left the tube",
+              "path": rows, "snaps": [snap], "f_max_nN": 3.0}  # fmt: skip
+    record["parameters"] = nucdeform.Parameters().to_json_dict()
+    (tmp_path / "result.json").write_text(json.dumps(record))
+    loaded = nucdeform.load(tmp_path)
+    assert loaded.scenario == "engulfment_path" and loaded.quantities["f_max_nN"] == 3.0
+    assert loaded.message == "the nucleus left the tube"
+    (event,) = loaded.events
+    assert event.kind is EventKind.SNAP and event.largest_jump_um == 0.3 and event.details["z_after_um"] == 1.0
+    assert event.to_dict() | {"iterations": 0, "indefinite_iterations": 0} == event.to_dict()

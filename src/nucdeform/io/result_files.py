@@ -83,10 +83,10 @@ def validated_result(data: Any, file: Path) -> dict[str, Any]:
     return data
 
 
-def read_result_folder(directory: str | Path, scenario: str, what: str, hint: str) -> dict[str, Any]:
+def read_result_folder(directory: str | Path, scenario: str | None, what: str, hint: str) -> dict[str, Any]:
     """The validated result.json (:func:`validated_result`) of a folder that must hold a
-    ``scenario`` result; ``what`` names the folder in the errors (e.g. "--path-from") and
-    ``hint`` says what it takes."""
+    ``scenario`` result (None: any); ``what`` names the folder in the errors (e.g.
+    "--path-from") and ``hint`` says what it takes."""
     directory = Path(directory)
     if not directory.is_dir():
         state = "does not exist" if not directory.exists() else "is a file, not a folder"
@@ -95,7 +95,7 @@ def read_result_folder(directory: str | Path, scenario: str, what: str, hint: st
     if not file.exists():
         raise ResultFileError(f"{what} {directory} holds no result.json: {hint}", file)
     data = validated_result(read_json(file), file)
-    if data["scenario"] != scenario:
+    if scenario is not None and data["scenario"] != scenario:
         raise ResultFileError(
             f"{what} {directory} holds a {data['scenario']} result, not a {scenario} one: {hint}", file
         )

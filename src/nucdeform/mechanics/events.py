@@ -80,6 +80,15 @@ class Event:
             raise KeyError(f"{self.kind} event has no {name!r}; it has {', '.join(record)}")
         return record[name]
 
+    @classmethod
+    def from_dict(cls, record: Mapping[str, Any]) -> "Event":
+        """The event a record of :meth:`to_dict` describes (a result file read back)."""
+        own = {f: record[f] for f in cls.__dataclass_fields__ if f in record and f != "details"}
+        details = {k: v for k, v in record.items() if k not in cls.__dataclass_fields__}
+        if own.get("kind") not in EventKind._value2member_map_:  # an earlier release's path snap: its kind was how
+            own["cause"], own["kind"] = str(own.get("kind", "")), EventKind.SNAP
+        return cls(**own, details=details)
+
     def to_dict(self) -> dict[str, Any]:
         """The record result files hold: the kind as its name, the fields that are set, and
         the details beside them."""

@@ -11,6 +11,7 @@ Vector" shows the deformed state).
 from __future__ import annotations
 
 import math
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -25,7 +26,7 @@ from ..mechanics.events import Event
 from ..mechanics.solver import SolveResult
 from ..model.engulfment import EngulfmentModel
 from ..model.parameters import Parameters
-from ..model.quantities import Quantities
+from ..model.quantities import QUANTITIES, Quantities
 from ..validation import ComputationError, ResultFileError
 
 __all__ = ["Result", "SavedResult", "FullEngulfmentResult", "SegregatedResult"]
@@ -185,7 +186,10 @@ class Result:
 
 @dataclass
 class SavedResult(Result):
-    """A result read back from its folder: result.json and the VTU files beside it."""
+    """Any result read back from its folder (``nucdeform.load``): a solve of the engulfed
+    state, an engulfment path or a kinetics run, by the ``scenario`` its result.json
+    names; its ``quantities`` (a solve's, a path's summary, a kinetics run's), its
+    ``events``, and ``save(dir)``, which writes the folder again unchanged."""
 
     directory: Path
     data: dict[str, Any]
@@ -195,19 +199,49 @@ class SavedResult(Result):
     @classmethod
     def load(cls, directory: str | Path) -> "SavedResult":
         directory = Path(directory)
-        data = read_result_folder(directory, "full_engulfment", "result folder", "nucdeform.load reads the folders "
-                                  "of nucdeform solve")  # fmt: skip
+        data = read_result_folder(directory, None, "result folder", "nucdeform.load reads the folders of "
+                                  "nucdeform solve, path and kinetics")  # fmt: skip
         parameters = Parameters.from_dict(data["parameters"])
-        values = {k: math.nan if v is None else v for k, v in data["quantities"].items()}
+        if data["scenario"] == "full_engulfment":
+            found = data["quantities"]
+        else:  # a path's summary and a kinetics run's numbers stand at the top of the record
+            found = {k: v for k, v in data.items() if k in QUANTITIES and not isinstance(v, (list, dict, bool))}
+        values = {k: math.nan if v is None else v for k, v in found.items()}
         return cls(directory, data, parameters, Quantities(values))
 
     @property
+    def scenario(self) -> str:
+        return self.data["scenario"]
+
+    @property
     def converged(self) -> bool:
-        return bool(self.data["converged"])
+        return bool(self.data.get("converged", True))  # a kinetics run is a computed time course
 
     @property
     def message(self) -> str:
-        return self.data.get("message", "")
+        return self.data.get("message") or self.data.get("stop_reason", "")
+
+    @property
+    def instability(self) -> Event | None:
+        record = self.data.get("instability")
+        return None if not record else Event.from_dict(record)
+
+    @property
+    def events(self) -> tuple[Event, ...]:
+        records = self.data.get("snaps") or (self.data.get("solver") or {}).get("snaps") or []
+        stop = () if self.instability is None else (self.instability,)
+        return tuple(Event.from_dict(record) for record in records) + stop
+
+    def save(self, directory: str | Path) -> Path:
+        """The folder's files written again, unchanged, atomically (:func:`~nucdeform.io.files.staged_folder`)."""
+        if Path(directory).resolve() == self.directory.resolve():
+            return self.directory
+        with staged_folder(directory) as staging:
+            for entry in self.directory.iterdir():
+                if entry.name.startswith("."):
+                    continue
+                (shutil.copytree if entry.is_dir() else shutil.copy2)(entry, staging / entry.name)
+        return Path(directory)
 
     @property
     def has_state(self) -> bool:
