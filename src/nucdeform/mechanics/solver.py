@@ -70,7 +70,8 @@ from .events import Event, EventKind
 from .problem import Assembly, Problem
 from .settings import SolverSettings
 
-__all__ = ["SolverSettings", "SolveResult", "StepFailure", "solve", "newton", "relax_past_limit"]
+__all__ = ["SolverSettings", "SolveResult", "StepFailure", "solve", "follow_load_path", "augment_to_tolerance",
+           "newton", "relax_past_limit"]  # fmt: skip
 
 log = logging.getLogger(__name__)
 
@@ -592,6 +593,38 @@ def relax_past_limit(problem: Problem, x: np.ndarray, t: float, t_past: float, s
     return step, event
 
 
+class _Record:
+    """The :class:`SolveResult` being built: each converged step recorded as it comes, and
+    the end (converged or not, and why) stated once, with the wall time."""
+
+    def __init__(self, problem: Problem, x: np.ndarray):
+        self.problem = problem
+        self.start = time.perf_counter()
+        self.result = SolveResult(False, "", x.copy(), 0.0, dofs=problem.assembly.ndof)
+
+    def step(self, step: _Newton, t: float) -> None:
+        result = self.result
+        result.x, result.load_factor = step.x.copy(), t
+        result.load_factors.append(t)
+        result.newton_iterations.append(step.iterations)
+        result.residual_history.append(step.residuals)
+        result.multipliers_nN = {c.name: float(m) for c, m in zip(self.problem.constraints, step.multipliers)}
+
+    def finish(self, converged: bool, message: str) -> SolveResult:
+        self.result.converged, self.result.message = converged, message
+        self.result.wall_time_s = time.perf_counter() - self.start
+        return self.result
+
+    def converged_message(self, detail: str = "") -> str:
+        # from the same counts that summary() reports, taken when the solve ends
+        result = self.result
+        load_steps = result.steps - result.augmentations
+        return (
+            f"converged: {load_steps} load steps and {result.augmentations} contact augmentations "
+            f"({result.steps} steps), {result.total_newton_iterations} Newton iterations" + detail
+        )
+
+
 def solve(
     problem: Problem,
     settings: SolverSettings,
@@ -599,37 +632,43 @@ def solve(
     on_step: Callable[[float, np.ndarray], str | None] | None = None,
     relaxing: bool = False,
 ) -> SolveResult:
-    """Follow the load factor t from 0 to 1 with adaptive steps.
+    """Follow the load factor t from 0 to 1 with adaptive steps
+    (:func:`follow_load_path`), then update the augmentations' multipliers until every
+    constraint violation is below its tolerance (:func:`augment_to_tolerance`).
 
     ``on_step(t, x)`` is called after each converged step; a returned message stops the
     path there (``converged = False``, that message; ``x`` the step's state).
     ``relaxing``: the solve relaxes a state past a limit point (a caller's own
     relaxation, as the engulfment path's jump): Newton extends the shifted steps it
     takes whole (:func:`newton`'s ``relaxing``)."""
-    start = time.perf_counter()
-    asm = problem.assembly
-    x = np.zeros(asm.ndof) if x0 is None else np.array(x0, dtype=float)
+    x = np.zeros(problem.assembly.ndof) if x0 is None else np.array(x0, dtype=float)
     problem.set_load(0.0)
     x[problem.fixed_dofs] = problem.prescribed(0.0)
-    result = SolveResult(False, "", x.copy(), 0.0, dofs=asm.ndof)
-
-    def record(step: _Newton, t: float) -> None:
-        result.x, result.load_factor = step.x.copy(), t
-        result.load_factors.append(t)
-        result.newton_iterations.append(step.iterations)
-        result.residual_history.append(step.residuals)
-        result.multipliers_nN = {c.name: float(m) for c, m in zip(problem.constraints, step.multipliers)}
-
-    def finish(converged: bool, message: str) -> SolveResult:
-        result.converged, result.message = converged, message
-        result.wall_time_s = time.perf_counter() - start
-        return result
-
+    record = _Record(problem, x)
     try:
         first = newton(problem, x, settings, 0.0)
     except StepFailure as failure:
-        return finish(False, f"initial state: {failure}")
-    x, result.initial_newton_iterations = first.x, first.iterations
+        return record.finish(False, f"initial state: {failure}")
+    record.result.initial_newton_iterations = first.iterations
+    x = follow_load_path(problem, settings, record, first.x, on_step, relaxing)
+    if x is None:
+        return record.result
+    return augment_to_tolerance(problem, settings, record, x)
+
+
+def follow_load_path(
+    problem: Problem,
+    settings: SolverSettings,
+    record: _Record,
+    x: np.ndarray,
+    on_step: Callable[[float, np.ndarray], str | None] | None = None,
+    relaxing: bool = False,
+) -> np.ndarray | None:
+    """The load controller: steps from t = 0 (the equilibrium ``x``) to 1, each predicted
+    and corrected by :func:`newton`, cut on failure and grown on success, relaxed past a
+    limit point where the cuts run out. Returns the state at t = 1, or None where the path
+    ended before it (``record`` says why)."""
+    result, asm = record.result, problem.assembly
     t, dt = 0.0, min(1.0 / settings.initial_steps, settings.max_step_fraction)
     hard_in_a_row = 0
     while t < 1.0 - 1e-12:
@@ -651,56 +690,73 @@ def solve(
             problem.set_load(t)
             if dt >= settings.min_step_fraction:
                 continue
-            stop = (
-                f"stopped at load factor {t:.6g}: {failure}; "
-                f"step below solver.min_step_fraction = {settings.min_step_fraction}"
-            )
-            if settings.relaxation_iterations == 0:
-                return finish(False, stop)
-            relaxed, event = relax_past_limit(problem, x, t, min(1.0, t + settings.relaxation_step), settings)
-            if relaxed is None:
-                result.failed_newton_iterations += event.iterations
-                if event.kind is EventKind.INSTABILITY:
-                    result.instability = event
-                    return finish(False, event.message)
-                return finish(False, stop + f"; relaxing past it did not settle either ({event.message})")
-            result.snaps.append(event)
-            log.info(event.message)
-            hard_in_a_row = hard_in_a_row + 1 if event.kind is EventKind.HARD_STEP else 0
-            if hard_in_a_row >= HARD_STEPS_IN_A_ROW:
-                relaxations = ", ".join(str(e.iterations) for e in result.snaps[-hard_in_a_row:])
-                return finish(
-                    False,
-                    f"{stop}; {hard_in_a_row} hard steps in a row from load factor "
-                    f"{result.snaps[-hard_in_a_row].load_factor_before:.6g}: no step converges within "
-                    f"solver.max_newton_iterations = {settings.max_newton_iterations} Newton iterations, while the "
-                    f"relaxations on the same branch took {relaxations} (raise solver.max_newton_iterations)",
-                )
-            step, t_new = relaxed, event.load_factor_after
+            passed = _past_the_cuts(problem, settings, record, x, t, failure, hard_in_a_row)
+            if passed is None:
+                return None
+            step, t_new, hard_in_a_row = passed
             dt = settings.relaxation_step
         else:
             hard_in_a_row = 0
         x, t = step.x, t_new
-        record(step, t)
+        record.step(step, t)
         log.debug("t = %.6g converged in %d iterations", t, step.iterations)
         stop = on_step(t, x) if on_step is not None else None
         if stop:
             # the caller's model has left the configuration it describes: the path ends
             # here, honestly unconverged, with the caller's reason
-            return finish(False, stop)
+            record.finish(False, stop)
+            return None
         dt = min(STEP_GROWTH * dt, settings.max_step_fraction)
+    return x
 
-    def converged_message(detail: str = "") -> str:
-        # from the same counts that summary() reports, taken when the solve ends
-        load_steps = result.steps - result.augmentations
-        return (
-            f"converged: {load_steps} load steps and {result.augmentations} contact augmentations "
-            f"({result.steps} steps), {result.total_newton_iterations} Newton iterations" + detail
+
+def _past_the_cuts(
+    problem: Problem, settings: SolverSettings, record: _Record, x: np.ndarray, t: float, failure, hard_in_a_row: int
+) -> tuple[_Newton, float, int] | None:
+    """Where the step cuts ran out at load factor t: the relaxation past the limit point
+    (:func:`relax_past_limit`). Returns (the relaxed step, its load factor, the hard steps
+    in a row), or None where the path ends there (``record`` finished with why)."""
+    result = record.result
+    stop = (
+        f"stopped at load factor {t:.6g}: {failure}; step below solver.min_step_fraction = {settings.min_step_fraction}"
+    )
+    if settings.relaxation_iterations == 0:
+        record.finish(False, stop)
+        return None
+    relaxed, event = relax_past_limit(problem, x, t, min(1.0, t + settings.relaxation_step), settings)
+    if relaxed is None:
+        result.failed_newton_iterations += event.iterations
+        if event.kind is EventKind.INSTABILITY:
+            result.instability = event
+            record.finish(False, event.message)
+        else:
+            record.finish(False, stop + f"; relaxing past it did not settle either ({event.message})")
+        return None
+    result.snaps.append(event)
+    log.info(event.message)
+    hard_in_a_row = hard_in_a_row + 1 if event.kind is EventKind.HARD_STEP else 0
+    if hard_in_a_row >= HARD_STEPS_IN_A_ROW:
+        relaxations = ", ".join(str(e.iterations) for e in result.snaps[-hard_in_a_row:])
+        record.finish(
+            False,
+            f"{stop}; {hard_in_a_row} hard steps in a row from load factor "
+            f"{result.snaps[-hard_in_a_row].load_factor_before:.6g}: no step converges within "
+            f"solver.max_newton_iterations = {settings.max_newton_iterations} Newton iterations, while the "
+            f"relaxations on the same branch took {relaxations} (raise solver.max_newton_iterations)",
         )
+        return None
+    return relaxed, event.load_factor_after, hard_in_a_row
 
+
+def augment_to_tolerance(problem: Problem, settings: SolverSettings, record: _Record, x: np.ndarray) -> SolveResult:
+    """The augmentation loop at t = 1: the problem's augmentations (:class:`Augmentation`)
+    update their multipliers and the state is re-solved until every constraint violation
+    is below its tolerance; a slow contraction stiffens the penalty first, a failed
+    re-solve is retried with the update relaxed (UPDATE_RELAXATIONS)."""
+    result = record.result
     augmentations = problem.augmentations
     if not augmentations:
-        return finish(True, converged_message())
+        return record.finish(True, record.converged_message())
     histories = result.violation_histories_um = {aug.name: [] for aug in augmentations}
     result.violation_history_um = histories[augmentations[0].name]
     max_updates = max(aug.max_updates for aug in augmentations)
@@ -713,7 +769,7 @@ def solve(
             histories[aug.name].append(aug.violation(x))
         pending = [aug for aug in augmentations if histories[aug.name][-1] > aug.tolerance_um]
         if not pending:
-            return finish(True, converged_message(f"; {violations_text()}"))
+            return record.finish(True, record.converged_message(f"; {violations_text()}"))
         if update == max_updates or any(update >= aug.max_updates for aug in pending):
             break
         for aug in pending:
@@ -732,14 +788,14 @@ def solve(
                 reason = str(failure)
                 log.info("augmentation %d with relaxation %g failed (%s)", update + 1, relaxation, reason)
         else:
-            return finish(
+            return record.finish(
                 False,
                 f"augmentation {update + 1} at load factor 1: {reason} (also with the update relaxed down to 1/8)",
             )
         x = step.x
-        record(step, 1.0)
+        record.step(step, 1.0)
     tolerances = ", ".join(f"{aug.name} {1e3 * aug.tolerance_um:.3g} nm" for aug in augmentations)
-    return finish(
+    return record.finish(
         False,
         f"the constraint violations are still {violations_text()} after {update} augmentations "
         f"(tolerances: {tolerances})",
