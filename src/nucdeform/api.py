@@ -17,13 +17,12 @@ validated before anything is meshed, with the same errors as the CLI.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from .model.parameters import Parameters
 from .orchestration.engulfment import check_mesh, run_method
-from .orchestration.fitting import Observation, SweepTable, direct_model, fit_modulus
+from .orchestration.fitting import FitResult, Observation, SweepTable, fit_observation
 from .orchestration.measurement import NucleiMeasurement, measure_images
 from .orchestration.path import EngulfmentPath, run_engulfment_path
 from .orchestration.results import FullEngulfmentResult, Result, SegregatedResult
@@ -211,27 +210,6 @@ def sweep(
     return run_sweep(base, grid_list, directory, workers=workers, follow_path=follow_path, warm_start=warm_start)
 
 
-@dataclass(frozen=True)
-class FitResult:
-    """The fitted shell modulus: ``youngs_modulus_kPa`` with its ``interval_kPa``
-    (where chi2 rises by 1), at ``poisson_ratio``, by ``method``; ``model_points``:
-    E_s (kPa) -> the quantities solved on the way.
-
-    Examples
-    --------
-    >>> f = fit(2.0, 0.2, mesh__size_um=0.6)                                      # doctest: +SKIP
-    >>> f"{f.youngs_modulus_kPa:.0f} kPa ({f.interval_kPa[0]:.0f}-{f.interval_kPa[1]:.0f})"  # doctest: +SKIP
-    '56 kPa (43-77)'
-    """
-
-    youngs_modulus_kPa: float
-    interval_kPa: tuple[float, float]
-    poisson_ratio: float
-    method: str
-    message: str
-    model_points: dict[float, dict] = field(default_factory=dict)
-
-
 def fit(
     aspect_ratio: float,
     aspect_ratio_sd: float,
@@ -284,14 +262,7 @@ def fit(
         parameters = SweepTable.base_parameters(from_sweep)
     base = parameters_with(parameters, overrides, **keyword_overrides)
     observation = Observation(aspect_ratio, aspect_ratio_sd, thickness_nm, thickness_sd_nm)
-    nu = base.nucleus.poisson_ratio
-    if from_sweep is not None:
-        model = SweepTable(from_sweep, nu, base)
-        bounds_kPa = model.bounds
-    else:
-        model = direct_model(base)
-    best, interval, message = fit_modulus(observation, model, bounds_kPa)
-    return FitResult(best, tuple(interval), nu, base.method, message, dict(getattr(model, "solved", {})))
+    return fit_observation(observation, base, from_sweep, bounds_kPa)
 
 
 def measure_nuclei(

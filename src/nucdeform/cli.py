@@ -27,7 +27,8 @@ import time
 import traceback
 from pathlib import Path
 
-from .io.files import check_output_folder, invoked_as, staged_folder, write_json
+from .io.files import check_output_folder, invoked_as, staged_folder
+from .io.result_files import write_record
 from .model import reference
 from .model.parameters import ParameterError, Parameters, load_parameters
 from .model.quantities import FULL_ENGULFMENT_TABLE, PATH_TABLE, SEGREGATED_TABLE, Quantities
@@ -193,7 +194,6 @@ def _segregated_progress():
 def cmd_contact_ellipsoid(args) -> int:
     import json as _json
 
-    from .io.fields import versions
     from .io.files import strict_json_data
     from .model.segregated import SegregatedModel
 
@@ -214,7 +214,7 @@ def cmd_contact_ellipsoid(args) -> int:
         )
     model = SegregatedModel(params)
     n, t = model.subproblems(a, c)
-    finite = lambda v: None if v is None else float(v)  # numpy scalars as floats; NaN stays, for write_json
+    finite = lambda v: None if v is None else float(v)  # numpy scalars as floats; NaN stays, for strict_json_data
     data = {
         "converged": bool(n.converged and t.converged),
         "message": "; ".join(r.message for r in (n, t)),
@@ -234,7 +234,7 @@ def cmd_contact_ellipsoid(args) -> int:
     }
     if args.out:
         with staged_folder(args.out) as staging:
-            file = write_json(staging / "contact_ellipsoid.json", {**data, "versions": versions()})
+            file = write_record(staging / "contact_ellipsoid.json", params, data)
         print(Path(args.out) / file.name, file=sys.stderr)
     print(_json.dumps(strict_json_data(data)[0], indent=2))
     return 0 if data["converged"] else 1
@@ -339,7 +339,7 @@ def _check_workers(workers: int | None) -> None:
 
 def cmd_fit(args) -> int:
 
-    from .orchestration.fitting import Observation, SweepTable, direct_model, fit_modulus, read_observations
+    from .orchestration.fitting import Observation, SweepTable, fit_observation, read_observations
 
     overrides = _overrides(args.set)
     if args.poisson_ratio is not None:
@@ -367,62 +367,26 @@ def cmd_fit(args) -> int:
     nu = base.nucleus.poisson_ratio
     if args.poisson_range:
         return _fit_poisson_range(args, base, observation)
-    if args.from_sweep:
-        model = SweepTable(args.from_sweep, nu, base)
-        bounds, source = model.bounds, f"sweep table {args.from_sweep}"
-    else:
-        if not 0 < args.min_kPa < args.max_kPa:
-            raise ParameterError(f"--min-kPa {args.min_kPa!r} and --max-kPa {args.max_kPa!r}: need 0 < min < max")
-        model, bounds, source = direct_model(base), (args.min_kPa, args.max_kPa), f"direct solves ({base.method})"
-    print(
-        f"fit: c/a = {observation.aspect_ratio:g} +- {observation.aspect_ratio_sd:g}"
-        + (
-            f", thickness {observation.thickness_nm:g} +- {observation.thickness_sd_nm:g} nm"
-            if observation.thickness_nm is not None
-            else ""
-        )
-        + f", nu_s = {nu:g}, E_s in {bounds[0]:g}-{bounds[1]:g} kPa, from {source}",
-        file=sys.stderr,
-    )
+    where = f"the sweep {args.from_sweep}" if args.from_sweep else f"{args.min_kPa:g}-{args.max_kPa:g} kPa"
+    thickness = (f", thickness {observation.thickness_nm:g} +- {observation.thickness_sd_nm:g} nm"
+                 if observation.thickness_nm is not None else "")  # fmt: skip
+    print(f"fit: c/a = {observation.aspect_ratio:g} +- {observation.aspect_ratio_sd:g}{thickness}, nu_s = {nu:g}, "
+          f"E_s over {where}", file=sys.stderr)  # fmt: skip
     try:
-        best, interval, message = fit_modulus(observation, model, bounds)
+        fitted = fit_observation(observation, base, args.from_sweep, (args.min_kPa, args.max_kPa))
     except (ValueError, RuntimeError) as error:
+        if isinstance(error, ParameterError):
+            raise
         print(f"NOT FITTED: {error}", file=sys.stderr)
         return 1
-    data = {
-        "youngs_modulus_kPa": best,
-        "interval_kPa": list(interval),
-        "poisson_ratio": nu,
-        "source": source,
-        "message": message,
-        "observation": observation.__dict__,
-        "method": base.method,
-        "model_points": [
-            {
-                "youngs_modulus_kPa": E,
-                "aspect_ratio": q["aspect_ratio"],
-                "actin_thickness_at_contact_nm": q["actin_thickness_at_contact_nm"],
-            }
-            for E, q in sorted(getattr(model, "solved", {}).items())
-        ],
-    }
-    if observation.aspect_ratio_sd > 0 or observation.thickness_nm is not None:
-        span = f"interval {interval[0]:.1f}-{interval[1]:.1f} kPa"
-    else:  # no uncertainty given: no interval, rather than one of zero width
-        span, data["interval_kPa"] = "no interval: no --aspect-ratio-sd given", None
-        data["interval_note"] = "no standard deviation of the observation was given"
-    print(f"E_s = {best:.1f} kPa ({span}) at nu_s = {nu:g}; {message}")
+    interval = fitted.interval_kPa
+    span = "no interval: no --aspect-ratio-sd given" if interval is None else (
+        f"interval {interval[0]:.1f}-{interval[1]:.1f} kPa")  # fmt: skip
+    print(f"E_s = {fitted.youngs_modulus_kPa:.1f} kPa ({span}) at nu_s = {nu:g}, from {fitted.source}; "
+          f"{fitted.message}")  # fmt: skip
     if args.out:
-        _write_fit(args.out, base, data)
+        fitted.save(args.out)
     return 0
-
-
-def _write_fit(directory: str, parameters: Parameters, data: dict) -> None:
-    """fit.json with the parameters and versions, atomically."""
-    from .io.fields import versions
-
-    with staged_folder(directory) as staging:
-        write_json(staging / "fit.json", {**data, "parameters": parameters.to_json_dict(), "versions": versions()})
 
 
 def _fit_poisson_range(args, base, observation) -> int:
@@ -472,19 +436,11 @@ def _fit_poisson_range(args, base, observation) -> int:
     )
     print(f"best: E_s = {best['youngs_modulus_kPa']:.1f} kPa at nu_s = {best['poisson_ratio']:.3f}; {verdict}")
     if args.out:
-        from .io.fields import versions
-
         figure = likelihood_figure(
             out["surface"], best=best, title=f"c/a = {observation.aspect_ratio:g} +- {observation.aspect_ratio_sd:g}"
         )
         with staged_folder(args.out) as staging:
-            data = {
-                **out,
-                "observation": observation.__dict__,
-                "parameters": base.to_json_dict(),
-                "versions": versions(),
-            }
-            write_json(staging / "fit.json", data)
+            write_record(staging / "fit.json", base, {**out, "observation": observation.__dict__})
             save_figure(figure, staging / "likelihood.png")
     return 0
 
@@ -613,7 +569,7 @@ def _kinetics_fit(args, result, series):
     print(f"  {fitted.message}; rms residual of c/a {fitted.rms_residual:.3g}")
 
     def write(folder: Path) -> None:
-        write_json(folder / "fit.json", {"track": track, "movie": args.fit_to, **fitted.to_dict()})
+        write_record(folder / "fit.json", result.parameters, {"track": track, "movie": args.fit_to, **fitted.to_dict()})
         save_figure(kinetics_fit_figure(times, ratios, dense, curve, title=f"track {track}"), folder / "fit.png")
 
     return write

@@ -177,6 +177,7 @@ def test_contact_ellipsoid_command_writes_both_energies(tmp_path, capsys):
     assert code == 0
     data = json.loads((tmp_path / "contact_ellipsoid.json").read_text())
     assert set(data.pop("versions")) >= {"nucdeform", "felupe"}
+    assert data.pop("command").startswith("nucdeform contact-ellipsoid --a 1.8 --c 4.2")  # what made the file
     assert data == json.loads(capsys.readouterr().out)
     for key in (
         "energy_nucleus_fJ",

@@ -24,16 +24,18 @@ mean and standard deviation.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import logging
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from ..io.files import read_json
+from ..io.files import read_json, staged_folder
+from ..io.result_files import write_record
 from ..model.analysis import analyse
 from ..model.engulfment import continue_full_engulfment, solve_full_engulfment
 from ..model.parameters import ParameterError, Parameters
@@ -51,6 +53,8 @@ __all__ = [
     "read_observations",
     "chi2",
     "fit_over_poisson_ratios",
+    "FitResult",
+    "fit_observation",
 ]
 
 log = logging.getLogger(__name__)
@@ -449,3 +453,93 @@ def fit_over_poisson_ratios(
             "chi2": surface.tolist(),
         },
     }
+
+
+# --------------------------------------------------------------------------- the result
+@dataclass
+class FitResult:
+    """The fitted shell modulus: ``youngs_modulus_kPa`` with its ``interval_kPa`` (where
+    chi2 rises by 1; None where the observation has no standard deviation), at
+    ``poisson_ratio``, by ``method``, from ``source`` (direct solves or a sweep's table);
+    ``model_points``: E_s (kPa) -> the quantities solved on the way.
+
+    Examples
+    --------
+    >>> f = fit_observation(Observation(2.0, 0.2), Parameters().with_values({"mesh.size_um": 0.6}))  # doctest: +SKIP
+    >>> f"{f.youngs_modulus_kPa:.0f} kPa ({f.interval_kPa[0]:.0f}-{f.interval_kPa[1]:.0f})"  # doctest: +SKIP
+    '56 kPa (43-77)'
+    """
+
+    youngs_modulus_kPa: float
+    interval_kPa: tuple[float, float] | None
+    poisson_ratio: float
+    method: str
+    message: str
+    model_points: dict[float, dict] = field(default_factory=dict)
+    source: str = ""
+    observation: Observation | None = None
+    parameters: Parameters | None = None
+
+    @property
+    def converged(self) -> bool:
+        return True  # a fit that cannot be made raises; one that is made is a result
+
+    def to_dict(self) -> dict:
+        data = {
+            "youngs_modulus_kPa": self.youngs_modulus_kPa,
+            "interval_kPa": None if self.interval_kPa is None else list(self.interval_kPa),
+            "poisson_ratio": self.poisson_ratio,
+            "source": self.source,
+            "message": self.message,
+            "observation": None if self.observation is None else dataclasses.asdict(self.observation),
+            "method": self.method,
+            "model_points": [
+                {
+                    "youngs_modulus_kPa": E,
+                    "aspect_ratio": q["aspect_ratio"],
+                    "actin_thickness_at_contact_nm": q["actin_thickness_at_contact_nm"],
+                }
+                for E, q in sorted(self.model_points.items())
+            ],  # fmt: skip
+        }
+        if self.interval_kPa is None:
+            data["interval_note"] = "no standard deviation of the observation was given"
+        return data
+
+    def save(self, directory: str | Path) -> Path:
+        """fit.json (with the parameters, versions and the command), written atomically."""
+        with staged_folder(directory) as staging:
+            write_record(staging / "fit.json", self.parameters or Parameters(), self.to_dict())
+        return Path(directory)
+
+    def to_dataframe(self):
+        """The model's points on the way (E_s, c/a, the wall at contact) as a pandas table."""
+        try:
+            import pandas as pd
+        except ImportError as error:  # pandas is optional
+            raise ImportError("to_dataframe needs pandas: pip install pandas") from error
+        return pd.DataFrame(self.to_dict()["model_points"]).set_index("youngs_modulus_kPa")
+
+
+def fit_observation(
+    observation: Observation,
+    parameters: Parameters,
+    from_sweep: str | Path | None = None,
+    bounds_kPa: tuple[float, float] = (10.0, 200.0),
+) -> FitResult:
+    """E_s for ``observation``: by direct solves of ``parameters``' cell over ``bounds_kPa``,
+    or interpolated in the sweep in ``from_sweep`` (which must hold that cell and nu_s:
+    :class:`SweepTable`). Raises where the observation is out of the model's reach."""
+    nu = parameters.nucleus.poisson_ratio
+    if from_sweep is not None:
+        model = SweepTable(from_sweep, nu, parameters)
+        bounds_kPa, source = model.bounds, f"sweep table {from_sweep}"
+    else:
+        low, high = bounds_kPa
+        if not 0 < low < high:
+            raise ParameterError(f"--min-kPa {low!r} and --max-kPa {high!r}: need 0 < min < max")
+        model, source = direct_model(parameters), f"direct solves ({parameters.method})"
+    best, interval, message = fit_modulus(observation, model, bounds_kPa)
+    has_sd = observation.aspect_ratio_sd > 0 or observation.thickness_nm is not None
+    return FitResult(best, tuple(interval) if has_sd else None, nu, parameters.method, message,
+                     dict(getattr(model, "solved", {})), source, observation, parameters)  # fmt: skip
