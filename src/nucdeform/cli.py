@@ -483,7 +483,7 @@ def _movie_series(file: str, track: str | None) -> tuple[list[float], list[float
 
 
 def cmd_kinetics(args) -> int:
-    from .orchestration.kinetics import run_kinetics
+    from .orchestration.kinetics import fit_to_movie, run_kinetics
 
     if args.path_from:  # the path's cell: what is set here applies on top of it, and only [kinetics] may differ
         from .orchestration.kinetics import profile_from_folder
@@ -521,58 +521,21 @@ def cmd_kinetics(args) -> int:
         f"  minimal filament density for engulfment within {k.observation_time_s:g} s: "
         + (f"{minimal:.3g} nm^-2" if minimal is not None else "none (v0 alone is too slow)")
     )
-    write_fit = None
     if series is not None:
-        write_fit = _kinetics_fit(args, result, series)
+        times, ratios, track = series
+        movie = fit_to_movie(result, times, ratios, track, args.fit_to, args.fix)
+        for name, unit in (("free_velocity_um_per_s", "um/s"), ("filament_density_per_nm2", "nm^-2"),
+                           ("contact_time_s", "s")):  # fmt: skip
+            interval = movie.fit.intervals.get(name)
+            span = f" (95 %: {interval[0]:.3g}-{interval[1]:.3g})" if interval else " (fixed)"
+            print(f"  fit, track {track}: {name} = {getattr(movie.fit, name):.4g} {unit}{span}")
+        print(f"  {movie.fit.message}; rms residual of c/a {movie.fit.rms_residual:.3g}")
     out = Path(args.out)
-    result.save(out, also=write_fit)
+    result.save(out)
     written = [out / "kinetics.csv", out / "result.json", out / "kinetics.png"]
     written += [out / "fit.json", out / "fit.png"] if series else []
     print("written: " + ", ".join(str(f) for f in written))
     return 0
-
-
-def _kinetics_fit(args, result, series):
-    """Fit v0 and rho_a to the movie's c/a(t), print them; returns the writer of fit.json
-    and fit.png (into the result's folder, as it is written)."""
-    import numpy as np
-
-    from .io.figures import kinetics_fit_figure, save_figure
-    from .kinetics import ForceVelocity, aspect_ratio_course, fit_movie
-
-    k = result.parameters.kinetics
-    times, ratios, track = series
-    fitted = fit_movie(
-        result.profile,
-        k,
-        np.array(times),
-        np.array(ratios),
-        fix_free_velocity=args.fix == "velocity",
-        fix_filament_density=args.fix == "density",
-    )
-    best = ForceVelocity.from_settings(
-        k,
-        result.profile.base_area_um2,
-        free_velocity_um_per_s=fitted.free_velocity_um_per_s,
-        filament_density_per_nm2=fitted.filament_density_per_nm2,
-    )
-    dense = np.linspace(min(times), max(times), 400)
-    curve = aspect_ratio_course(result.profile, best, dense, fitted.contact_time_s)
-    for name, value, unit in (
-        ("free_velocity_um_per_s", fitted.free_velocity_um_per_s, "um/s"),
-        ("filament_density_per_nm2", fitted.filament_density_per_nm2, "nm^-2"),
-        ("contact_time_s", fitted.contact_time_s, "s"),
-    ):
-        interval = fitted.intervals.get(name)
-        span = f" (95 %: {interval[0]:.3g}-{interval[1]:.3g})" if interval else " (fixed)"
-        print(f"  fit, track {track}: {name} = {value:.4g} {unit}{span}")
-    print(f"  {fitted.message}; rms residual of c/a {fitted.rms_residual:.3g}")
-
-    def write(folder: Path) -> None:
-        write_record(folder / "fit.json", result.parameters, {"track": track, "movie": args.fit_to, **fitted.to_dict()})
-        save_figure(kinetics_fit_figure(times, ratios, dense, curve, title=f"track {track}"), folder / "fit.png")
-
-    return write
 
 
 def cmd_reproduce(args) -> int:

@@ -9,9 +9,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from ..io.figures import kinetics_figure, save_figure
+import numpy as np
+
+from ..io.figures import kinetics_figure, kinetics_fit_figure, save_figure
 from ..io.files import staged_folder
-from ..io.result_files import read_result_folder, write_result_files
+from ..io.result_files import read_result_folder, write_record, write_result_files
+from ..kinetics.fit import KineticsFit, aspect_ratio_course, fit_movie
 from ..kinetics.laws import ForceVelocity
 from ..kinetics.trajectory import ForceProfile, Trajectory, minimal_filament_density, trajectory
 from ..model.parameters import Parameters
@@ -19,7 +22,15 @@ from ..model.quantities import KINETICS_COLUMNS
 from ..validation import ComputationError, ParameterError, ResultFileError
 from .path import EngulfmentPath, run_engulfment_path
 
-__all__ = ["KineticsResult", "profile_from_path", "profile_from_folder", "fixed_by_path", "run_kinetics"]
+__all__ = [
+    "KineticsResult",
+    "MovieFit",
+    "fit_to_movie",
+    "profile_from_path",
+    "profile_from_folder",
+    "fixed_by_path",
+    "run_kinetics",
+]
 
 
 def profile_from_path(path: EngulfmentPath) -> ForceProfile:
@@ -71,6 +82,23 @@ def fixed_by_path(parameters: Parameters, path_parameters: Parameters) -> list[s
 
 
 @dataclass
+class MovieFit:
+    """v0 and rho_a (:class:`~nucdeform.kinetics.fit.KineticsFit`) fitted to one track of a
+    movie's c/a(t), with the fitted law's c/a on a fine grid of the movie's times."""
+
+    track: str
+    movie: str
+    times_s: list[float]
+    aspect_ratios: list[float]
+    fit: KineticsFit
+    curve_times_s: np.ndarray
+    curve_aspect_ratios: np.ndarray
+
+    def to_dict(self) -> dict:
+        return {"track": self.track, "movie": self.movie, **self.fit.to_dict()}
+
+
+@dataclass
 class KineticsResult:
     """The time course of one cell under ``parameters.kinetics``, with the minimal
     filament density that engulfs within ``kinetics.observation_time_s``."""
@@ -81,6 +109,7 @@ class KineticsResult:
     minimal_density_per_nm2: float | None
     source: str
     path_summary: dict = field(default_factory=dict)
+    movie_fit: MovieFit | None = None  # set by fit_to_movie: written as fit.json and fit.png
 
     def to_dict(self) -> dict:
         law = self.course.law
@@ -100,14 +129,11 @@ class KineticsResult:
             **({"path": self.path_summary} if self.path_summary else {}),
         }
 
-    def save(self, directory: str | Path, figure: bool = True, also: Callable[[Path], None] | None = None) -> Path:
-        """kinetics.csv, result.json, parameters.toml and kinetics.png, written atomically;
-        ``also(folder)`` writes more files into the same folder before it is moved into
-        place (the command line's fit to a movie)."""
+    def save(self, directory: str | Path, figure: bool = True) -> Path:
+        """kinetics.csv, result.json, parameters.toml and kinetics.png and, with a fit to a
+        movie, fit.json and fit.png; written atomically."""
         with staged_folder(directory) as staging:
             self._write(staging, figure)
-            if also is not None:
-                also(staging)
         return Path(directory)
 
     def _write(self, directory: Path, figure: bool) -> None:
@@ -119,6 +145,42 @@ class KineticsResult:
         write_result_files(directory, self.parameters, self.to_dict())
         if figure:
             save_figure(kinetics_figure(self.course), directory / "kinetics.png")
+        movie = self.movie_fit
+        if movie is not None:
+            write_record(directory / "fit.json", self.parameters, movie.to_dict())
+            if figure:
+                curve = kinetics_fit_figure(movie.times_s, movie.aspect_ratios, movie.curve_times_s,
+                                            movie.curve_aspect_ratios, title=f"track {movie.track}")  # fmt: skip
+                save_figure(curve, directory / "fit.png")
+
+
+def fit_to_movie(
+    result: KineticsResult,
+    times_s,
+    aspect_ratios,
+    track: str = "all",
+    movie: str = "",
+    fix: str | None = None,
+) -> MovieFit:
+    """Fit v0 and rho_a (``fix``: "velocity" or "density" holds one at its setting) to a
+    measured c/a(t) along ``result``'s push-in path (:func:`~nucdeform.kinetics.fit.fit_movie`),
+    attach it to ``result`` (saved with it) and return it."""
+    if fix not in (None, "velocity", "density"):
+        raise ParameterError(f"fix = {fix!r} is not allowed: it must be None, 'velocity' or 'density'")
+    k = result.parameters.kinetics
+    times, ratios = np.asarray(times_s, dtype=float), np.asarray(aspect_ratios, dtype=float)
+    fitted = fit_movie(result.profile, k, times, ratios, fix_free_velocity=fix == "velocity",
+                       fix_filament_density=fix == "density")  # fmt: skip
+    best = ForceVelocity.from_settings(
+        k,
+        result.profile.base_area_um2,
+        free_velocity_um_per_s=fitted.free_velocity_um_per_s,
+        filament_density_per_nm2=fitted.filament_density_per_nm2,
+    )
+    dense = np.linspace(times.min(), times.max(), 400)
+    curve = aspect_ratio_course(result.profile, best, dense, fitted.contact_time_s)
+    result.movie_fit = MovieFit(track, movie, list(times), list(ratios), fitted, dense, curve)
+    return result.movie_fit
 
 
 def run_kinetics(
