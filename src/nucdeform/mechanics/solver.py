@@ -88,6 +88,14 @@ ARMIJO = 1e-4
 # and gives up below this step length
 BACKTRACK = 0.5
 MIN_LINE_STEP = 1e-8
+# energies agree to round-off at this share of their size (double precision, after the sums
+# over ~10^4 quadrature points): a trial point that rises by less is not rejected for it
+ENERGY_ROUND_OFF = 1e-12
+# the Levenberg-Marquardt shift scales diag(K) + this (kPa um): keeps a zero diagonal entry
+# (a dof the tangent does not see) from leaving the shifted matrix singular
+SHIFT_FLOOR = 1e-12
+# the load factor counts as 1 within this (the steps are fractions of 1 summed in floating point)
+LOAD_FACTOR_END = 1e-12
 # in a relaxation, a step along a shifted tangent's direction taken whole is doubled while
 # the energy falls, up to this multiple
 MAX_EXTENSION = 1024.0
@@ -356,7 +364,7 @@ def _descent_direction(K, g_free, C, t, iteration, last_shift=0.0):
     with positive curvature. The shifts start a decade below ``last_shift`` (the
     one that last worked in this Newton solve: the tangent changes little between
     iterations, so the smaller shifts would fail again, a factorisation each)."""
-    diag = sp.diags(np.abs(K.diagonal()) + 1e-12)
+    diag = sp.diags(np.abs(K.diagonal()) + SHIFT_FLOOR)
     c_rhs = np.zeros(C.shape[0]) if C is not None else None
     for mu in [0.0] + [shift for shift in SHIFTS if shift >= 0.1 * last_shift]:
         A = K if mu == 0.0 else K + mu * diag
@@ -425,7 +433,7 @@ def newton(
         while alpha >= MIN_LINE_STEP:
             trial = x + alpha * dx
             e_trial = asm.energy(trial)
-            tolerance = 1e-12 * max(abs(energy), 1e-30)
+            tolerance = ENERGY_ROUND_OFF * max(abs(energy), 1e-30)
             if np.isfinite(e_trial) and e_trial <= energy + ARMIJO * alpha * slope + tolerance:
                 accepted = True
                 break
@@ -671,7 +679,7 @@ def follow_load_path(
     result, asm = record.result, problem.assembly
     t, dt = 0.0, min(1.0 / settings.initial_steps, settings.max_step_fraction)
     hard_in_a_row = 0
-    while t < 1.0 - 1e-12:
+    while t < 1.0 - LOAD_FACTOR_END:
         t_new = min(1.0, t + dt)
         try:
             trial = _predict(problem, x, t_new)
