@@ -14,7 +14,7 @@ import qdldl
 import scipy.sparse as sp
 from linear_solvers import timed  # benchmarks/ is on the path when run as a script
 
-from nucdeform.mechanics.solver import _saddle_upper_triangle
+from nucdeform.mechanics.linear import SaddleSolver
 from nucdeform.model.parameters import Parameters
 from nucdeform.orchestration.engulfment import run_full_engulfment
 
@@ -67,7 +67,7 @@ def main():
     t0 = time.perf_counter()
     K = problem.assembly.hessian(x, problem.free_dofs)
     t_assembly = time.perf_counter() - t0
-    upper = _saddle_upper_triangle(sp.csr_matrix(K), sp.csr_matrix(problem.constraint_matrix()))
+    upper = SaddleSolver().upper_triangle(sp.csr_matrix(K), sp.csr_matrix(problem.constraint_matrix()))
     ldl, t_factor = timed(lambda: qdldl.Solver(upper, upper=True), 5)
     _, t_refactor = timed(lambda: ldl.update(upper, upper=True), 5)
     print(

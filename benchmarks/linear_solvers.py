@@ -23,7 +23,7 @@ import qdldl
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from nucdeform.mechanics.solver import _saddle_upper_triangle
+from nucdeform.mechanics.linear import SaddleSolver
 from nucdeform.model.engulfment import solve_full_engulfment
 from nucdeform.model.parameters import Parameters
 
@@ -59,7 +59,7 @@ def main():
     residual = np.linalg.norm(A @ x - b) / np.linalg.norm(b)
     print(json.dumps({**base, "solver": "spsolve (factorise and solve)", "factorisation_ms": round(1e3 * seconds, 3),
                       "relative_residual": float(residual)}))  # fmt: skip
-    upper = _saddle_upper_triangle(sp.csr_matrix(K), sp.csr_matrix(C))
+    upper = SaddleSolver().upper_triangle(sp.csr_matrix(K), sp.csr_matrix(C))
     ldl, seconds = timed(lambda: qdldl.Solver(upper, upper=True), args.repeat)
     _, refactorised = timed(lambda: ldl.update(upper, upper=True), args.repeat)
     residual = np.linalg.norm(A @ ldl.solve(b) - b) / np.linalg.norm(b)

@@ -6,20 +6,20 @@ agree to the solver's tolerance).
     python benchmarks/solver_speed.py [--set name=value ...] [--repeat 3]
 
 The switches: the bodies' assembly (``nucdeform.mechanics.bodies.ASSEMBLY``: FElupe's
-SolidBody or the vectorised one), SuperLU's column ordering (``nucdeform.mechanics.solver.ORDERING``: COLAMD,
-scipy's default, or minimum degree on A^T + A), the contact's projections kept per state
+SolidBody or the vectorised one), the contact's projections kept per state
 (``nucdeform.mechanics.contact.PROJECTIONS_KEPT``: 0 recomputes the projection for the
 energy, the gradient and the tangent of one state), the deformation gradient computed from
 the shape functions and kept per state (``nucdeform.mechanics.bodies.KEEP_DEFORMATION_GRADIENT``;
-False: FElupe's field extraction at every call) and the saddle matrix built from the
-tangent's arrays (``nucdeform.mechanics.solver.SADDLE``: "direct", or scipy's "bmat"),
-and the factorisation (``nucdeform.mechanics.solver.FACTORISATION``: SuperLU's LU, or
-QDLDL's LDL^T with its symbolic analysis reused). In every row: the bodies' tangents
-scattered into their fixed pattern, their tangent slots found at once, the
-closest-point Newton started from the chord's projection and run on the quintic
-(p - x) . x_t of each cubic span, and the saddle's upper-triangle layout kept while the
-patterns hold; with the vectorised assembly also F by one batched product from the
-element dofs and the stress by its five active components.
+False: FElupe's field extraction at every call), and the factorisation of the Newton
+systems (the setting ``solver.linear_solver``: SuperLU's LU, or QDLDL's LDL^T with its
+symbolic analysis reused). In every row: SuperLU's minimum-degree ordering on A^T + A, the
+saddle matrix built from the tangent's arrays, the bodies' tangents scattered into their
+fixed pattern, their tangent slots found at once, the closest-point Newton started from
+the chord's projection and run on the quintic (p - x) . x_t of each cubic span, and the
+saddle's upper-triangle layout kept while the patterns hold; with the vectorised assembly
+also F by one batched product from the element dofs and the stress by its five active
+components. (The orderings and the scipy-built saddle of earlier releases are compared by
+benchmarks/linear_solvers.py and benchmarks/versions.py.)
 """
 
 import argparse
@@ -29,22 +29,19 @@ import time
 
 import scipy.sparse.linalg as spla
 
-from nucdeform.mechanics import bodies, contact, solver
+from nucdeform.mechanics import bodies, contact
+from nucdeform.mechanics.linear import SaddleSolver
 from nucdeform.mechanics.problem import Assembly
 from nucdeform.model.parameters import Parameters
 from nucdeform.orchestration.engulfment import run_full_engulfment
 
 VARIANTS = {
-    "before (COLAMD, no projection kept, FElupe's F and assembly, bmat)":
-        ("COLAMD", 0, "felupe", False, "bmat", "superlu"),
-    "ordering MMD_AT_PLUS_A only": ("MMD_AT_PLUS_A", 0, "felupe", False, "bmat", "superlu"),
-    "projections kept only": ("COLAMD", 4, "felupe", False, "bmat", "superlu"),
-    "vectorised assembly only": ("COLAMD", 0, "vectorised", False, "bmat", "superlu"),
-    "session 5 (those three)": ("MMD_AT_PLUS_A", 4, "vectorised", False, "bmat", "superlu"),
-    "session 5 + F kept": ("MMD_AT_PLUS_A", 4, "vectorised", True, "bmat", "superlu"),
-    "session 5 + direct saddle": ("MMD_AT_PLUS_A", 4, "vectorised", False, "direct", "superlu"),
-    "session 7 (those five, SuperLU)": ("MMD_AT_PLUS_A", 4, "vectorised", True, "direct", "superlu"),
-    "now (and QDLDL's LDL^T)": ("MMD_AT_PLUS_A", 4, "vectorised", True, "direct", "ldl"),
+    "before (no projection kept, FElupe's F and assembly, SuperLU)": (0, "felupe", False, "superlu"),
+    "projections kept only": (4, "felupe", False, "superlu"),
+    "vectorised assembly only": (0, "vectorised", False, "superlu"),
+    "session 5 (those two)": (4, "vectorised", False, "superlu"),
+    "session 7 (and F kept, SuperLU)": (4, "vectorised", True, "superlu"),
+    "now (and QDLDL's LDL^T)": (4, "vectorised", True, "ldl"),
 }  # fmt: skip
 
 
@@ -96,7 +93,7 @@ def time_split(params):
     factorisations (with their solves), the energies (the line search's), the residuals,
     and the closest-point projections inside them; ms per Newton iteration."""
     seconds = {}
-    parts = [(Assembly, "hessian"), (solver, "_solve_saddle"), (Assembly, "energy"),
+    parts = [(Assembly, "hessian"), (SaddleSolver, "solve"), (Assembly, "energy"),
              (Assembly, "gradient_and_internal_force"), (contact.SplineSurface, "project")]  # fmt: skip
     originals = [(owner, name, timed(owner, name, seconds)) for owner, name in parts]
     start = time.perf_counter()
@@ -118,14 +115,14 @@ def main():
     args = parser.parse_args()
     params = Parameters().with_values(dict(item.split("=", 1) for item in args.set))
     run_full_engulfment(params.with_values({"mesh.size_um": 0.6}))  # imports and caches warm
-    factorisations, _ = counted(solver, "_solve_saddle")  # one factorisation each, LU or LDL^T
+    factorisations, _ = counted(SaddleSolver, "solve")  # one factorisation each, LU or LDL^T
     lu_factorisations, _ = counted(spla, "splu")  # with LDL^T: where it fell back to SuperLU
     projections, _ = counted(contact.SplineSurface, "project")
-    for label, (ordering, kept, assembly, keep_f, saddle, factorisation) in VARIANTS.items():
-        solver.ORDERING, contact.PROJECTIONS_KEPT, bodies.ASSEMBLY = ordering, kept, assembly
-        bodies.KEEP_DEFORMATION_GRADIENT, solver.SADDLE, solver.FACTORISATION = keep_f, saddle, factorisation
+    for label, (kept, assembly, keep_f, factorisation) in VARIANTS.items():
+        contact.PROJECTIONS_KEPT, bodies.ASSEMBLY, bodies.KEEP_DEFORMATION_GRADIENT = kept, assembly, keep_f
+        variant = params.with_values({"solver.linear_solver": factorisation})
         counters = (factorisations, lu_factorisations, projections)
-        wall, result = median_wall(lambda: run_full_engulfment(params), args.repeat, counters)
+        wall, result = median_wall(lambda v=variant: run_full_engulfment(v), args.repeat, counters)
         q = result.quantities
         print(json.dumps({"benchmark": "solver_speed", "variant": label, "converged": result.converged,
                           "solve_s": round(wall, 3), "repeat": args.repeat,

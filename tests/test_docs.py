@@ -50,6 +50,7 @@ def test_the_api_walkthrough_runs_and_prints_what_it_shows(tmp_path):
         "nucdeform.mechanics.settings",
         "nucdeform.mechanics.geometry",
         "nucdeform.mechanics.events",
+        "nucdeform.mechanics.linear",
         "nucdeform.validation",
         "nucdeform.verification.setups",
     ],

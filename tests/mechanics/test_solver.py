@@ -57,7 +57,7 @@ def test_the_tangent_restricted_to_the_free_dofs_is_the_full_tangent_sliced():
 
 @pytest.mark.parametrize("n, m", [(50, 1), (200, 3)])
 def test_the_saddle_matrix_is_scipy_s_block_matrix(n, m):
-    from nucdeform.mechanics.solver import _saddle_matrix
+    from nucdeform.mechanics.linear import _saddle_matrix
 
     A = sp.random(n, n, density=0.1, random_state=1)
     K = (A + A.T + sp.eye(n)).tocsr()  # symmetric, as an energy's tangent is
@@ -69,14 +69,14 @@ def test_the_saddle_matrix_is_scipy_s_block_matrix(n, m):
 
 @pytest.mark.parametrize("n, m", [(50, 0), (50, 1), (200, 3)])
 def test_the_ldl_input_is_the_regularised_saddle_s_upper_triangle_with_its_diagonal(n, m):
-    from nucdeform.mechanics.solver import _saddle_upper_triangle
+    from nucdeform.mechanics.linear import SaddleSolver
 
     A = sp.random(n, n, density=0.1, random_state=1)
     K = (A + A.T).tocsr()
     K.setdiag(np.r_[np.zeros(5), np.ones(n - 5)])  # some diagonal entries stored as zeros
     K.sort_indices()
     C = sp.random(m, n, density=0.3, random_state=2, format="csr") if m else None
-    upper = _saddle_upper_triangle(K, C)
+    upper = SaddleSolver().upper_triangle(K, C)
     # the constraints' zero block regularised by -1e-8 of each constraint's Jacobi estimate
     # of its Schur complement, sum_j C_ij^2 / |K_jj| (a zero K_jj counts as 1)
     scale = np.abs(K.diagonal())
@@ -89,8 +89,9 @@ def test_the_ldl_input_is_the_regularised_saddle_s_upper_triangle_with_its_diago
 
 
 def test_ldl_solves_the_saddle_system_and_superlu_takes_over_where_it_cannot_pivot(monkeypatch):
-    from nucdeform.mechanics import solver
+    from nucdeform.mechanics import linear
 
+    solver = linear.SaddleSolver()
     rng = np.random.default_rng(4)
     n, m = 120, 2
     A = sp.random(n, n, density=0.05, random_state=5)
@@ -99,23 +100,40 @@ def test_ldl_solves_the_saddle_system_and_superlu_takes_over_where_it_cannot_piv
     rhs, c_rhs = rng.normal(size=n), rng.normal(size=m)
     dense = sp.bmat([[K, C.T], [C, None]]).toarray()
     expected = np.linalg.solve(dense, np.r_[rhs, c_rhs])
-    calls, splu = [], solver.spla.splu
-    monkeypatch.setattr(solver.spla, "splu", lambda *a, **k: calls.append(1) or splu(*a, **k))
-    dx, lam = solver._solve_saddle(K, rhs, C, c_rhs)
+    calls, splu = [], linear.spla.splu
+    monkeypatch.setattr(linear.spla, "splu", lambda *a, **k: calls.append(1) or splu(*a, **k))
+    dx, lam = solver.solve(K, rhs, C, c_rhs)
     assert np.allclose(np.r_[dx, lam], expected, rtol=1e-10, atol=1e-12) and not calls
     # a constraint on one dof, the kind that makes an unregularised zero pivot: still
     # LDL^T, refined to the exact saddle solution
     C1 = sp.csr_matrix(([1.0], ([0], [7])), shape=(1, n))
     dense = sp.bmat([[K, C1.T], [C1, None]]).toarray()
-    dx, lam = solver._solve_saddle(K, rhs, C1, c_rhs[:1])
+    dx, lam = solver.solve(K, rhs, C1, c_rhs[:1])
     assert np.allclose(np.r_[dx, lam], np.linalg.solve(dense, np.r_[rhs, c_rhs[:1]]), rtol=1e-10, atol=1e-12)
     assert not calls
     # an indefinite K whose leading pivot is zero needs pivoting: LDL^T meets a zero
     # pivot, and SuperLU solves instead (the answer is the same)
     K = sp.csr_matrix(np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 2.0], [0.0, 2.0, 3.0]]))
     b = np.array([1.0, 2.0, 3.0])
-    x, _ = solver._solve_saddle(K, b, None, None)
+    x, _ = solver.solve(K, b, None, None)
     assert np.allclose(K @ x, b, rtol=1e-12) and calls == [1]
+    assert (solver.factorisations, solver.superlu_factorisations) == (3, 1)
+
+
+def test_superlu_alone_gives_the_ldl_solution_to_round_off():
+    import nucdeform
+    from nucdeform.mechanics.linear import SaddleSolver
+
+    rng = np.random.default_rng(8)
+    A = sp.random(80, 80, density=0.05, random_state=9)
+    K = (A @ A.T + sp.eye(80)).tocsr()
+    C = sp.random(2, 80, density=0.5, random_state=10, format="csr")
+    rhs, c_rhs = rng.normal(size=80), rng.normal(size=2)
+    ldl = np.concatenate(SaddleSolver("ldl").solve(K, rhs, C, c_rhs))
+    lu = np.concatenate(SaddleSolver("superlu").solve(K, rhs, C, c_rhs))
+    assert np.allclose(ldl, lu, rtol=1e-10, atol=1e-12)
+    with pytest.raises(nucdeform.ParameterError, match="solver.linear_solver"):
+        nucdeform.Parameters().with_values({"solver.linear_solver": "cholmod"})
 
 
 def test_a_relaxation_s_whole_shifted_step_is_doubled_while_the_energy_falls():

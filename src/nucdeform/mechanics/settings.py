@@ -7,9 +7,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..validation import ParameterError, count, in_range, positive, set_field
+from ..validation import ParameterError, choice, count, in_range, positive, set_field
 
-__all__ = ["SolverSettings"]
+__all__ = ["SolverSettings", "LINEAR_SOLVERS"]
+
+# the factorisations of the Newton systems (:class:`nucdeform.mechanics.linear.SaddleSolver`)
+LINEAR_SOLVERS = ("ldl", "superlu")
 
 
 @dataclass(frozen=True)
@@ -30,6 +33,10 @@ class SolverSettings:
     ordinary step between, stop the path: there it is the Newton budget
     (``max_newton_iterations``) that fails, not the path.
 
+    ``linear_solver``: the factorisation of the Newton systems, ``"ldl"`` (QDLDL's LDL^T,
+    its analysis reused; SuperLU where it cannot pivot) or ``"superlu"`` (SuperLU's LU
+    alone): the same solutions to round-off (:mod:`nucdeform.mechanics.linear`).
+
     Examples
     --------
     >>> SolverSettings(min_step_fraction=0.5, max_step_fraction=0.25)
@@ -46,9 +53,11 @@ class SolverSettings:
     max_step_fraction: float = 0.25
     relaxation_iterations: int = 300
     relaxation_step: float = 1e-3
+    linear_solver: str = "ldl"
 
     def __post_init__(self) -> None:
         p = "solver."
+        set_field(self, "linear_solver", choice(p + "linear_solver", self.linear_solver, LINEAR_SOLVERS))
         for name in ("residual_tolerance", "absolute_tolerance_nN"):
             set_field(self, name, positive(p + name, getattr(self, name)))
         for name in ("max_newton_iterations", "initial_steps"):

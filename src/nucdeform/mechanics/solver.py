@@ -56,17 +56,15 @@ re-solves are recorded as further entries (t = 1) in ``load_factors`` and
 from __future__ import annotations
 
 import logging
-import threading
 import time
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-import qdldl
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from .events import Event, EventKind
+from .linear import SaddleSolver
 from .problem import Assembly, Problem
 from .settings import SolverSettings
 
@@ -75,11 +73,6 @@ __all__ = ["SolverSettings", "SolveResult", "StepFailure", "solve", "follow_load
 
 log = logging.getLogger(__name__)
 
-# SuperLU's column ordering: minimum degree on the structure of A^T + A, the ordering for a
-# structurally symmetric matrix (the tangent, and its saddle with the constraints); measured on
-# the paper's case it halves the fill and the factorisation time against the default COLAMD
-# (benchmarks/linear_solvers.py)
-ORDERING = "MMD_AT_PLUS_A"
 # Armijo's sufficient-decrease constant: accept a step that achieves this fraction of the
 # decrease the gradient predicts; 1e-4 is the textbook value (Nocedal & Wright, 3.1), loose
 # enough that Newton's full step is taken near the solution
@@ -189,175 +182,10 @@ class _Newton:
     indefinite_iterations: int = 0
 
 
-def _solve_saddle(K_ff: sp.spmatrix, rhs: np.ndarray, C: sp.spmatrix | None, c_rhs: np.ndarray | None):
-    """Solve [K C^T; C 0] [dx; lam] = [rhs; c_rhs] (plain K dx = rhs without constraints)."""
-    K = sp.csr_matrix(K_ff)
-    K.sort_indices()
-    C = None if C is None or C.shape[0] == 0 else sp.csr_matrix(C)
-    b = rhs if C is None else np.concatenate([rhs, c_rhs])
-    sol = _ldl_solve(K, C, b) if FACTORISATION == "ldl" else None
-    if sol is None:
-        if C is None:
-            A = K.tocsc()
-        elif SADDLE == "direct":
-            A = _saddle_matrix(K, C)
-        else:
-            A = sp.bmat([[K, C.T], [C, None]], format="csc")
-        sol = spla.splu(A, permc_spec=ORDERING).solve(b)
-    n = K.shape[0]
-    return sol[:n], sol[n:]
-
-
-# the sparse direct factorisation of the (symmetric) Newton systems: "ldl", LDL^T by QDLDL
-# (AMD-ordered, its symbolic analysis reused while the pattern is unchanged), or "superlu",
-# SuperLU's LU with partial pivoting. LDL^T is the faster on the paper's saddle systems, with
-# less fill (benchmarks/linear_solvers.py and solver_speed.py print both; docs/status.md
-# quotes them with the commit that measured them)
-FACTORISATION = "ldl"
-# LDL^T does not pivot, and the saddle's constraint block is zero: a constraint on a few
-# dofs, ordered before them, is a zero pivot. So the factorised matrix has -delta_i on that
-# block, delta_i = this share of the constraint's Jacobi estimate of its Schur complement,
-# sum_j C_ij^2 / K_jj (quasi-definite: factorisable in any order where K is positive
-# definite); iterative refinement against the true matrix removes the regularisation's
-# O(delta) error, each step by about that share
-LDL_REGULARISATION = 1e-8
-LDL_REFINEMENTS = 3
-# a solve whose residual stays above this share of the right-hand side's after the
-# refinements (or a zero pivot) is done by SuperLU instead
-LDL_RESIDUAL = 1e-10
-# the last LDL^T factorisation, per thread (a Dask worker may run solves in threads)
-_ldl = threading.local()
-
-
-def _ldl_solve(K: sp.csr_matrix, C: sp.csr_matrix | None, b: np.ndarray) -> np.ndarray | None:
-    """[K C^T; C 0] x = b (K x = b without C) by QDLDL's LDL^T of the regularised matrix
-    and iterative refinement, refactorising the last factorisation when the pattern is the
-    same; None where it meets a zero pivot or its residual is not at round-off."""
-    upper = _saddle_upper_triangle(K, C)
-    last = getattr(_ldl, "last", None)
-    try:
-        if last is not None and np.array_equal(last[0], upper.indptr) and np.array_equal(last[1], upper.indices):
-            solver = last[2]
-            solver.update(upper, upper=True)
-        else:
-            _ldl.last = None
-            solver = qdldl.Solver(upper, upper=True)
-            _ldl.last = (upper.indptr, upper.indices, solver)
-    except RuntimeError:  # a zero pivot: the factorisation is not kept
-        _ldl.last = None
-        return None
-    target = LDL_RESIDUAL * np.linalg.norm(b)
-    x = np.zeros_like(b)
-    residual = b
-    for _ in range(1 + LDL_REFINEMENTS):
-        x = x + solver.solve(residual)
-        if not np.all(np.isfinite(x)):
-            return None
-        residual = b - _saddle_product(K, C, x)
-        if np.linalg.norm(residual) <= target:
-            return x
-    return None
-
-
-def _saddle_product(K: sp.csr_matrix, C: sp.csr_matrix | None, x: np.ndarray) -> np.ndarray:
-    """[K C^T; C 0] x."""
-    if C is None:
-        return K @ x
-    n = K.shape[0]
-    return np.concatenate([K @ x[:n] + C.T @ x[n:], C @ x[:n]])
-
-
-def _saddle_upper_triangle(K: sp.csr_matrix, C: sp.csr_matrix | None) -> sp.csc_matrix:
-    """The upper triangle of [K C^T; C -diag(delta)] in CSC with every diagonal entry
-    stored: QDLDL's input (delta: LDL_REGULARISATION). Its layout (where each of K's and
-    C's entries goes) is kept per thread while their patterns hold: within a Newton
-    iteration (the Levenberg-Marquardt shifts, the refinements) and across the iterations
-    whose contact pattern is unchanged."""
-    pattern = (K.indptr, K.indices) + (() if C is None else (C.indptr, C.indices))
-    kept = getattr(_ldl, "layout", None)
-    if kept is None or len(kept[0]) != len(pattern) or not all(map(np.array_equal, kept[0], pattern)):
-        kept = (tuple(a.copy() for a in pattern), _SaddleLayout(K, C))
-        _ldl.layout = kept
-    return kept[1].fill(K, C)
-
-
-class _SaddleLayout:
-    """Where :func:`_saddle_upper_triangle` puts K's and C's entries. K's CSR arrays (sorted)
-    are those of K^T = K in CSC; each column's diagonal is its last entry, and C's row i is
-    column n + i above its diagonal -delta_i."""
-
-    def __init__(self, K: sp.csr_matrix, C: sp.csr_matrix | None):
-        n = self.n = K.shape[0]
-        column = np.repeat(np.arange(n), np.diff(K.indptr))
-        self.strict = K.indices < column
-        counts = np.bincount(column[self.strict], minlength=n) + 1
-        m, c_counts = (0, np.zeros(0, dtype=int)) if C is None else (C.shape[0], np.diff(C.indptr) + 1)
-        self.m = m
-        self.indptr = np.concatenate([[0], np.cumsum(np.concatenate([counts, c_counts]))])
-        strict_start = np.concatenate([[0], np.cumsum(counts - 1)])
-        strict_column = column[self.strict]
-        self.at = np.arange(len(strict_column)) - strict_start[strict_column] + self.indptr[strict_column]
-        self.indices = np.empty(self.indptr[-1], dtype=np.int32)
-        self.indices[self.at] = K.indices[self.strict]
-        self.diagonal = self.indptr[1 : n + 1] - 1
-        self.indices[self.diagonal] = np.arange(n)
-        if C is not None:
-            self.c_column = np.repeat(np.arange(m), np.diff(C.indptr))
-            self.c_at = self.indptr[n + self.c_column] + np.arange(C.nnz) - C.indptr[self.c_column]
-            self.indices[self.c_at] = C.indices
-            self.regularised = self.indptr[n + 1 :] - 1
-            self.indices[self.regularised] = n + np.arange(m)
-
-    def fill(self, K: sp.csr_matrix, C: sp.csr_matrix | None) -> sp.csc_matrix:
-        data = np.empty(self.indptr[-1])
-        data[self.at] = K.data[self.strict]
-        k_diagonal = K.diagonal()
-        data[self.diagonal] = k_diagonal
-        if C is not None:
-            data[self.c_at] = C.data
-            stiffness = np.abs(k_diagonal[C.indices])
-            schur = np.bincount(
-                self.c_column, weights=C.data**2 / np.where(stiffness > 0, stiffness, 1.0), minlength=self.m
-            )
-            data[self.regularised] = -LDL_REGULARISATION * schur
-        size = self.n + self.m
-        return sp.csc_matrix((data, self.indices, self.indptr), shape=(size, size))
-
-
-# the saddle matrix built from the tangent's arrays ("direct") or by scipy's bmat ("bmat":
-# before, for benchmarks/solver_speed.py)
-SADDLE = "direct"
-
-
-def _saddle_matrix(K: sp.spmatrix, C: sp.spmatrix) -> sp.csc_matrix:
-    """[K C^T; C 0] in CSC, built from K's CSR arrays, which are those of K^T = K in CSC
-    (the tangent of an energy is symmetric): each column of K gets C's entries of that
-    column appended below, and C's rows follow as the last columns."""
-    K = sp.csr_matrix(K)
-    K.sort_indices()
-    Cc, Cr = sp.csc_matrix(C), sp.csr_matrix(C)
-    Cc.sort_indices()
-    Cr.sort_indices()
-    n, m = K.shape[0], C.shape[0]
-    nnz_k, nnz_c = K.nnz, Cc.nnz
-    data = np.empty(nnz_k + 2 * nnz_c)
-    indices = np.empty(nnz_k + 2 * nnz_c, dtype=np.int64)
-    column_k = np.repeat(np.arange(n), np.diff(K.indptr))
-    column_c = np.repeat(np.arange(n), np.diff(Cc.indptr))
-    at_k = np.arange(nnz_k) + Cc.indptr[column_k]
-    at_c = K.indptr[column_c + 1] + np.arange(nnz_c)
-    data[at_k], indices[at_k] = K.data, K.indices
-    data[at_c], indices[at_c] = Cc.data, n + Cc.indices
-    top = nnz_k + nnz_c
-    data[top:], indices[top:] = Cr.data, Cr.indices
-    indptr = np.concatenate([K.indptr + Cc.indptr, top + Cr.indptr[1:]])
-    return sp.csc_matrix((data, indices, indptr), shape=(n + m, n + m))
-
-
 SHIFTS = [10.0**k for k in range(-6, 3)]
 
 
-def _descent_direction(K, g_free, C, t, iteration, last_shift=0.0):
+def _descent_direction(K, g_free, C, t, iteration, linear: SaddleSolver, last_shift=0.0):
     """Newton direction; where the tangent is not positive definite along it
     (buckling-prone states of the thin shell), a Levenberg-Marquardt shift
     K + mu diag(K), mu = 1e-6, 1e-5, ..., until the direction goes downhill
@@ -369,7 +197,7 @@ def _descent_direction(K, g_free, C, t, iteration, last_shift=0.0):
     for mu in [0.0] + [shift for shift in SHIFTS if shift >= 0.1 * last_shift]:
         A = K if mu == 0.0 else K + mu * diag
         try:
-            dx, _ = _solve_saddle(A, -g_free, C, c_rhs)
+            dx, _ = linear.solve(A, -g_free, C, c_rhs)
         except RuntimeError as error:  # singular factorisation
             if mu == 0.0:
                 continue
@@ -391,11 +219,15 @@ def newton(
     t: float,
     max_iterations: int | None = None,
     relaxing: bool = False,
+    linear: SaddleSolver | None = None,
 ) -> _Newton:
     """Newton iterations with line search at fixed load factor; raises StepFailure
     (carrying the last iterate). ``max_iterations``: default solver.max_newton_iterations.
     ``relaxing`` (a relaxation past a limit point): a step along a shifted
-    tangent's direction that is taken whole is doubled while the energy keeps falling."""
+    tangent's direction that is taken whole is doubled while the energy keeps falling.
+    ``linear``: the solver of the Newton systems (a new one of ``solver.linear_solver``
+    when None: pass the solve's own, so that its symbolic analysis is reused)."""
+    linear = SaddleSolver(settings.linear_solver) if linear is None else linear
     asm, free = problem.assembly, problem.free_dofs
     C = problem.constraint_matrix() if problem.constraints else None
     # the constraints' columns, dense (a few, on ~10^3 free dofs): the multipliers by an SVD
@@ -422,7 +254,7 @@ def newton(
             break
         K = asm.hessian(x, free)
         try:
-            dx_free, slope, shift = _descent_direction(K, g_free, C, t, iteration, last_shift)
+            dx_free, slope, shift = _descent_direction(K, g_free, C, t, iteration, linear, last_shift)
         except StepFailure as failure:
             raise StepFailure(str(failure), x, indefinite, iteration) from None
         indefinite += shift > 0
@@ -484,7 +316,7 @@ def _extended_step(energy_of, x, dx, energy, slope, e_whole):
     return trial, e_trial, alpha
 
 
-def _predict(problem: Problem, x: np.ndarray, t_new: float) -> np.ndarray:
+def _predict(problem: Problem, x: np.ndarray, t_new: float, linear: SaddleSolver) -> np.ndarray:
     """Tangent predictor: prescribed values and loads at t_new, free dofs follow linearly."""
     asm, free, fixed = problem.assembly, problem.free_dofs, problem.fixed_dofs
     K = asm.hessian(x)
@@ -497,7 +329,7 @@ def _predict(problem: Problem, x: np.ndarray, t_new: float) -> np.ndarray:
     c_rhs = None
     if C is not None:
         c_rhs = np.array([c.value(t_new) - float(c.weights @ x[c.dofs]) for c in problem.constraints])
-    dx[free], _ = _solve_saddle(K[free][:, free], rhs, C, c_rhs)
+    dx[free], _ = linear.solve(K[free][:, free], rhs, C, c_rhs)
     return x + dx
 
 
@@ -536,7 +368,14 @@ def _largest_move(asm: Assembly, x0: np.ndarray, x1: np.ndarray) -> tuple[float,
     return best
 
 
-def relax_past_limit(problem: Problem, x: np.ndarray, t: float, t_past: float, settings: SolverSettings):
+def relax_past_limit(
+    problem: Problem,
+    x: np.ndarray,
+    t: float,
+    t_past: float,
+    settings: SolverSettings,
+    linear: SaddleSolver | None = None,
+):
     """Past a load factor where no nearby equilibrium is found (step cuts exhausted),
     move the load on to ``t_past`` and let Newton's method relax the state for up to
     ``solver.relaxation_iterations`` iterations.
@@ -553,7 +392,15 @@ def relax_past_limit(problem: Problem, x: np.ndarray, t: float, t_past: float, s
     problem.set_load(t_past)
     start = _zero_order_predictor(problem, x, t_past)
     try:
-        step = newton(problem, start, settings, t_past, max_iterations=settings.relaxation_iterations, relaxing=True)
+        step = newton(
+            problem,
+            start,
+            settings,
+            t_past,
+            max_iterations=settings.relaxation_iterations,
+            relaxing=True,
+            linear=linear,
+        )
         after, indefinite, reason, iterations = step.x, step.indefinite_iterations, "", step.iterations
     except StepFailure as failure:
         step, indefinite, reason, iterations = None, failure.indefinite_iterations, str(failure), failure.iterations
@@ -639,6 +486,7 @@ def solve(
     x0: np.ndarray | None = None,
     on_step: Callable[[float, np.ndarray], str | None] | None = None,
     relaxing: bool = False,
+    linear: SaddleSolver | None = None,
 ) -> SolveResult:
     """Follow the load factor t from 0 to 1 with adaptive steps
     (:func:`follow_load_path`), then update the augmentations' multipliers until every
@@ -648,20 +496,23 @@ def solve(
     path there (``converged = False``, that message; ``x`` the step's state).
     ``relaxing``: the solve relaxes a state past a limit point (a caller's own
     relaxation, as the engulfment path's jump): Newton extends the shifted steps it
-    takes whole (:func:`newton`'s ``relaxing``)."""
+    takes whole (:func:`newton`'s ``relaxing``). ``linear``: the solver of the Newton
+    systems, shared by every step (a new one of ``solver.linear_solver`` when None; a
+    caller that solves the same problem again passes its own, to reuse its analysis)."""
+    linear = SaddleSolver(settings.linear_solver) if linear is None else linear
     x = np.zeros(problem.assembly.ndof) if x0 is None else np.array(x0, dtype=float)
     problem.set_load(0.0)
     x[problem.fixed_dofs] = problem.prescribed(0.0)
     record = _Record(problem, x)
     try:
-        first = newton(problem, x, settings, 0.0)
+        first = newton(problem, x, settings, 0.0, linear=linear)
     except StepFailure as failure:
         return record.finish(False, f"initial state: {failure}")
     record.result.initial_newton_iterations = first.iterations
-    x = follow_load_path(problem, settings, record, first.x, on_step, relaxing)
+    x = follow_load_path(problem, settings, record, first.x, on_step, relaxing, linear)
     if x is None:
         return record.result
-    return augment_to_tolerance(problem, settings, record, x)
+    return augment_to_tolerance(problem, settings, record, x, linear)
 
 
 def follow_load_path(
@@ -671,25 +522,27 @@ def follow_load_path(
     x: np.ndarray,
     on_step: Callable[[float, np.ndarray], str | None] | None = None,
     relaxing: bool = False,
+    linear: SaddleSolver | None = None,
 ) -> np.ndarray | None:
     """The load controller: steps from t = 0 (the equilibrium ``x``) to 1, each predicted
     and corrected by :func:`newton`, cut on failure and grown on success, relaxed past a
     limit point where the cuts run out. Returns the state at t = 1, or None where the path
     ended before it (``record`` says why)."""
     result, asm = record.result, problem.assembly
+    linear = SaddleSolver(settings.linear_solver) if linear is None else linear
     t, dt = 0.0, min(1.0 / settings.initial_steps, settings.max_step_fraction)
     hard_in_a_row = 0
     while t < 1.0 - LOAD_FACTOR_END:
         t_new = min(1.0, t + dt)
         try:
-            trial = _predict(problem, x, t_new)
+            trial = _predict(problem, x, t_new, linear)
             if not asm.admissible(trial):
                 # the tangent's extrapolation folds an element (a soft mode near a
                 # limit point): start Newton from the last state instead
                 trial = _zero_order_predictor(problem, x, t_new)
             if not asm.admissible(trial):
                 raise StepFailure(f"t = {t_new:.6g}: both predictors invert an element (det F <= 0)")
-            step = newton(problem, trial, settings, t_new, relaxing=relaxing)
+            step = newton(problem, trial, settings, t_new, relaxing=relaxing, linear=linear)
         except (StepFailure, RuntimeError) as failure:
             result.step_cuts += 1
             result.failed_newton_iterations += getattr(failure, "iterations", 0)
@@ -698,7 +551,7 @@ def follow_load_path(
             problem.set_load(t)
             if dt >= settings.min_step_fraction:
                 continue
-            passed = _past_the_cuts(problem, settings, record, x, t, failure, hard_in_a_row)
+            passed = _past_the_cuts(problem, settings, record, x, t, failure, hard_in_a_row, linear)
             if passed is None:
                 return None
             step, t_new, hard_in_a_row = passed
@@ -719,7 +572,14 @@ def follow_load_path(
 
 
 def _past_the_cuts(
-    problem: Problem, settings: SolverSettings, record: _Record, x: np.ndarray, t: float, failure, hard_in_a_row: int
+    problem: Problem,
+    settings: SolverSettings,
+    record: _Record,
+    x: np.ndarray,
+    t: float,
+    failure,
+    hard_in_a_row: int,
+    linear: SaddleSolver,
 ) -> tuple[_Newton, float, int] | None:
     """Where the step cuts ran out at load factor t: the relaxation past the limit point
     (:func:`relax_past_limit`). Returns (the relaxed step, its load factor, the hard steps
@@ -731,7 +591,7 @@ def _past_the_cuts(
     if settings.relaxation_iterations == 0:
         record.finish(False, stop)
         return None
-    relaxed, event = relax_past_limit(problem, x, t, min(1.0, t + settings.relaxation_step), settings)
+    relaxed, event = relax_past_limit(problem, x, t, min(1.0, t + settings.relaxation_step), settings, linear)
     if relaxed is None:
         result.failed_newton_iterations += event.iterations
         if event.kind is EventKind.INSTABILITY:
@@ -756,12 +616,15 @@ def _past_the_cuts(
     return relaxed, event.load_factor_after, hard_in_a_row
 
 
-def augment_to_tolerance(problem: Problem, settings: SolverSettings, record: _Record, x: np.ndarray) -> SolveResult:
+def augment_to_tolerance(
+    problem: Problem, settings: SolverSettings, record: _Record, x: np.ndarray, linear: SaddleSolver | None = None
+) -> SolveResult:
     """The augmentation loop at t = 1: the problem's augmentations (:class:`Augmentation`)
     update their multipliers and the state is re-solved until every constraint violation
     is below its tolerance; a slow contraction stiffens the penalty first, a failed
     re-solve is retried with the update relaxed (UPDATE_RELAXATIONS)."""
     result = record.result
+    linear = SaddleSolver(settings.linear_solver) if linear is None else linear
     augmentations = problem.augmentations
     if not augmentations:
         return record.finish(True, record.converged_message())
@@ -788,7 +651,7 @@ def augment_to_tolerance(problem: Problem, settings: SolverSettings, record: _Re
             for aug in augmentations:
                 aug.update(x, relaxation)
             try:
-                step = newton(problem, x, settings, 1.0)
+                step = newton(problem, x, settings, 1.0, linear=linear)
                 break
             except StepFailure as failure:
                 for aug in augmentations:

@@ -47,6 +47,7 @@ from ..mechanics.contact import AugmentedLagrangianContact, SplineSurface, joint
 from ..mechanics.events import Event, EventKind
 from ..mechanics.geometry import core_mesh, fine_zone_half_length_um, node_dofs, shell_mesh, tube_mesh
 from ..mechanics.interior import PENALTY_PER_MODULUS, CompressibleFluid, IncompressibleFluid, bonded_core
+from ..mechanics.linear import SaddleSolver
 from ..mechanics.materials import NeoHookean
 from ..mechanics.problem import Assembly, LinearConstraint, Problem
 from ..mechanics.solver import SolveResult, solve
@@ -82,10 +83,15 @@ class EngulfmentModel:
     core: ElasticBody | None = None  # a solid interior
     fluid: CompressibleFluid | IncompressibleFluid | None = None  # a fluid interior
     bonds: tuple[LinearConstraint, ...] = ()  # the core's ties to the shell
+    # the solver of the Newton systems shared by every solve of this model (the growth path, a
+    # continuation in E_s, the engulfment path's moves): its pattern and analysis carry over
+    linear: SaddleSolver | None = None
 
     def __post_init__(self) -> None:
         if not self.contacts:
             self.contacts = (self.contact,)
+        if self.linear is None:
+            self.linear = SaddleSolver(self.parameters.solver.linear_solver)
 
     @property
     def assembly(self) -> Assembly:
@@ -339,7 +345,7 @@ def solve_full_engulfment(
             on_step(t, x)
         return fits(t, x)
 
-    result = solve(model.problem, parameters.solver, on_step=step)
+    result = solve(model.problem, parameters.solver, on_step=step, linear=model.linear)
     if fits.first is not None:
         result = _does_not_fit(result, parameters, *fits.first, "growth factor")
     elif not result.converged and result.instability is None and inverted_at:
@@ -406,7 +412,9 @@ def continue_full_engulfment(
         model.nucleus.set_material(NeoHookean(E0 + t * (E1 - E0), nu0 + t * (nu1 - nu0)))
 
     fits = _FitWatch(model)
-    result = solve(grown_problem(model, set_load=set_load), settings or new.solver, x0=x, on_step=fits)
+    result = solve(
+        grown_problem(model, set_load=set_load), settings or new.solver, x0=x, on_step=fits, linear=model.linear
+    )
     if fits.first is not None:
         result = _does_not_fit(result, new, *fits.first, f"the continuation from E_s = {E0:g} kPa, load factor")
     if result.converged:

@@ -574,6 +574,7 @@ SECTION_RANGES: dict[str, str] = {
     "solver.max_step_fraction": "(0, 1]",
     "solver.relaxation_iterations": "an integer >= 0 (0: stop at a limit point)",
     "solver.relaxation_step": "(0, 0.1]",
+    "solver.linear_solver": "one of ('ldl', 'superlu'): the same solutions to round-off, LDL^T the faster",
     "segregated.equatorial_semiaxis_min_um": "absent (derived from the cell) or in (actin.inner_radius_um, "
     "nucleus.outer_radius_um), below the maximum",
     "segregated.equatorial_semiaxis_max_um": "absent (derived from the cell) or in (actin.inner_radius_um, "

@@ -88,6 +88,7 @@ from scipy.optimize import brentq, minimize_scalar
 from ..mechanics.bodies import ElasticBody
 from ..mechanics.contact import AugmentedLagrangianContact, RigidEllipse
 from ..mechanics.geometry import fine_zone_half_length_um, node_dofs, shell_mesh, tube_mesh
+from ..mechanics.linear import SaddleSolver
 from ..mechanics.materials import NeoHookean
 from ..mechanics.problem import Assembly, LinearConstraint, Problem
 from ..mechanics.solver import solve
@@ -225,6 +226,9 @@ class EllipsoidSubproblem:
             body, boundary, self.ellipse, parameters.contact.penalty_kPa_per_um, parameters.contact.smoothing_um
         )
         self.assembly = Assembly([body], [self.contact])
+        # one solver of the Newton systems for every solve of this subproblem: its pattern
+        # and symbolic analysis carry over from one ellipsoid to the next
+        self.linear = SaddleSolver(parameters.solver.linear_solver)
         self.fixed = np.asarray(fixed, dtype=int)
         self.constraints = constraints
         self.thickness = thickness
@@ -265,7 +269,7 @@ class EllipsoidSubproblem:
         problem = Problem(
             self.assembly, self.fixed, lambda t: np.zeros(len(self.fixed)), set_load, self.constraints, aug
         )
-        solved = solve(problem, settings, x0=x0)
+        solved = solve(problem, settings, x0=x0, linear=self.linear)
         self.solves += 1
         if not solved.converged:
             self.contact.multipliers_kPa = saved[0]

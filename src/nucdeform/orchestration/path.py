@@ -313,7 +313,7 @@ def move_nucleus(
     one continuation, the tube fully grown, the contact augmented at the end.
     ``relaxing``: a jump past a limit point (see :func:`nucdeform.mechanics.solver.solve`)."""
     constraint = LinearConstraint(holding.name, holding.dofs, holding.weights, lambda t: d0 + t * (d1 - d0))
-    return solve(grown_problem(model, [constraint]), settings, x0=x, relaxing=relaxing)
+    return solve(grown_problem(model, [constraint]), settings, x0=x, relaxing=relaxing, linear=model.linear)
 
 
 def _path_settings(solver):
@@ -414,7 +414,7 @@ def _starting_state(path: EngulfmentPath) -> tuple[SolveResult, str]:
     """The tube grown around the nucleus at its starting position, re-balanced under the
     path's hold; the solve and what it was (for a message)."""
     model, parameters = path.model, path.parameters
-    initial = solve(model.problem, parameters.solver)
+    initial = solve(model.problem, parameters.solver, linear=model.linear)
     path.initial = initial
     path.newton_iterations += initial.total_newton_iterations
     if not initial.converged:
