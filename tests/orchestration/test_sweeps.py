@@ -227,3 +227,18 @@ def test_a_sweep_on_no_workers_is_refused(workers, tmp_path):
     with pytest.raises(SweepError, match="workers"):
         run_sweep(BASE, GRID, tmp_path / "s", workers=workers)
     assert not (tmp_path / "s").exists()
+
+
+def test_a_sweep_of_an_earlier_release_without_a_setting_added_since_is_the_same_sweep(tmp_path):
+    from nucdeform.orchestration.sweeps import _claim_folder
+
+    description = {"grids": [{"name": "nucleus.youngs_modulus_kPa", "values": ["40"]}],
+                   "base_parameters": BASE.to_json_dict(), "follow_path": False, "keys": []}  # fmt: skip
+    earlier = json.loads(json.dumps(description))
+    del earlier["base_parameters"]["solver"]["linear_solver"]  # a setting this release added, at its default
+    (tmp_path / "sweep.json").write_text(json.dumps(earlier))
+    _claim_folder(tmp_path, description, overwrite=False)  # the same sweep: resumed, not refused
+    changed = json.loads(json.dumps(description))
+    changed["base_parameters"]["solver"]["linear_solver"] = "superlu"
+    with pytest.raises(SweepError, match="solver.linear_solver"):
+        _claim_folder(tmp_path, changed, overwrite=False)

@@ -423,6 +423,17 @@ def _claim_folder(directory: Path, description: dict, overwrite: bool) -> None:
     if not file.exists():
         return
     held = read_json(file, "sweep description")
+
+    def same(key: str) -> bool:
+        if not isinstance(held, dict):
+            return False
+        if key == "base_parameters":  # as parameters: a setting added since, at its default, is no difference
+            try:
+                return Parameters.from_dict(held.get(key) or {}) == Parameters.from_dict(description[key])
+            except ParameterError:
+                return False
+        return held.get(key) == json.loads(json.dumps(description[key]))
+
     differences = [
         what
         for what, key in (
@@ -430,7 +441,7 @@ def _claim_folder(directory: Path, description: dict, overwrite: bool) -> None:
             ("the base parameters", "base_parameters"),
             ("the engulfment path (--path)", "follow_path"),
         )  # fmt: skip
-        if not isinstance(held, dict) or held.get(key) != json.loads(json.dumps(description[key]))
+        if not same(key)
     ]
     if not differences:
         return
