@@ -28,7 +28,6 @@ import traceback
 from pathlib import Path
 
 from .io.files import check_output_folder, invoked_as, staged_folder
-from .io.result_files import write_record
 from .model import reference
 from .model.parameters import ParameterError, Parameters, load_parameters
 from .model.quantities import FULL_ENGULFMENT_TABLE, PATH_TABLE, SEGREGATED_TABLE, Quantities
@@ -234,6 +233,8 @@ def cmd_contact_ellipsoid(args) -> int:
     }
     if args.out:
         with staged_folder(args.out) as staging:
+            from .io.result_files import write_record
+
             file = write_record(staging / "contact_ellipsoid.json", params, data)
         print(Path(args.out) / file.name, file=sys.stderr)
     print(_json.dumps(strict_json_data(data)[0], indent=2))
@@ -288,7 +289,7 @@ def cmd_path(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from .orchestration.sweeps import parse_grid, run_sweep, sweep_points
+    from .orchestration.sweeps import check_workers, parse_grid, run_sweep, sweep_points
 
     overrides = _overrides(args.set)
     if args.method:
@@ -298,7 +299,7 @@ def cmd_sweep(args) -> int:
         raise ParameterError("nucdeform sweep needs at least one --grid name=start:stop:count or name=v1,v2,...")
     grids = [parse_grid(spec) for spec in args.grid]
     total = len(sweep_points(base, grids))  # every point validated before anything runs
-    _check_workers(args.workers)
+    check_workers(args.workers, "--workers")
     check_output_folder(args.out)
     where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{args.workers or os.cpu_count()} worker(s)"
     print(
@@ -330,11 +331,6 @@ def cmd_sweep(args) -> int:
     )
     print(f"sweep: {summary.line()}; table {summary.table}")
     return 0 if summary.failed == 0 else 1
-
-
-def _check_workers(workers: int | None) -> None:
-    if workers is not None and workers < 1:
-        raise ParameterError(f"--workers = {workers!r} is not allowed: it must be >= 1 (leave it out for every core)")
 
 
 def cmd_fit(args) -> int:
@@ -440,6 +436,8 @@ def _fit_poisson_range(args, base, observation) -> int:
             out["surface"], best=best, title=f"c/a = {observation.aspect_ratio:g} +- {observation.aspect_ratio_sd:g}"
         )
         with staged_folder(args.out) as staging:
+            from .io.result_files import write_record
+
             write_record(staging / "fit.json", base, {**out, "observation": observation.__dict__})
             save_figure(figure, staging / "likelihood.png")
     return 0
@@ -540,8 +538,9 @@ def cmd_kinetics(args) -> int:
 
 def cmd_reproduce(args) -> int:
     from .orchestration.reproduce import reproduce
+    from .orchestration.sweeps import check_workers
 
-    _check_workers(args.workers)
+    check_workers(args.workers, "--workers")
     check_output_folder(args.out)
     reproduce(
         args.out, quick=args.quick, workers=args.workers, log_line=lambda text: print(text, file=sys.stderr, flush=True)

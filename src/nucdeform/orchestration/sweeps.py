@@ -85,6 +85,7 @@ __all__ = [
     "SweepSummary",
     "collect_rows",
     "run_chain",
+    "check_workers",
 ]
 
 log = logging.getLogger(__name__)
@@ -335,8 +336,7 @@ def run_sweep(
     keys = [key for _, _, key in jobs]
     if len(set(keys)) != len(keys):
         raise SweepError("two grid points have the same full parameters (a grid repeats a value)")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise SweepError(f"workers = {workers!r} is not allowed: it must be an integer >= 1 (or None: every core)")
+    check_workers(workers)
     description = {
         "grids": [{"name": n, "values": v} for n, v in grids],
         "base_parameters": base.to_json_dict(),
@@ -414,6 +414,14 @@ def run_sweep(
     summary.table = _write_table(directory, summary.rows)
     summary.wall_time_s = time.perf_counter() - start
     return summary
+
+
+def check_workers(workers: Any, name: str = "workers") -> None:
+    """Refuse a number of local worker processes that is not an integer >= 1 (None: every core)."""
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise SweepError(
+            f"{name} = {workers!r} is not allowed: it must be an integer >= 1 (leave it out for every core)"
+        )
 
 
 def _claim_folder(directory: Path, description: dict, overwrite: bool) -> None:
