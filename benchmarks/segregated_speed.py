@@ -1,8 +1,8 @@
 """Benchmark: one point of the paper's segregated method (the nucleus squeezed inside a
 rigid ellipse, the tube expanded by one, the ellipse chosen where their forces balance)
 with the contact's projections kept per state and recomputed for every energy,
-gradient and tangent (``nucdeform.mechanics.contact.PROJECTIONS_KEPT`` = 4 or 0: the
-rigid ellipse's projections were not kept before this session), side by side in one
+gradient and tangent (the setting ``solver.state_cache``, true or false: the rigid
+ellipse's projections were not kept before session 7), side by side in one
 process. Prints one JSON line per variant: wall time (median), the ellipse's
 projections and the quantities (which must agree).
 
@@ -32,9 +32,9 @@ def main():
     params = Parameters().with_values({**CASE, **dict(item.split("=", 1) for item in args.set)})
     # the ellipse's projections, counted by solver_speed's wrapper (a method wraps the same way)
     calls, _ = counted(contact.RigidEllipse, "project")
-    for label, kept in (("projections recomputed (before)", 0), ("projections kept (now)", 4)):
-        contact.PROJECTIONS_KEPT = kept
-        wall, result = median_wall(lambda: run_segregated(params), args.repeat, (calls,))
+    for label, kept in (("F and projections recomputed (before)", False), ("F and projections kept (now)", True)):
+        variant = params.with_values({"solver.state_cache": kept})
+        wall, result = median_wall(lambda v=variant: run_segregated(v), args.repeat, (calls,))
         q = result.quantities
         print(json.dumps({"benchmark": "segregated_speed", "variant": label, "converged": result.converged,
                           "wall_s": round(wall, 2), "repeat": args.repeat,

@@ -5,21 +5,21 @@ agree to the solver's tolerance).
 
     python benchmarks/solver_speed.py [--set name=value ...] [--repeat 3]
 
-The switches: the bodies' assembly (``nucdeform.mechanics.bodies.ASSEMBLY``: FElupe's
-SolidBody or the vectorised one), the contact's projections kept per state
-(``nucdeform.mechanics.contact.PROJECTIONS_KEPT``: 0 recomputes the projection for the
-energy, the gradient and the tangent of one state), the deformation gradient computed from
-the shape functions and kept per state (``nucdeform.mechanics.bodies.KEEP_DEFORMATION_GRADIENT``;
-False: FElupe's field extraction at every call), and the factorisation of the Newton
-systems (the setting ``solver.linear_solver``: SuperLU's LU, or QDLDL's LDL^T with its
-symbolic analysis reused). In every row: SuperLU's minimum-degree ordering on A^T + A, the
-saddle matrix built from the tangent's arrays, the bodies' tangents scattered into their
-fixed pattern, their tangent slots found at once, the closest-point Newton started from
-the chord's projection and run on the quintic (p - x) . x_t of each cubic span, and the
-saddle's upper-triangle layout kept while the patterns hold; with the vectorised assembly
-also F by one batched product from the element dofs and the stress by its five active
-components. (The orderings and the scipy-built saddle of earlier releases are compared by
-benchmarks/linear_solvers.py and benchmarks/versions.py.)
+The switches are settings: the bodies' assembly (``solver.assembly``: FElupe's SolidBody
+or the vectorised one), each state's deformation gradient and contact projections kept for
+its energy, residual and tangent (``solver.state_cache``; false: FElupe's field extraction
+and a new projection at every call), and the factorisation of the Newton systems
+(``solver.linear_solver``: SuperLU's LU, or QDLDL's LDL^T with its symbolic analysis
+reused). (Before this release the projections and F were two switches; to compare with the
+releases before, benchmarks/versions.py runs their commits side by side.) In every row:
+SuperLU's minimum-degree ordering on A^T + A, the saddle matrix built from the tangent's
+arrays, the bodies' tangents scattered into their fixed pattern, their tangent slots found
+at once, the closest-point Newton started from the chord's projection and run on the
+quintic (p - x) . x_t of each cubic span, and the saddle's upper-triangle layout kept
+while the patterns hold; with the vectorised assembly also F by one batched product from
+the element dofs and the stress by its five active components. (The orderings and the
+scipy-built saddle of earlier releases are compared by benchmarks/linear_solvers.py and
+benchmarks/versions.py.)
 """
 
 import argparse
@@ -29,19 +29,19 @@ import time
 
 import scipy.sparse.linalg as spla
 
-from nucdeform.mechanics import bodies, contact
+from nucdeform.mechanics import contact
 from nucdeform.mechanics.linear import SaddleSolver
 from nucdeform.mechanics.problem import Assembly
 from nucdeform.model.parameters import Parameters
 from nucdeform.orchestration.engulfment import run_full_engulfment
 
+# (solver.assembly, solver.state_cache, solver.linear_solver)
 VARIANTS = {
-    "before (no projection kept, FElupe's F and assembly, SuperLU)": (0, "felupe", False, "superlu"),
-    "projections kept only": (4, "felupe", False, "superlu"),
-    "vectorised assembly only": (0, "vectorised", False, "superlu"),
-    "session 5 (those two)": (4, "vectorised", False, "superlu"),
-    "session 7 (and F kept, SuperLU)": (4, "vectorised", True, "superlu"),
-    "now (and QDLDL's LDL^T)": (4, "vectorised", True, "ldl"),
+    "before (FElupe's F and assembly, nothing kept, SuperLU)": ("felupe", False, "superlu"),
+    "state kept only": ("felupe", True, "superlu"),
+    "vectorised assembly only": ("vectorised", False, "superlu"),
+    "session 7 (both, SuperLU)": ("vectorised", True, "superlu"),
+    "now (and QDLDL's LDL^T)": ("vectorised", True, "ldl"),
 }  # fmt: skip
 
 
@@ -118,9 +118,10 @@ def main():
     factorisations, _ = counted(SaddleSolver, "solve")  # one factorisation each, LU or LDL^T
     lu_factorisations, _ = counted(spla, "splu")  # with LDL^T: where it fell back to SuperLU
     projections, _ = counted(contact.SplineSurface, "project")
-    for label, (kept, assembly, keep_f, factorisation) in VARIANTS.items():
-        contact.PROJECTIONS_KEPT, bodies.ASSEMBLY, bodies.KEEP_DEFORMATION_GRADIENT = kept, assembly, keep_f
-        variant = params.with_values({"solver.linear_solver": factorisation})
+    for label, (assembly, state_cache, factorisation) in VARIANTS.items():
+        variant = params.with_values(
+            {"solver.assembly": assembly, "solver.state_cache": state_cache, "solver.linear_solver": factorisation}
+        )
         counters = (factorisations, lu_factorisations, projections)
         wall, result = median_wall(lambda v=variant: run_full_engulfment(v), args.repeat, counters)
         q = result.quantities

@@ -25,6 +25,11 @@ def test_solve_takes_keyword_overrides_with_double_underscores_for_dots():
         nucdeform.solve(nucleus__youngs_modulus_kPa=-1)
     with pytest.raises(ParameterError, match="nucleus.shell_thickness"):
         nucdeform.solve(nucleus__shell_thickness=0.1)
+    # a mapping where the Parameters go is a set of overrides on the defaults, not a crash
+    from_mapping = parameters_with({"mesh.size_um": 0.6}, None, nucleus__youngs_modulus_kPa=50)
+    assert from_mapping == params
+    with pytest.raises(nucdeform.ParameterTypeError, match="parameters must be Parameters"):
+        parameters_with("cell.toml")
 
 
 def test_the_api_and_the_run_function_give_the_same_quantities(coarse_result):

@@ -40,6 +40,8 @@ BAD_SETS = [
     ("contact.passes", "3"),
     ("contact.penetration_tolerance_nm", "1e6"),
     ("solver.max_newton_iterations", "0"),
+    ("solver.state_cache", "maybe"),
+    ("solver.assembly", "abaqus"),
     ("path.step_um", "100"),
     ("path.step_um", "-1"),
     ("path.direction", "sideways"),

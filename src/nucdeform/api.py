@@ -23,14 +23,15 @@ from typing import Any
 from .model.parameters import Parameters
 from .orchestration.engulfment import check_mesh, run_method
 from .orchestration.fitting import FitResult, Observation, SweepTable, fit_observation
+from .orchestration.loading import load
 from .orchestration.measurement import NucleiMeasurement, measure_images
 from .orchestration.path import EngulfmentPath, run_engulfment_path
-from .orchestration.results import FullEngulfmentResult, Result, SegregatedResult
+from .orchestration.results import FullEngulfmentResult, SegregatedResult
 from .orchestration.sweeps import SweepSummary, run_sweep
-from .validation import ParameterError
+from .validation import ParameterError, ParameterTypeError
 
 __all__ = ["solve", "engulfment_path", "sweep", "fit", "FitResult", "measure_nuclei", "measure_images",
-           "NucleiMeasurement", "parameters_with"]  # fmt: skip
+           "NucleiMeasurement", "parameters_with", "load"]  # fmt: skip
 
 
 def parameters_with(parameters: Parameters | None = None, overrides: Mapping[str, Any] | None = None,
@@ -39,8 +40,9 @@ def parameters_with(parameters: Parameters | None = None, overrides: Mapping[str
 
     Parameters
     ----------
-    parameters : Parameters, optional
-        The base; the paper's defaults when None.
+    parameters : Parameters or mapping, optional
+        The base; the paper's defaults when None; a mapping of dotted names is
+        applied to the defaults, as ``overrides`` is.
     overrides : mapping, optional
         Dotted names to values, e.g. ``{"nucleus.youngs_modulus_kPa": 50}``.
     **keyword_overrides
@@ -57,8 +59,16 @@ def parameters_with(parameters: Parameters | None = None, overrides: Mapping[str
     >>> parameters_with(nucleus__youngs_modulus_kPa=50).nucleus.youngs_modulus_kPa
     50.0
     """
-    base = Parameters() if parameters is None else parameters
-    values = dict(overrides or {})
+    values: dict[str, Any] = {}
+    if parameters is None or isinstance(parameters, Mapping):
+        base, values = Parameters(), dict(parameters or {})
+    elif isinstance(parameters, Parameters):
+        base = parameters
+    else:
+        raise ParameterTypeError(
+            f"parameters must be Parameters, a mapping of dotted names or None, got {type(parameters).__name__}"
+        )
+    values.update(overrides or {})
     values.update({name.replace("__", "."): value for name, value in keyword_overrides.items()})
     return base.with_values(values) if values else base
 
@@ -312,6 +322,3 @@ def measure_nuclei(
     image = imaging.read_image(path, channel=channel, pixel_size_um=pixel_size_um, z_step_um=z_step_um)
     labels, _ = imaging.segment_nuclei(image, **segmentation)
     return imaging.measure_nuclei(image, labels, psf_sigma_um)
-
-
-load = Result.load

@@ -194,43 +194,12 @@ def cmd_contact_ellipsoid(args) -> int:
     import json as _json
 
     from .io.files import strict_json_data
-    from .model.segregated import SegregatedModel
+    from .orchestration.engulfment import contact_ellipsoid
 
     params = _parameters(args)
-    a, c = args.a, args.c
     if args.out:
         check_output_folder(args.out)
-    if not params.actin.inner_radius_um < a < params.nucleus.outer_radius_um:
-        raise ParameterError(
-            f"--a = {a!r} um must lie between actin.inner_radius_um = "
-            f"{params.actin.inner_radius_um!r} and nucleus.outer_radius_um = "
-            f"{params.nucleus.outer_radius_um!r}"
-        )
-    if not a <= c < 0.5 * params.actin.length_um:
-        raise ParameterError(
-            f"--c = {c!r} um must lie between --a = {a!r} and half the tube's length "
-            f"{0.5 * params.actin.length_um!r} um (a prolate ellipsoid inside the tube)"
-        )
-    model = SegregatedModel(params)
-    n, t = model.subproblems(a, c)
-    finite = lambda v: None if v is None else float(v)  # numpy scalars as floats; NaN stays, for strict_json_data
-    data = {
-        "converged": bool(n.converged and t.converged),
-        "message": "; ".join(r.message for r in (n, t)),
-        "equatorial_semiaxis_um": a,
-        "polar_semiaxis_um": c,
-        "energy_nucleus_fJ": finite(n.energy_fJ),
-        "energy_actin_fJ": finite(t.energy_fJ),
-        "energy_total_fJ": finite(n.energy_fJ + t.energy_fJ),
-        "actin_thickness_min_nm": finite(t.actin_thickness_min_nm),
-        "contact_extent_nucleus_z_min_um": finite(n.contact_z_min_um),
-        "contact_extent_nucleus_z_max_um": finite(n.contact_z_max_um),
-        "contact_extent_actin_z_min_um": finite(t.contact_z_min_um),
-        "contact_extent_actin_z_max_um": finite(t.contact_z_max_um),
-        "contact_force_nucleus_nN": finite(n.contact_force_nN),
-        "contact_force_actin_nN": finite(t.contact_force_nN),
-        "parameters": params.to_json_dict(),
-    }
+    data = contact_ellipsoid(params, args.a, args.c)
     if args.out:
         with staged_folder(args.out) as staging:
             from .io.result_files import write_record
@@ -388,8 +357,7 @@ def cmd_fit(args) -> int:
 def _fit_poisson_range(args, base, observation) -> int:
     import numpy as np
 
-    from .io.figures import likelihood_figure, save_figure
-    from .orchestration.fitting import SweepTable, direct_model, fit_over_poisson_ratios
+    from .orchestration.fitting import fit_poisson_range
 
     parts = args.poisson_range.split(":")
     try:
@@ -401,45 +369,23 @@ def _fit_poisson_range(args, base, observation) -> int:
         raise ParameterError(
             f"--poisson-range {args.poisson_range!r}: needs finite low < high and a count >= 2 (e.g. 0.1:0.45:4)"
         )
-    ratios = np.linspace(low, high, count)
-    if args.from_sweep:  # the sweep's own nu_s inside the range
-        ratios = [nu for nu in SweepTable.poisson_ratios(args.from_sweep) if low - 1e-12 <= nu <= high + 1e-12]
-        if len(ratios) < 2:
-            raise ParameterError(f"{args.from_sweep}: fewer than two nu_s of the sweep lie in {low:g}-{high:g}")
-    models = {}
-    for nu in ratios:
-        params = base.with_values({"nucleus.poisson_ratio": float(nu)})  # validates each nu_s
-        if args.from_sweep:
-            models[float(nu)] = SweepTable(args.from_sweep, float(nu), params)
-        else:
-            models[float(nu)] = direct_model(params)
-    bounds = next(iter(models.values())).bounds if args.from_sweep else (args.min_kPa, args.max_kPa)
     try:
-        out = fit_over_poisson_ratios(observation, models, bounds, np.geomspace(bounds[0], bounds[1], 9))
+        fitted = fit_poisson_range(observation, base, np.linspace(low, high, count), args.from_sweep,
+                                   (args.min_kPa, args.max_kPa))  # fmt: skip
     except (ValueError, RuntimeError) as error:
+        if isinstance(error, ParameterError):
+            raise
         print(f"NOT FITTED: {error}", file=sys.stderr)
         return 1
-    for row in out["rows"]:
+    for row in fitted.rows:
         print(
             f"nu_s = {row['poisson_ratio']:.3f}: E_s = {row['youngs_modulus_kPa']:.1f} kPa "
             f"({row['interval_kPa'][0]:.1f}-{row['interval_kPa'][1]:.1f}), chi2 = {row['chi2_min']:.3f}"
         )
-    best = out["best"]
-    verdict = (
-        "the data identify nu_s"
-        if out["poisson_ratio_identified"]
-        else "the data do not identify nu_s in this range (the misfit's profile is flat to within 1)"
-    )
-    print(f"best: E_s = {best['youngs_modulus_kPa']:.1f} kPa at nu_s = {best['poisson_ratio']:.3f}; {verdict}")
+    best = fitted.best
+    print(f"best: E_s = {best['youngs_modulus_kPa']:.1f} kPa at nu_s = {best['poisson_ratio']:.3f}; {fitted.message}")
     if args.out:
-        figure = likelihood_figure(
-            out["surface"], best=best, title=f"c/a = {observation.aspect_ratio:g} +- {observation.aspect_ratio_sd:g}"
-        )
-        with staged_folder(args.out) as staging:
-            from .io.result_files import write_record
-
-            write_record(staging / "fit.json", base, {**out, "observation": observation.__dict__})
-            save_figure(figure, staging / "likelihood.png")
+        fitted.save(args.out)
     return 0
 
 
@@ -745,21 +691,25 @@ def _line(text: str) -> tuple[float, ...]:
 
 
 def cmd_verify(args) -> int:
-    from .verification import suite
+    from .orchestration.verification import run_verification
 
-    unknown = [name for name in args.case or [] if name not in suite.CASES]
-    if unknown:
-        raise ParameterError(f"unknown verification case(s) {unknown}; the cases: {', '.join(suite.CASES)}")
-    print(f"{'case':<72} {'quantity':<38} {'error':>9} {'bound':>9}")
+    if args.out:
+        check_output_folder(args.out)
+
+    shown = []
 
     def show(check) -> None:
+        if not shown:  # the header once the cases are known to be valid and the first check is made
+            print(f"{'case':<72} {'quantity':<38} {'error':>9} {'bound':>9}")
+        shown.append(check)
         mark = "ok" if check.passed else "FAILED"
         print(f"{check.case:<72} {check.what:<38} {check.error:9.2e} {check.bound:9.0e}  {mark}", flush=True)
 
-    checks = suite.run(args.case, on_check=show)
-    failed = [c for c in checks if not c.passed]
-    print(f"{len(checks) - len(failed)} of {len(checks)} checks within their bounds")
-    return 1 if failed else 0
+    report = run_verification(args.case, on_check=show)
+    print(report.message.split(";")[0])
+    if args.out:
+        report.save(args.out)
+    return 0 if report.converged else 1
 
 
 def cmd_show(args) -> int:
@@ -1028,6 +978,7 @@ def _verify_parser(sub) -> None:
         "and limits, each error beside its bound (exit status 1 if any exceeds it)",
     )
     p.add_argument("--case", action="append", metavar="NAME", help="run only this case (repeatable)")
+    p.add_argument("--out", metavar="DIR", help="also write verification.json and verification.csv into DIR")
     p.set_defaults(func=cmd_verify)
 
 

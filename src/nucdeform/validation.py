@@ -113,6 +113,14 @@ def integer(name: str, value: Any) -> int:
     return int(value)
 
 
+def boolean(name: str, value: Any) -> bool:
+    """A true/false setting (TOML's true and false; "true"/"false" on the command line,
+    parsed by the parameters)."""
+    if not isinstance(value, bool):
+        raise ParameterTypeError(f"{name} must be true or false, got {value!r} ({type(value).__name__})")
+    return value
+
+
 def count(name: str, value: Any, minimum: int) -> int:
     """An integer setting of at least ``minimum``."""
     value = integer(name, value)

@@ -156,3 +156,20 @@ def test_a_relaxation_s_whole_shifted_step_is_doubled_while_the_energy_falls():
         return float(-1e-9 * y[0] - (1e-9 if y[0] > 1.5 else 0.0))
 
     assert _extended_step(shallow, x, dx, 0.0, -1.0, shallow(x + dx))[2] == 1.0
+
+
+def test_the_reference_numerics_give_the_same_equilibrium_to_the_solver_s_tolerance():
+    # FElupe's own assembly, nothing kept between calls and SuperLU: the integrals, the
+    # projections and the factorisation the fast ones replace; the converged state is the
+    # same one, so every quantity agrees far below the printed digits
+    import nucdeform
+
+    coarse = {"mesh.size_um": 0.6}
+    fast = nucdeform.solve(coarse)
+    reference = nucdeform.solve(
+        {**coarse, "solver.assembly": "felupe", "solver.state_cache": "false", "solver.linear_solver": "superlu"}
+    )
+    assert fast.converged and reference.converged
+    for key in ("aspect_ratio", "actin_thickness_at_contact_nm", "indirect_force_nN", "energy_total_fJ"):
+        assert reference.quantities[key] == pytest.approx(fast.quantities[key], rel=1e-7), key
+    assert reference.parameters.solver.state_cache is False

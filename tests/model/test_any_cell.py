@@ -9,7 +9,7 @@ import time
 import numpy as np
 import pytest
 
-from nucdeform.cli import main
+import nucdeform
 from nucdeform.mechanics.geometry import shell_mesh, tube_mesh
 from nucdeform.model.parameters import MAX_SIZE_FRACTION, ParameterError, Parameters, estimated_dofs
 from nucdeform.orchestration.engulfment import discretisation_error, run_full_engulfment
@@ -81,19 +81,6 @@ def test_explicit_segregated_settings_are_checked_when_that_method_runs():
         params.with_values({"method": "segregated"}).check_method()
 
 
-def test_validate_config_says_which_settings_the_method_uses(tmp_path, capsys):
-    config = tmp_path / "cell.toml"
-    config.write_text(
-        'method = "coupled"\n[actin]\ninner_radius_um = 1.5\n[segregated]\nequatorial_semiaxis_min_um = 1.2\n'
-    )
-    assert main(["validate-config", str(config)]) == 0
-    out = capsys.readouterr().out
-    assert "valid for method = coupled" in out and "[mesh]" in out and "not used" in out and "[segregated]" in out
-    config.write_text(config.read_text().replace('"coupled"', '"segregated"'))
-    assert main(["validate-config", str(config)]) == 2
-    assert "segregated.equatorial_semiaxis_min_um" in capsys.readouterr().err
-
-
 def test_an_absent_derived_setting_round_trips_through_toml(tmp_path):
     params = Parameters().with_values({"actin.inner_radius_um": 1.2})
     path = params.save_toml(tmp_path / "p.toml")
@@ -146,9 +133,10 @@ def test_the_narrow_tube_instability_is_reported_with_where_and_the_last_state_w
     # shell's squeezed equator pierce the tube; with both passes the thin shell
     # wrinkles at its equator and loses stability before full engulfment
     out = tmp_path / "narrow"
-    assert main(["solve", "--set", "actin.inner_radius_um=0.7", "--out", str(out)]) == 1
-    err = capsys.readouterr().err
-    assert "INSTABILITY" in err and "no convergence in" not in err.split("INSTABILITY")[1].split("(")[0]
+    result = nucdeform.solve(actin__inner_radius_um=0.7)
+    assert not result.converged and result.instability is not None
+    assert "no convergence in" not in result.instability.message
+    result.save(out)
     data = json.loads((out / "result.json").read_text())
     assert data["converged"] is False and data["quantities"] == {}
     event = data["instability"]
@@ -208,28 +196,14 @@ def test_the_discretisation_error_is_the_relative_change_of_each_quantity():
     assert error == {"aspect_ratio": pytest.approx(0.1 / 1.9), "energy_total_fJ": pytest.approx(1 / 61)}
 
 
-def test_check_mesh_writes_and_shows_the_discretisation_error(tmp_path, capsys):
-    out = tmp_path / "checked"
-    assert main(["solve", "--set", "mesh.size_um=0.6", "--check-mesh", "--out", str(out)]) == 0
-    printed = capsys.readouterr().out
-    assert "mesh error" in printed
-    check = json.loads((out / "result.json").read_text())["discretisation_error"]
-    assert check["refined_mesh_size_um"] == 0.3 and check["refined_converged"] is True
-    change = check["relative_change"]
-    # halving the mesh moves c/a and the wall by well under a percent (README: mesh convergence)
-    assert 0 < change["aspect_ratio"] < 1e-2 and 0 < change["actin_thickness_at_contact_nm"] < 2e-2
-    assert "base_reaction_nN" not in change
-    assert main(["solve", "--set", "method=segregated", "--check-mesh", "--out", str(out)]) == 2
-
-
 # ----------------------------------------------------------------- impossible observations
 def test_an_aspect_ratio_below_one_is_refused_at_once(capsys):
     with pytest.raises(ParameterError, match="impossible in this model"):
         Observation(0.5, 0.1)
     start = time.perf_counter()
-    assert main(["fit", "--aspect-ratio", "0.5", "--aspect-ratio-sd", "0.1"]) == 2
-    assert time.perf_counter() - start < 2.0
-    assert "must be > 1" in capsys.readouterr().err
+    with pytest.raises(ParameterError, match="must be > 1"):
+        nucdeform.fit(0.5, 0.1)
+    assert time.perf_counter() - start < 2.0  # refused before any solve
 
 
 def test_a_sweep_point_that_meets_an_instability_has_that_status(tmp_path, monkeypatch):

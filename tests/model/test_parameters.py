@@ -163,3 +163,15 @@ def test_a_relative_range_follows_the_nucleus():
     assert big.path.step_um == 1.5  # 6 um / 4 = 1.5 um: allowed for this nucleus, not for the paper's
     with pytest.raises(ParameterError, match="path.step_um"):
         Parameters().with_values({"path.step_um": 1.5})
+
+
+def test_each_output_s_columns_are_the_quantities_tagged_for_it():
+    from nucdeform.model.quantities import KINETICS_COLUMNS, QUANTITIES, SIGNED, Quantity, tagged
+
+    # a curve's table starts with what it is a curve of, then what drives it
+    assert KINETICS_COLUMNS[:4] == ("time_s", "position_um", "force_nN", "velocity_um_per_s")
+    assert tagged("path_column")[:2] == ("z_nuc_um", "hold_z_um")
+    # every tag in use names an output or a property, and each such set is the tag's
+    assert SIGNED == {name for name, q in QUANTITIES.items() if "signed" in q.tags}
+    with pytest.raises(ValueError, match="unknown tags"):
+        Quantity("x_um", "um", "x", "a position", tags=("sweep_colum",))

@@ -1,13 +1,11 @@
 """The engulfment path: global equilibrium, force = dE/dz, reversibility, filaments, output."""
 
-import csv
 import dataclasses
-import json
 
 import numpy as np
 import pytest
 
-from nucdeform.cli import main
+import nucdeform
 from nucdeform.model.parameters import Parameters
 from nucdeform.orchestration.path import filaments, move_nucleus, run_engulfment_path
 
@@ -136,35 +134,9 @@ def test_filament_arithmetic_matches_a_hand_calculation():
     assert filaments(7.6, 2.0, 6.4795)["filament_count"] == pytest.approx(3800)
 
 
-def test_path_command_writes_the_table_the_summary_and_the_figures(tmp_path):
-    code = main(["path", "--out", str(tmp_path), "--set", "mesh.size_um=0.6", "--set", "path.step_um=0.7"])
-    assert code == 0
-    data = json.loads((tmp_path / "result.json").read_text())
-    for key in (
-        "f_max_nN",
-        "z_at_f_max_um",
-        "indirect_force_nN",
-        "filament_count",
-        "area_per_filament_nm2",
-        "filament_density_per_nm2",
-        "shell_2d_modulus_mN_per_m",
-        "parameters",
-        "versions",
-        "solver",
-    ):
-        assert key in data, key
-    assert data["shell_2d_modulus_mN_per_m"] == pytest.approx(6.0)
-    rows = list(csv.DictReader(open(tmp_path / "path.csv")))
-    assert len(rows) == data["solver"]["positions"] >= 2
-    assert {"z_nuc_um", "direct_force_nN", "holding_force_nN", "aspect_ratio"} <= set(rows[0])
-    for name in ("force_vs_position.png", "pressure_profiles.png", "path.pvd"):
-        assert (tmp_path / name).stat().st_size > 0
-    assert "step_000" in (tmp_path / "path.pvd").read_text()
-
-
-def test_bad_path_settings_are_refused_before_any_meshing(capsys):
-    assert main(["path", "--set", "path.direction=sideways"]) == 2
-    assert "path.direction" in capsys.readouterr().err
+def test_bad_path_settings_are_refused_before_any_meshing():
+    with pytest.raises(nucdeform.ParameterError, match="path.direction"):
+        nucdeform.engulfment_path(path__direction="sideways")
 
 
 @pytest.mark.slow

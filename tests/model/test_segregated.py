@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from nucdeform.cli import main
+import nucdeform
 from nucdeform.model.parameters import Parameters
 from nucdeform.model.segregated import (
     SegregatedModel,
@@ -92,16 +92,14 @@ def test_tube_subproblem_does_not_depend_on_the_path_to_its_ellipsoid():
 @pytest.fixture(scope="module")
 def paper_case(tmp_path_factory):
     out = tmp_path_factory.mktemp("segregated")
-    argv = ["solve", "--out", str(out), "--set", "method=segregated"]
-    for name, value in PAPER_CASE.items():
-        argv += ["--set", f"{name}={value}"]
-    code = main(argv)
-    return code, json.loads((out / "result.json").read_text()), out
+    result = nucdeform.solve(overrides={"method": "segregated", **PAPER_CASE})
+    result.save(out)
+    return result, json.loads((out / "result.json").read_text()), out
 
 
 def test_segregated_solve_writes_the_full_engulfment_schema_and_the_curve(paper_case):
-    code, data, out = paper_case
-    assert code == 0 and data["converged"] is True and data["method"] == "segregated"
+    result, data, out = paper_case
+    assert result.converged and data["converged"] is True and data["method"] == "segregated"
     for key in (
         "equatorial_semiaxis_um",
         "polar_semiaxis_um",
@@ -170,26 +168,3 @@ def test_the_minimum_energy_is_that_of_the_two_subproblems_solved_again_at_a_and
     )
     assert nucleus.converged and actin.converged
     assert nucleus.energy_fJ + actin.energy_fJ == pytest.approx(q["energy_total_fJ"], rel=1e-4)
-
-
-def test_contact_ellipsoid_command_writes_both_energies(tmp_path, capsys):
-    code = main(["contact-ellipsoid", "--a", "1.8", "--c", "4.2", "--out", str(tmp_path), "--set", "mesh.size_um=0.6"])
-    assert code == 0
-    data = json.loads((tmp_path / "contact_ellipsoid.json").read_text())
-    assert set(data.pop("versions")) >= {"nucdeform", "felupe"}
-    assert data.pop("command").startswith("nucdeform contact-ellipsoid --a 1.8 --c 4.2")  # what made the file
-    assert data == json.loads(capsys.readouterr().out)
-    for key in (
-        "energy_nucleus_fJ",
-        "energy_actin_fJ",
-        "actin_thickness_min_nm",
-        "contact_extent_nucleus_z_min_um",
-        "contact_extent_actin_z_max_um",
-    ):
-        assert np.isfinite(data[key]), key
-    assert 0 < data["actin_thickness_min_nm"] < 750
-
-
-def test_contact_ellipsoid_outside_the_tube_is_refused(capsys):
-    assert main(["contact-ellipsoid", "--a", "0.8", "--c", "4.0"]) == 2
-    assert "--a" in capsys.readouterr().err

@@ -18,6 +18,8 @@ import matplotlib.pyplot as plt
 import matplotlib.tri as mtri
 import numpy as np
 
+from ..model.quantities import QUANTITIES
+
 __all__ = [
     "save_figure",
     "cross_section_figure",
@@ -394,3 +396,50 @@ def revolved_figure(body_states, ax=None, title: str = ""):
     if title:
         ax.set_title(title, fontsize=9)
     return fig
+
+
+def quantity_label(name: str) -> str:
+    """A quantity's axis label from the registry: its label and, where it has one, its unit
+    (a name that is not a quantity, as a parameter swept, is its own label)."""
+    entry = QUANTITIES.get(name)
+    if entry is None:
+        return name
+    return f"{entry.label} ({entry.unit})" if entry.unit else entry.label
+
+
+def curve_figure(rows: list[dict], x: str, ys: tuple[str, ...], ax=None, title: str = ""):
+    """Columns ``ys`` of a table's ``rows`` against its column ``x`` (a saved path's or
+    kinetics run's table, a sweep's), labelled from the quantities' registry; one axes,
+    a twin for a second column with another unit."""
+    fig, ax = _axes(ax, (5.5, 4))
+    xs = np.array([np.nan if r.get(x) is None else float(r[x]) for r in rows])
+    axes = [ax]
+    for n, name in enumerate(ys):
+        target = ax
+        if n and quantity_label(name).split("(")[-1] != quantity_label(ys[0]).split("(")[-1]:
+            target = ax.twinx()
+            axes.append(target)
+        values = np.array([np.nan if r.get(name) is None else float(r[name]) for r in rows])
+        target.plot(xs, values, "o-", ms=3, color=f"C{n}", label=quantity_label(name))
+        target.set_ylabel(quantity_label(name))
+    ax.set_xlabel(quantity_label(x))
+    if len(ys) > 1:
+        handles = [h for a in axes for h in a.get_legend_handles_labels()[0]]
+        ax.legend(handles=handles, fontsize=7)
+    return _finish(fig, ax, title)
+
+
+def verification_figure(checks, ax=None, title: str = ""):
+    """Each verification check's error over its bound (below 1: within it), on a log
+    scale, green within its bound and red outside."""
+    fig, ax = _axes(ax, (6, 0.25 * len(checks) + 1.5))
+    ratios = [c.error / c.bound if c.bound > 0 else np.inf for c in checks]
+    shown = [min(r, 1e3) if np.isfinite(r) else 1e3 for r in ratios]
+    colours = ["tab:green" if c.passed else "tab:red" for c in checks]
+    ax.barh(range(len(shown)), [max(v, 1e-6) for v in shown], color=colours)
+    ax.axvline(1.0, color="k", lw=0.8)
+    ax.set_xscale("log")
+    ax.set_yticks(range(len(shown)), [f"{c.case[:28]}: {c.what[:24]}" for c in checks], fontsize=5)
+    ax.set_xlabel("error / bound")
+    fig.tight_layout()
+    return _finish(fig, ax, title)

@@ -21,11 +21,13 @@ from .files import current_command, read_json, write_json
 __all__ = ["write_result_files", "write_record", "SCENARIOS", "validated_result", "read_result_folder"]
 
 
-def write_record(file: str | Path, parameters: Parameters, data: dict[str, Any]) -> Path:
-    """The one writer of a JSON record (result.json, fit.json, contact_ellipsoid.json):
-    ``data`` with the parameters (enough to rerun), the versions and the command, as
-    strict JSON."""
-    payload = {**data, "parameters": parameters.to_json_dict(), "versions": versions(), "command": current_command()}
+def write_record(file: str | Path, parameters: Parameters | None, data: dict[str, Any]) -> Path:
+    """The one writer of a JSON record (result.json, fit.json, sweep.json,
+    contact_ellipsoid.json, measurement.json): ``data`` with the parameters (enough to
+    rerun; none for an image measurement, whose settings are in ``data``), the versions and
+    the command, as strict JSON."""
+    model = {} if parameters is None else {"parameters": parameters.to_json_dict()}
+    payload = {**data, **model, "versions": versions(), "command": current_command()}
     return write_json(file, payload)
 
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -110,42 +111,76 @@ def fit_movie(
     lower = [math.log(boxes[n][0]) for n in names] + [float(times_s.min()) - span]
     upper = [math.log(boxes[n][1]) for n in names] + [float(times_s.max()) + span]
     length = float(profile.position_um[-1] - profile.position_um[0])
-    best = None
     v_starts = [length / span * k for k in (0.5, 1.0, 2.0)] if "free_velocity_um_per_s" in names else [None]
     rho_starts = (
         [settings.filament_density_per_nm2 * k for k in (0.3, 1.0, 3.0)]
         if "filament_density_per_nm2" in names
         else [None]
     )
-    for v in v_starts:
-        for rho in rho_starts:
-            start = [math.log(x) for x, n in ((v, "free_velocity_um_per_s"), (rho, "filament_density_per_nm2"))
-                     if n in names] + [float(times_s.min())]  # fmt: skip
-            try:
-                solution = least_squares(residuals, start, bounds=(lower, upper), x_scale="jac", diff_step=1e-4)
-            except ValueError:
-                continue
-            if best is None or solution.cost < best.cost:
-                best = solution
+    starts = [[math.log(x) for x, n in ((v, "free_velocity_um_per_s"), (rho, "filament_density_per_nm2"))
+               if n in names] + [float(times_s.min())] for v in v_starts for rho in rho_starts]  # fmt: skip
+    best = _best_of_starts(residuals, starts, (lower, upper))
+    values, t0 = unpack(best.x)
+    covariance, computed, spans = _intervals(best, names, len(times_s))
+    intervals = {**{n: None for n in fixed}, **computed}
+    identified, correlation, message = _identification(covariance, names, spans)
+    return KineticsFit(
+        values["free_velocity_um_per_s"],
+        values["filament_density_per_nm2"],
+        float(t0),
+        intervals,
+        float(math.sqrt(2 * best.cost / len(times_s))),
+        identified,
+        correlation,
+        message,
+        fixed,
+    )
+
+
+def _best_of_starts(residuals, starts: list[list[float]], bounds) -> Any:
+    """The least-squares solution of lowest cost over ``starts`` (a start where the model
+    cannot be evaluated is skipped); ValueError where none can."""
+    best = None
+    for start in starts:
+        try:
+            solution = least_squares(residuals, start, bounds=bounds, x_scale="jac", diff_step=1e-4)
+        except ValueError:
+            continue
+        if best is None or solution.cost < best.cost:
+            best = solution
     if best is None:
         raise ValueError("the kinetics fit found no start from which the model could be evaluated")
-    values, t0 = unpack(best.x)
-    dof = max(1, len(times_s) - len(best.x))
+    return best
+
+
+def _intervals(best, names: list[str], points: int) -> tuple[np.ndarray, dict, list[float]]:
+    """The covariance of the fitted (log) parameters and t0 from the Jacobian, their 95 %
+    intervals (the moduli's back on the linear scale) and how many times its value each
+    log interval spans."""
+    dof = max(1, points - len(best.x))
     variance = 2 * best.cost / dof
     J = best.jac
     try:
         covariance = variance * np.linalg.inv(J.T @ J)
     except np.linalg.LinAlgError:
         covariance = np.full((len(best.x), len(best.x)), np.inf)
-    intervals: dict[str, tuple[float, float] | None] = {n: None for n in fixed}
+    intervals: dict[str, tuple[float, float] | None] = {}
     spans = []
     for i, n in enumerate(names):
         sd = math.sqrt(max(covariance[i, i], 0.0)) if np.isfinite(covariance[i, i]) else math.inf
         low, high = math.exp(best.x[i] - 1.96 * sd), math.exp(min(best.x[i] + 1.96 * sd, 700.0))
         intervals[n] = (low, high)
         spans.append(high / low if low > 0 else math.inf)
+    t0 = best.x[-1]
     sd_t0 = math.sqrt(max(covariance[-1, -1], 0.0)) if np.isfinite(covariance[-1, -1]) else math.inf
     intervals["contact_time_s"] = (float(t0 - 1.96 * sd_t0), float(t0 + 1.96 * sd_t0))
+    return covariance, intervals, spans
+
+
+def _identification(covariance: np.ndarray, names: list[str], spans: list[float]) -> tuple[bool, float | None, str]:
+    """Whether the data identify the fitted parameters (each interval narrower than
+    IDENTIFIED_SPAN times its value, and two not correlated beyond IDENTIFIED_CORRELATION
+    in log), their log correlation, and what to say."""
     correlation = None
     if len(names) == 2 and np.all(np.isfinite(covariance[:2, :2])):
         correlation = float(covariance[0, 1] / math.sqrt(covariance[0, 0] * covariance[1, 1]))
@@ -163,14 +198,4 @@ def fit_movie(
         message = f"the fitted parameter is poorly determined (its interval spans {spans[0]:.3g}x its value)"
     else:
         message = "the data identify " + " and ".join(names)
-    return KineticsFit(
-        values["free_velocity_um_per_s"],
-        values["filament_density_per_nm2"],
-        float(t0),
-        intervals,
-        float(math.sqrt(2 * best.cost / len(times_s))),
-        identified,
-        correlation,
-        message,
-        fixed,
-    )
+    return identified, correlation, message

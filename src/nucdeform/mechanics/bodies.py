@@ -26,24 +26,28 @@ import scipy.sparse as sp
 
 from .geometry import BodyMesh
 from .materials import GrownMaterial, NeoHookean, deformation_determinant
+from .settings import SolverSettings
 
 __all__ = ["ElasticBody"]
 
-# how residuals and tangents are assembled: "vectorised" (this module's, over the elements
-# at once) or "felupe" (FElupe's SolidBody; the same integrals, kept as the reference the
-# tests and benchmarks/solver_speed.py compare with)
-ASSEMBLY = "vectorised"
-# F computed here from the shape functions and kept for the state's next use (True), or
-# FElupe's field extraction at every call (False: before, for benchmarks/solver_speed.py)
-KEEP_DEFORMATION_GRADIENT = True
-
 
 class ElasticBody:
-    """One deformable body, with optional diagonal growth F_g at its quadrature points."""
+    """One deformable body, with optional diagonal growth F_g at its quadrature points.
 
-    def __init__(self, mesh: BodyMesh, material: NeoHookean):
+    Two of the solver's ``settings`` apply here: ``assembly``, how residuals and
+    tangents are assembled, ``"vectorised"`` (this class's, over the elements at once) or
+    ``"felupe"`` (FElupe's SolidBody: the same integrals, the reference the tests and
+    benchmarks/solver_speed.py compare with); and ``state_cache``, F computed from the
+    shape functions and kept for the state's next use (True), or FElupe's field
+    extraction at every call (False, the reference).
+    """
+
+    def __init__(self, mesh: BodyMesh, material: NeoHookean, settings: SolverSettings | None = None):
+        settings = SolverSettings() if settings is None else settings
         self.mesh = mesh
         self.material = material
+        self.assembly = settings.assembly
+        self.state_cache = settings.state_cache
         self.felupe_mesh = fem.Mesh(mesh.felupe_points, mesh.cells, "quad9")
         self.region = fem.RegionBiQuadraticQuad(self.felupe_mesh)
         self.displacement = fem.FieldAxisymmetric(self.region, dim=2)
@@ -138,14 +142,14 @@ class ElasticBody:
         F = I + du/dX in the r-z plane, F_tt = 1 + u_r / R (equal to FElupe's
         ``FieldAxisymmetric`` gradient, tested). Read-only: the last state's is kept."""
         u = np.asarray(u, dtype=float)
-        if not KEEP_DEFORMATION_GRADIENT:
+        if not self.state_cache:
             self._load(u)
             return self.field.extract()[0]
         key = u.tobytes()
         if self._last_state is not None and self._last_state[0] == key:
             return self._last_state[1]
         # the active components from the element dofs by one batched product (an einsum
-        # over the nodes took 5x as long)
+        # over the nodes is slower: benchmarks/solver_speed.py times the assembly)
         cells, points = self.volume_weights.shape[1], self.volume_weights.shape[0]
         active = (self._strain_operator_stacked @ u[self._element_dofs][:, :, None]).reshape(cells, -1, points)
         active = active.transpose(1, 2, 0)  # (5, q, c)
@@ -195,7 +199,7 @@ class ElasticBody:
         stress P from the material (FElupe's neo-Hookean, grown) and dF/du_e the element's
         virtual deformation gradients (vectorised over the elements; equal to FElupe's own
         assembly, tested)."""
-        if ASSEMBLY == "felupe":
+        if self.assembly == "felupe":
             return self.felupe_gradient(u)
         stress = self.umat.gradient_components(self.deformation_gradient(u), self._ACTIVE) * self.volume_weights
         local = np.einsum("ieqc,iqc->ce", self._strain_operator, stress)
@@ -207,7 +211,7 @@ class ElasticBody:
         """Consistent tangent d^2W/du^2 (nN/um), sparse: K_ef = int dF/du_e : A : dF/du_f
         2 pi R dA with A = dP/dF (vectorised over the elements; equal to FElupe's own
         assembly, tested)."""
-        if ASSEMBLY == "felupe":
+        if self.assembly == "felupe":
             return self.felupe_hessian(u)
         return sp.csr_matrix(
             (self.tangent_data(u), self._tangent_indices, self._tangent_indptr), shape=(self.ndof, self.ndof)
@@ -219,7 +223,7 @@ class ElasticBody:
 
     def tangent_data(self, u: np.ndarray) -> np.ndarray:
         """The tangent's values in :meth:`tangent_pattern`'s order."""
-        if ASSEMBLY == "felupe":
+        if self.assembly == "felupe":
             rows = np.repeat(np.arange(self.ndof), np.diff(self._tangent_indptr))
             return np.asarray(self.felupe_hessian(u)[rows, self._tangent_indices]).ravel()
         A5 = self.umat.hessian_components(self.deformation_gradient(u), self._ACTIVE) * self.volume_weights

@@ -435,8 +435,12 @@ class AugmentedLagrangianContact:
         penalty_kPa_per_um: float,
         smoothing_um: float = 1e-5,
         weight: float = 1.0,
+        state_cache: bool = True,
     ):
         self.slave, self.master = slave, master
+        # the last PROJECTIONS_KEPT projections kept (True), or each recomputed (False:
+        # the reference, the setting solver.state_cache)
+        self.projections_kept = PROJECTIONS_KEPT if state_cache else 0
         self.bodies = (slave,) + tuple(master.bodies)
         self.penalty = float(penalty_kPa_per_um)
         self.delta = float(smoothing_um)
@@ -470,7 +474,7 @@ class AugmentedLagrangianContact:
                 return value
         points = self.slave_points(u_slave)
         value = (points, self.master.project(points, *u_master))
-        self._projections = ([(key, value)] + self._projections)[:PROJECTIONS_KEPT]
+        self._projections = ([(key, value)] + self._projections)[: self.projections_kept]
         return value
 
     # ---------------------------------------------------------------- penalty ramp

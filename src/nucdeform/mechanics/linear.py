@@ -21,8 +21,8 @@ from .settings import LINEAR_SOLVERS as FACTORISATIONS
 
 __all__ = ["SaddleSolver", "FACTORISATIONS", "ORDERING"]
 # SuperLU's column ordering: minimum degree on the structure of A^T + A, the ordering for a
-# structurally symmetric matrix (the tangent, and its saddle with the constraints); measured on
-# the paper's case it halves the fill and the factorisation time against the default COLAMD
+# structurally symmetric matrix (the tangent, and its saddle with the constraints); on
+# the paper's case it has less fill and factorises faster than the default COLAMD
 # (benchmarks/linear_solvers.py)
 ORDERING = "MMD_AT_PLUS_A"
 # LDL^T does not pivot, and the saddle's constraint block is zero: a constraint on a few

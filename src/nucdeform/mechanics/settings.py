@@ -7,12 +7,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..validation import ParameterError, choice, count, in_range, positive, set_field
+from ..validation import ParameterError, boolean, choice, count, in_range, positive, set_field
 
-__all__ = ["SolverSettings", "LINEAR_SOLVERS"]
+__all__ = ["SolverSettings", "LINEAR_SOLVERS", "ASSEMBLIES"]
 
 # the factorisations of the Newton systems (:class:`nucdeform.mechanics.linear.SaddleSolver`)
 LINEAR_SOLVERS = ("ldl", "superlu")
+# the bodies' assemblies (:class:`nucdeform.mechanics.bodies.ElasticBody`; listed here so
+# that reading parameters needs no FElupe)
+ASSEMBLIES = ("vectorised", "felupe")
 
 
 @dataclass(frozen=True)
@@ -36,6 +39,11 @@ class SolverSettings:
     ``linear_solver``: the factorisation of the Newton systems, ``"ldl"`` (QDLDL's LDL^T,
     its analysis reused; SuperLU where it cannot pivot) or ``"superlu"`` (SuperLU's LU
     alone): the same solutions to round-off (:mod:`nucdeform.mechanics.linear`).
+    ``assembly``: the bodies' residuals and tangents, ``"vectorised"`` (over the elements
+    at once) or ``"felupe"`` (FElupe's SolidBody, the reference; the same integrals).
+    ``state_cache``: each state's deformation gradient and contact projections kept for
+    its energy, residual and tangent (true), or recomputed for each (false, the
+    reference). Neither changes a result beyond round-off; both are there to check that.
 
     Examples
     --------
@@ -54,10 +62,14 @@ class SolverSettings:
     relaxation_iterations: int = 300
     relaxation_step: float = 1e-3
     linear_solver: str = "ldl"
+    assembly: str = "vectorised"
+    state_cache: bool = True
 
     def __post_init__(self) -> None:
         p = "solver."
         set_field(self, "linear_solver", choice(p + "linear_solver", self.linear_solver, LINEAR_SOLVERS))
+        set_field(self, "assembly", choice(p + "assembly", self.assembly, ASSEMBLIES))
+        set_field(self, "state_cache", boolean(p + "state_cache", self.state_cache))
         for name in ("residual_tolerance", "absolute_tolerance_nN"):
             set_field(self, name, positive(p + name, getattr(self, name)))
         for name in ("max_newton_iterations", "initial_steps"):

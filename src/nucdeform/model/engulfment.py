@@ -158,34 +158,10 @@ def build_full_engulfment(
     half = fine_zone_half_length_um(nuc)
     zone = (middle - half, middle + half) if fine_zone_um is None else fine_zone_um
     tube = tube_mesh(act, mesh, fine_zone_um=zone, inner_radius_um=mesh_inner)
-    nucleus = ElasticBody(nucleus_mesh, NeoHookean(nuc.youngs_modulus_kPa, nuc.poisson_ratio))
-    actin = ElasticBody(tube, NeoHookean(act.youngs_modulus_kPa, act.poisson_ratio))
-    # slave: the tube's inner nodes; master: the spline through the nucleus's outer
-    # nodes, convex as seen from the tube, so that the closest point is unique
-    two_pass = parameters.contact.passes == 2 and contact_boundary == "inner"
-    weight = 0.5 if two_pass else 1.0  # two passes, each with half the area: as stiff as one
-    contact = AugmentedLagrangianContact(
-        actin,
-        contact_boundary,
-        SplineSurface(nucleus, "outer"),
-        parameters.contact.penalty_kPa_per_um,
-        parameters.contact.smoothing_um,
-        weight,
-    )
-    contacts = [contact]
-    if two_pass:
-        # the second pass: the nucleus's outer nodes kept out of the tube (rot90 of the
-        # inner chain, which runs along +z, points into the lumen)
-        contacts.append(
-            AugmentedLagrangianContact(
-                nucleus,
-                "outer",
-                SplineSurface(actin, "inner"),
-                parameters.contact.penalty_kPa_per_um,
-                parameters.contact.smoothing_um,
-                weight,
-            )
-        )
+    nucleus = ElasticBody(nucleus_mesh, NeoHookean(nuc.youngs_modulus_kPa, nuc.poisson_ratio), parameters.solver)
+    actin = ElasticBody(tube, NeoHookean(act.youngs_modulus_kPa, act.poisson_ratio), parameters.solver)
+    contacts = _contacts(parameters, nucleus, actin, contact_boundary)
+    contact = contacts[0]
     core, fluid = _interior(parameters, nucleus, centre)
     assembly = Assembly([nucleus, actin] + ([core] if core else []), contacts + ([fluid] if fluid else []))
     offset = assembly.offsets[1]
@@ -218,6 +194,40 @@ def build_full_engulfment(
     )
 
 
+def _contacts(parameters: Parameters, nucleus: ElasticBody, actin: ElasticBody, contact_boundary: str) -> list:
+    """The contact of the tube's ``contact_boundary`` with the nucleus's outer surface and,
+    with ``contact.passes = 2`` on the inner surface, the second pass the other way."""
+    # slave: the tube's inner nodes; master: the spline through the nucleus's outer
+    # nodes, convex as seen from the tube, so that the closest point is unique
+    two_pass = parameters.contact.passes == 2 and contact_boundary == "inner"
+    weight = 0.5 if two_pass else 1.0  # two passes, each with half the area: as stiff as one
+    contact = AugmentedLagrangianContact(
+        actin,
+        contact_boundary,
+        SplineSurface(nucleus, "outer"),
+        parameters.contact.penalty_kPa_per_um,
+        parameters.contact.smoothing_um,
+        weight,
+        parameters.solver.state_cache,
+    )
+    contacts = [contact]
+    if two_pass:
+        # the second pass: the nucleus's outer nodes kept out of the tube (rot90 of the
+        # inner chain, which runs along +z, points into the lumen)
+        contacts.append(
+            AugmentedLagrangianContact(
+                nucleus,
+                "outer",
+                SplineSurface(actin, "inner"),
+                parameters.contact.penalty_kPa_per_um,
+                parameters.contact.smoothing_um,
+                weight,
+                parameters.solver.state_cache,
+            )
+        )
+    return contacts
+
+
 # an incompressible interior's volume is held to |V/V0 - 1| <= this: the Newton solves'
 # own accuracy (residual tolerance 1e-8) bounds how well an augmented Lagrangian can hold
 # it (finer tolerances stall at ~1e-8, measured on the paper's cell)
@@ -229,7 +239,8 @@ def _interior(parameters: Parameters, nucleus: ElasticBody, centre_z_um: float):
     nuc = parameters.nucleus
     if nuc.interior == "solid":
         mesh = core_mesh(nuc, parameters.mesh, centre_z_um=centre_z_um)
-        return ElasticBody(mesh, NeoHookean(nuc.core_youngs_modulus_kPa, nuc.core_poisson_ratio)), None
+        core = ElasticBody(mesh, NeoHookean(nuc.core_youngs_modulus_kPa, nuc.core_poisson_ratio), parameters.solver)
+        return core, None
     if nuc.interior == "fluid":
         if np.isinf(nuc.interior_bulk_modulus_kPa):
             penalty = PENALTY_PER_MODULUS * nuc.youngs_modulus_kPa

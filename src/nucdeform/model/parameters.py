@@ -575,6 +575,8 @@ SECTION_RANGES: dict[str, str] = {
     "solver.relaxation_iterations": "an integer >= 0 (0: stop at a limit point)",
     "solver.relaxation_step": "(0, 0.1]",
     "solver.linear_solver": "one of ('ldl', 'superlu'): the same solutions to round-off, LDL^T the faster",
+    "solver.assembly": "one of ('vectorised', 'felupe'): the same integrals, FElupe's the reference",
+    "solver.state_cache": "true or false: the same results, false recomputes each state's F and projections",
     "segregated.equatorial_semiaxis_min_um": "absent (derived from the cell) or in (actin.inner_radius_um, "
     "nucleus.outer_radius_um), below the maximum",
     "segregated.equatorial_semiaxis_max_um": "absent (derived from the cell) or in (actin.inner_radius_um, "
@@ -909,6 +911,11 @@ def _parse_like(name: str, value: Any, current: Any) -> Any:
     if not isinstance(value, str):
         return value
     text = value.strip()
+    if isinstance(current, bool):
+        words = {"true": True, "false": False}
+        if text.lower() not in words:
+            raise ParameterTypeError(f"{name} must be true or false, got {value!r}")
+        return words[text.lower()]
     if current is None or isinstance(current, (int, float)) and not isinstance(current, bool):
         if current is None and text.lower() in ("none", "auto", ""):
             return None

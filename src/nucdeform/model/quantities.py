@@ -27,6 +27,8 @@ __all__ = [
     "Quantities",
     "UnknownQuantityError",
     "quantity_problem",
+    "tagged",
+    "TAGS",
     "FULL_ENGULFMENT_TABLE",
     "SEGREGATED_TABLE",
     "SWEEP_COLUMNS",
@@ -35,6 +37,24 @@ __all__ = [
     "PATH_COLUMNS",
     "KINETICS_COLUMNS",
 ]
+
+
+# a quantity's tags: what it is (signed: may be negative, every other one is >= 0; ratio:
+# of two positive lengths, areas or volumes, > 0; axis: a curve's independent variable)
+# and the outputs that show it (each output's columns in the registry's order)
+TAGS = {
+    "signed": "may be negative: a position along the axis, a force along z, a pressure, an error",
+    "ratio": "a ratio of two positive lengths, areas or volumes (> 0)",
+    "axis": "a curve's independent variable, its first column",
+    "drive": "a force or speed that drives a curve's state, in the columns after its axis",
+    "solve_table": "the table of a solve (nucdeform solve, result.json's order)",
+    "segregated_table": "added to the table by the segregated method",
+    "sweep_column": "a column of sweep.csv",
+    "path_table": "the table of an engulfment path's summary",
+    "path_summary": "kept from a path's summary by a sweep that follows paths",
+    "path_column": "a column of path.csv",
+    "kinetics_column": "a column of kinetics.csv",
+}
 
 
 @dataclass(frozen=True)
@@ -53,6 +73,14 @@ class Quantity:
     unit: str
     label: str
     description: str
+    # what the quantity is and where it is shown (:data:`TAGS`)
+    tags: frozenset[str] = frozenset()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "tags", frozenset(self.tags))
+        unknown = self.tags - set(TAGS)
+        if unknown:
+            raise ValueError(f"quantity {self.name!r}: unknown tags {sorted(unknown)}; the tags are {sorted(TAGS)}")
 
 
 def _registry(*quantities: Quantity) -> dict[str, Quantity]:
@@ -66,11 +94,22 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "um",
         "a (equatorial semiaxis)",
         "half the largest radial extent, 2a, of the nucleus's outer surface",
+        tags=("solve_table", "sweep_column", "path_column", "kinetics_column"),
     ),
     Quantity(
-        "polar_semiaxis_um", "um", "c (polar semiaxis)", "half the axial extent, 2c, of the nucleus's outer surface"
+        "polar_semiaxis_um",
+        "um",
+        "c (polar semiaxis)",
+        "half the axial extent, 2c, of the nucleus's outer surface",
+        tags=("solve_table", "sweep_column", "path_column", "kinetics_column"),
     ),
-    Quantity("aspect_ratio", "", "c/a", "polar over equatorial semiaxis of the nucleus's outer surface"),
+    Quantity(
+        "aspect_ratio",
+        "",
+        "c/a",
+        "polar over equatorial semiaxis of the nucleus's outer surface",
+        tags=("solve_table", "sweep_column", "path_column", "kinetics_column", "ratio"),
+    ),
     Quantity(
         "equatorial_semiaxis_fit_um",
         "um",
@@ -83,31 +122,47 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "c (ellipse fit)",
         "polar semiaxis of the least-squares ellipse through the outer surface",
     ),
-    Quantity("aspect_ratio_fit", "", "c/a (ellipse fit)", "c/a of the least-squares ellipse"),
+    Quantity(
+        "aspect_ratio_fit",
+        "",
+        "c/a (ellipse fit)",
+        "c/a of the least-squares ellipse",
+        tags=("solve_table", "sweep_column", "ratio"),
+    ),
     Quantity(
         "nucleus_area_ratio",
         "",
         "nucleus outer area / initial",
         "area of the deformed outer surface over that of the undeformed sphere",
+        tags=("solve_table", "sweep_column", "ratio"),
     ),
     Quantity(
         "nucleus_volume_ratio",
         "",
         "nucleus cavity volume / initial",
         "volume the shell's deformed inner surface encloses over its initial value",
+        tags=("solve_table", "sweep_column", "path_column", "ratio"),
     ),
     Quantity(
         "interior_pressure_kPa",
         "kPa",
         "interior pressure on the shell",
         "pressure the nucleus's interior exerts on the shell (> 0 compressed; 0 for the empty shell)",
+        tags=("solve_table", "sweep_column", "path_column", "signed"),
     ),
-    Quantity("nucleus_centre_z_um", "um", "nucleus centre z", "axial position of the nucleus's centre, deformed"),
+    Quantity(
+        "nucleus_centre_z_um",
+        "um",
+        "nucleus centre z",
+        "axial position of the nucleus's centre, deformed",
+        tags=("signed",),
+    ),
     Quantity(
         "nucleus_cap_inversion_um",
         "um",
         "cap pushed in (0: convex caps)",
         "how far the more inverted pole lies inside the shell's convex hull along the axis",
+        tags=("solve_table", "signed"),
     ),
     # --- the actin tube
     Quantity(
@@ -115,22 +170,43 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "nm",
         "actin thickness at contact (min)",
         "smallest radial wall thickness of the tube where it touches the nucleus",
+        tags=("solve_table", "sweep_column", "path_column"),
     ),
-    Quantity("actin_thickness_at_base_nm", "nm", "actin thickness at base", "wall thickness at the tube's base"),
+    Quantity(
+        "actin_thickness_at_base_nm",
+        "nm",
+        "actin thickness at base",
+        "wall thickness at the tube's base",
+        tags=("solve_table", "sweep_column"),
+    ),
     # --- energies
-    Quantity("energy_nucleus_fJ", "fJ", "elastic energy, nucleus", "strain energy stored in the nuclear shell"),
-    Quantity("energy_actin_fJ", "fJ", "elastic energy, actin", "strain energy stored in the actin tube"),
+    Quantity(
+        "energy_nucleus_fJ",
+        "fJ",
+        "elastic energy, nucleus",
+        "strain energy stored in the nuclear shell",
+        tags=("solve_table", "sweep_column", "path_column"),
+    ),
+    Quantity(
+        "energy_actin_fJ",
+        "fJ",
+        "elastic energy, actin",
+        "strain energy stored in the actin tube",
+        tags=("solve_table", "sweep_column", "path_column"),
+    ),
     Quantity(
         "energy_core_fJ",
         "fJ",
         "stored energy, interior",
         "strain energy of a solid core, or the stored energy of a fluid interior (0 for the empty shell)",
+        tags=("solve_table", "sweep_column"),
     ),
     Quantity(
         "energy_total_fJ",
         "fJ",
         "elastic energy, total",
         "nucleus plus actin strain energy, plus the interior's stored energy",
+        tags=("solve_table", "sweep_column", "path_column"),
     ),
     Quantity(
         "energy_contact_penalty_fJ",
@@ -144,23 +220,38 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "kPa",
         "max contact pressure",
         "largest normal contact pressure on the nucleus (normal force per deformed area)",
+        tags=("solve_table", "path_column"),
     ),
-    Quantity("max_penetration_nm", "nm", "max penetration", "largest overlap of the bodies over the contact passes"),
-    Quantity("contact_extent_z_min_um", "um", "contact from z", "lowest z of the contact zone"),
-    Quantity("contact_extent_z_max_um", "um", "contact to z", "highest z of the contact zone"),
+    Quantity(
+        "max_penetration_nm",
+        "nm",
+        "max penetration",
+        "largest overlap of the bodies over the contact passes",
+        tags=("solve_table", "sweep_column"),
+    ),
+    Quantity("contact_extent_z_min_um", "um", "contact from z", "lowest z of the contact zone", tags=("signed",)),
+    Quantity("contact_extent_z_max_um", "um", "contact to z", "highest z of the contact zone", tags=("signed",)),
     Quantity(
         "nucleus_holding_force_nN",
         "nN",
         "axial force holding the nucleus",
         "multiplier of the constraint that holds the nucleus's axial position",
+        tags=("solve_table", "sweep_column", "signed"),
     ),
-    Quantity("base_reaction_nN", "nN", "axial reaction at the base", "axial reaction of the bead on the tube's base"),
+    Quantity(
+        "base_reaction_nN",
+        "nN",
+        "axial reaction at the base",
+        "axial reaction of the bead on the tube's base",
+        tags=("solve_table", "sweep_column", "signed"),
+    ),
     Quantity(
         "indirect_force_nN",
         "nN",
         "indirect force estimate (paper's)",
         "the paper's estimate of the polymerisation force: the axial contact force on the tube from the "
         "nucleus's centre to its base end",
+        tags=("solve_table", "sweep_column", "path_table", "signed"),
     ),
     # --- the segregated method
     Quantity(
@@ -168,14 +259,22 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "um",
         "contact ellipsoid a",
         "equatorial semiaxis of the rigid contact ellipsoid at the energy minimum",
+        tags=("segregated_table",),
     ),
     Quantity(
         "contact_ellipsoid_polar_semiaxis_um",
         "um",
         "contact ellipsoid c",
         "polar semiaxis of the contact ellipsoid from the coincidence condition",
+        tags=("segregated_table",),
     ),
-    Quantity("contact_ellipsoid_aspect_ratio", "", "contact ellipsoid c/a", "c/a of the contact ellipsoid"),
+    Quantity(
+        "contact_ellipsoid_aspect_ratio",
+        "",
+        "contact ellipsoid c/a",
+        "c/a of the contact ellipsoid",
+        tags=("segregated_table", "ratio"),
+    ),
     Quantity(
         "area_preserving_polar_semiaxis_um",
         "um",
@@ -187,63 +286,189 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "kPa",
         "max contact pressure, nucleus side",
         "largest contact pressure of the ellipsoid on the shell",
+        tags=("segregated_table",),
     ),
     Quantity(
         "max_contact_pressure_actin_kPa",
         "kPa",
         "max contact pressure, actin side",
         "largest contact pressure of the ellipsoid on the tube",
+        tags=("segregated_table",),
     ),
-    Quantity("contact_extent_nucleus_z_min_um", "um", "shell contact from z", "lowest z of the shell's contact"),
-    Quantity("contact_extent_nucleus_z_max_um", "um", "shell contact to z", "highest z of the shell's contact"),
-    Quantity("contact_extent_actin_z_min_um", "um", "tube contact from z", "lowest z of the tube's contact"),
-    Quantity("contact_extent_actin_z_max_um", "um", "tube contact to z", "highest z of the tube's contact"),
+    Quantity(
+        "contact_extent_nucleus_z_min_um",
+        "um",
+        "shell contact from z",
+        "lowest z of the shell's contact",
+        tags=("signed",),
+    ),
+    Quantity(
+        "contact_extent_nucleus_z_max_um",
+        "um",
+        "shell contact to z",
+        "highest z of the shell's contact",
+        tags=("signed",),
+    ),
+    Quantity(
+        "contact_extent_actin_z_min_um",
+        "um",
+        "tube contact from z",
+        "lowest z of the tube's contact",
+        tags=("signed",),
+    ),
+    Quantity(
+        "contact_extent_actin_z_max_um",
+        "um",
+        "tube contact to z",
+        "highest z of the tube's contact",
+        tags=("signed",),
+    ),
     # --- the engulfment path
-    Quantity("z_nuc_um", "um", "nucleus position z", "axial position of the held nucleus along the path"),
+    Quantity(
+        "z_nuc_um",
+        "um",
+        "nucleus position z",
+        "axial position of the held nucleus along the path",
+        tags=("path_column", "signed", "axis"),
+    ),
     Quantity(
         "hold_z_um",
         "um",
         "held position z",
         "axial position of the part of the nucleus the hold holds (its cap, or its centre): the tube advances "
         "over the nucleus by its change",
+        tags=("path_column", "signed", "axis"),
     ),
-    Quantity("direct_force_nN", "nN", "direct force", "axial reaction at the bead: the force the layer must push with"),
-    Quantity("holding_force_nN", "nN", "holding force", "the constraint force holding the nucleus at z_nuc"),
-    Quantity("contact_z_min_um", "um", "contact from z", "lowest z of the contact zone at a path position"),
-    Quantity("contact_z_max_um", "um", "contact to z", "highest z of the contact zone at a path position"),
-    Quantity("newton_iterations", "", "Newton iterations", "Newton iterations of the solve"),
-    Quantity("f_max_nN", "nN", "largest force on the path", "largest direct force along the engulfment path"),
-    Quantity("z_at_f_max_um", "um", "position of f_max", "nucleus position where the direct force is largest"),
+    Quantity(
+        "direct_force_nN",
+        "nN",
+        "direct force",
+        "axial reaction at the bead: the force the layer must push with",
+        tags=("path_column", "signed", "drive"),
+    ),
+    Quantity(
+        "holding_force_nN",
+        "nN",
+        "holding force",
+        "the constraint force holding the nucleus at z_nuc",
+        tags=("path_column", "signed", "drive"),
+    ),
+    Quantity(
+        "contact_z_min_um",
+        "um",
+        "contact from z",
+        "lowest z of the contact zone at a path position",
+        tags=("path_column", "signed"),
+    ),
+    Quantity(
+        "contact_z_max_um",
+        "um",
+        "contact to z",
+        "highest z of the contact zone at a path position",
+        tags=("path_column", "signed"),
+    ),
+    Quantity("newton_iterations", "", "Newton iterations", "Newton iterations of the solve", tags=("path_column",)),
+    Quantity(
+        "f_max_nN",
+        "nN",
+        "largest force on the path",
+        "largest direct force along the engulfment path",
+        tags=("path_table", "path_summary", "signed"),
+    ),
+    Quantity(
+        "z_at_f_max_um",
+        "um",
+        "position of f_max",
+        "nucleus position where the direct force is largest",
+        tags=("path_table", "path_summary", "signed"),
+    ),
     Quantity(
         "indirect_force_error",
         "",
         "indirect estimate error",
         "(indirect estimate - f_max) / f_max: the error of the paper's estimator",
+        tags=("signed",),
     ),
-    Quantity("force_at_full_engulfment_nN", "nN", "force at full engulfment", "direct force in the engulfed state"),
+    Quantity(
+        "force_at_full_engulfment_nN",
+        "nN",
+        "force at full engulfment",
+        "direct force in the engulfed state",
+        tags=("signed",),
+    ),
     Quantity("base_area_um2", "um2", "tube base area", "area of the ring the tube rests on, pi (R_o^2 - R_i^2)"),
-    Quantity("shell_2d_modulus_mN_per_m", "mN/m", "shell 2D modulus", "E_s h, the shell's stretching modulus"),
+    Quantity(
+        "shell_2d_modulus_mN_per_m",
+        "mN/m",
+        "shell 2D modulus",
+        "E_s h, the shell's stretching modulus",
+        tags=("path_table",),
+    ),
     Quantity("positions", "", "path positions", "converged positions along the path"),
-    Quantity("filament_count", "", "filaments", "f_max over the force of one filament"),
-    Quantity("area_per_filament_nm2", "nm2", "area per filament", "tube base area per filament end"),
-    Quantity("filament_density_per_nm2", "1/nm2", "filament density", "filament ends per base area"),
+    # --- a fit (nucdeform fit)
+    Quantity(
+        "youngs_modulus_kPa",
+        "kPa",
+        "E_s (fitted)",
+        "the shell's Young's modulus that fits the observation best (nucdeform fit)",
+    ),
+    Quantity("filament_count", "", "filaments", "f_max over the force of one filament", tags=("path_table",)),
+    Quantity(
+        "area_per_filament_nm2",
+        "nm2",
+        "area per filament",
+        "tube base area per filament end",
+        tags=("path_table", "path_summary"),
+    ),
+    Quantity(
+        "filament_density_per_nm2",
+        "1/nm2",
+        "filament density",
+        "filament ends per base area",
+        tags=("path_table", "path_summary"),
+    ),
     # --- the kinetics of engulfment
-    Quantity("time_s", "s", "time", "time since the path's first position with contact"),
+    Quantity(
+        "time_s",
+        "s",
+        "time",
+        "time since the path's first position with contact",
+        tags=("kinetics_column", "axis"),
+    ),
     Quantity(
         "position_um",
         "um",
         "held position z",
         "where the nucleus is held (the path's hold_z_um), from the tube's free edge: its change is the tube's advance",
+        tags=("kinetics_column", "signed", "axis"),
     ),
-    Quantity("force_nN", "nN", "load on the layer", "axial force on the bead, shared by the filament ends"),
-    Quantity("velocity_um_per_s", "um/s", "layer velocity", "the layer's advance over the nucleus, v(f)"),
+    Quantity(
+        "force_nN",
+        "nN",
+        "load on the layer",
+        "axial force on the bead, shared by the filament ends",
+        tags=("kinetics_column", "signed", "drive"),
+    ),
+    Quantity(
+        "velocity_um_per_s",
+        "um/s",
+        "layer velocity",
+        "the layer's advance over the nucleus, v(f)",
+        tags=("kinetics_column", "drive"),
+    ),
     Quantity(
         "time_to_full_engulfment_s",
         "s",
         "time to full engulfment",
         "time from the path's first contact to its end, the full engulfment (none where the layer stalls)",
     ),
-    Quantity("stall_position_um", "um", "stall position", "where the linear law's load first reaches N f1"),
+    Quantity(
+        "stall_position_um",
+        "um",
+        "stall position",
+        "where the linear law's load first reaches N f1",
+        tags=("signed",),
+    ),
     Quantity(
         "min_filament_density_per_nm2",
         "1/nm2",
@@ -252,57 +477,32 @@ QUANTITIES: dict[str, Quantity] = _registry(
     ),
 )
 
+
+def tagged(*tags: str) -> tuple[str, ...]:
+    """The names of the quantities with any of ``tags``, in the registry's order, a curve's
+    independent variables (tag ``axis``: its position, its time) first, then what drives
+    it (tag ``drive``: the forces, the speed).
+
+    Examples
+    --------
+    >>> tagged("kinetics_column")[:5]
+    ('time_s', 'position_um', 'force_nN', 'velocity_um_per_s', 'equatorial_semiaxis_um')
+    """
+    names = [q.name for q in QUANTITIES.values() if q.tags & set(tags)]
+    rank = {"axis": 0, "drive": 1}
+    return tuple(sorted(names, key=lambda name: min([rank.get(t, 2) for t in QUANTITIES[name].tags])))
+
+
 # which quantities each output shows, in order
-FULL_ENGULFMENT_TABLE = (
-    "equatorial_semiaxis_um", "polar_semiaxis_um", "aspect_ratio", "aspect_ratio_fit",
-    "actin_thickness_at_contact_nm", "actin_thickness_at_base_nm", "energy_nucleus_fJ", "energy_actin_fJ",
-    "energy_total_fJ", "nucleus_area_ratio", "nucleus_volume_ratio", "interior_pressure_kPa", "energy_core_fJ",
-    "max_contact_pressure_kPa", "nucleus_holding_force_nN", "base_reaction_nN", "max_penetration_nm",
-    "indirect_force_nN", "nucleus_cap_inversion_um",
-)  # fmt: skip
-SEGREGATED_TABLE = FULL_ENGULFMENT_TABLE + (
-    "contact_ellipsoid_equatorial_semiaxis_um", "contact_ellipsoid_polar_semiaxis_um",
-    "contact_ellipsoid_aspect_ratio", "max_contact_pressure_nucleus_kPa", "max_contact_pressure_actin_kPa",
-)  # fmt: skip
-SWEEP_COLUMNS = (
-    "equatorial_semiaxis_um", "polar_semiaxis_um", "aspect_ratio", "aspect_ratio_fit",
-    "actin_thickness_at_contact_nm", "actin_thickness_at_base_nm", "energy_nucleus_fJ", "energy_actin_fJ",
-    "energy_total_fJ", "nucleus_area_ratio", "nucleus_volume_ratio", "interior_pressure_kPa", "energy_core_fJ",
-    "nucleus_holding_force_nN", "base_reaction_nN", "max_penetration_nm", "indirect_force_nN",
-)  # fmt: skip
-# the engulfment path's summary, as the CLI shows it
-PATH_TABLE = ("f_max_nN", "z_at_f_max_um", "indirect_force_nN", "filament_count", "area_per_filament_nm2",
-              "filament_density_per_nm2", "shell_2d_modulus_mN_per_m")  # fmt: skip
-PATH_SUMMARY = ("f_max_nN", "z_at_f_max_um", "filament_density_per_nm2", "area_per_filament_nm2")
-PATH_COLUMNS = (
-    "z_nuc_um", "hold_z_um", "direct_force_nN", "holding_force_nN", "equatorial_semiaxis_um", "polar_semiaxis_um",
-    "aspect_ratio", "actin_thickness_at_contact_nm", "energy_nucleus_fJ", "energy_actin_fJ", "energy_total_fJ",
-    "contact_z_min_um", "contact_z_max_um", "max_contact_pressure_kPa", "nucleus_volume_ratio",
-    "interior_pressure_kPa", "newton_iterations",
-)  # fmt: skip
-
-KINETICS_COLUMNS = (
-    "time_s", "position_um", "force_nN", "velocity_um_per_s", "equatorial_semiaxis_um", "polar_semiaxis_um",
-    "aspect_ratio",
-)  # fmt: skip
-
-
-# quantities that may be negative: positions along the axis, forces (signed along z),
-# pressures (an interior under tension), relative errors; every other quantity is a
-# length, an energy, a ratio, a count or a magnitude, >= 0
-SIGNED = frozenset(
-    {
-        "nucleus_centre_z_um", "contact_extent_z_min_um", "contact_extent_z_max_um", "nucleus_holding_force_nN",
-        "base_reaction_nN", "indirect_force_nN", "interior_pressure_kPa", "contact_extent_nucleus_z_min_um",
-        "contact_extent_nucleus_z_max_um", "contact_extent_actin_z_min_um", "contact_extent_actin_z_max_um",
-        "z_nuc_um", "hold_z_um", "direct_force_nN", "holding_force_nN", "contact_z_min_um", "contact_z_max_um",
-        "f_max_nN", "z_at_f_max_um", "indirect_force_error", "force_at_full_engulfment_nN", "position_um",
-        "force_nN", "stall_position_um", "nucleus_cap_inversion_um",
-    }
-)  # fmt: skip
-# ratios of two positive lengths (or areas, volumes): > 0
-RATIOS = frozenset({"aspect_ratio", "aspect_ratio_fit", "contact_ellipsoid_aspect_ratio", "nucleus_area_ratio",
-                    "nucleus_volume_ratio"})  # fmt: skip
+FULL_ENGULFMENT_TABLE = tagged("solve_table")
+SEGREGATED_TABLE = tagged("solve_table", "segregated_table")
+SWEEP_COLUMNS = tagged("sweep_column")
+PATH_TABLE = tagged("path_table")
+PATH_SUMMARY = tagged("path_summary")
+PATH_COLUMNS = tagged("path_column")
+KINETICS_COLUMNS = tagged("kinetics_column")
+SIGNED = frozenset(tagged("signed"))
+RATIOS = frozenset(tagged("ratio"))
 
 
 def quantity_problem(name: str, value) -> str | None:

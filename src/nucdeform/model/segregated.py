@@ -223,7 +223,12 @@ class EllipsoidSubproblem:
         self.start = start_semiaxes_um
         self.ellipse = RigidEllipse(1.0, 1.0, centre_z_um, side)
         self.contact = AugmentedLagrangianContact(
-            body, boundary, self.ellipse, parameters.contact.penalty_kPa_per_um, parameters.contact.smoothing_um
+            body,
+            boundary,
+            self.ellipse,
+            parameters.contact.penalty_kPa_per_um,
+            parameters.contact.smoothing_um,
+            state_cache=parameters.solver.state_cache,
         )
         self.assembly = Assembly([body], [self.contact])
         # one solver of the Newton systems for every solve of this subproblem: its pattern
@@ -318,8 +323,8 @@ class EllipsoidSubproblem:
 def _nucleus_subproblem(parameters: Parameters, centre: float) -> EllipsoidSubproblem:
     nuc = parameters.nucleus
     mesh = shell_mesh(nuc, parameters.mesh, centre_z_um=centre)
-    body = ElasticBody(mesh, NeoHookean(nuc.youngs_modulus_kPa, nuc.poisson_ratio))
-    fixed = 2 * mesh.boundary_nodes("axis") + 1
+    body = ElasticBody(mesh, NeoHookean(nuc.youngs_modulus_kPa, nuc.poisson_ratio), parameters.solver)
+    fixed = mesh.dofs("axis", "r")
     holding = volume_mean_axial_displacement(body)
     radius = nuc.outer_radius_um + parameters.contact.growth_clearance_um
     return EllipsoidSubproblem("N", body, "outer", "inside", fixed, [holding], parameters, (radius, radius), centre)
@@ -329,7 +334,7 @@ def _tube_subproblem(parameters: Parameters, centre: float) -> EllipsoidSubprobl
     act, nuc = parameters.actin, parameters.nucleus
     half = fine_zone_half_length_um(nuc)
     mesh = tube_mesh(act, parameters.mesh, fine_zone_um=(centre - half, centre + half))
-    body = ElasticBody(mesh, NeoHookean(act.youngs_modulus_kPa, act.poisson_ratio))
+    body = ElasticBody(mesh, NeoHookean(act.youngs_modulus_kPa, act.poisson_ratio), parameters.solver)
     base = mesh.boundary_nodes("base")
     fixed = np.concatenate([node_dofs(base, "z"), node_dofs(base, "r")])
     thin = act.inner_radius_um - parameters.contact.growth_clearance_um

@@ -15,6 +15,7 @@ from ..model.engulfment import EngulfmentModel, solve_full_engulfment
 from ..model.parameters import Parameters
 from ..model.quantities import Quantities
 from ..model.segregated import SegregatedModel, segregated_quantities
+from ..validation import ParameterError
 from .results import FullEngulfmentResult, Result, SegregatedResult
 
 __all__ = [
@@ -25,6 +26,7 @@ __all__ = [
     "check_mesh",
     "refined_parameters",
     "discretisation_error",
+    "contact_ellipsoid",
 ]
 
 
@@ -115,3 +117,42 @@ def run_segregated(parameters: Parameters, on_point=None, model=None) -> Segrega
     if equilibrium.converged:
         result.quantities = Quantities(segregated_quantities(model, equilibrium))
     return result
+
+
+def contact_ellipsoid(parameters: Parameters, a: float, c: float) -> dict[str, Any]:
+    """The paper's two subproblems at one contact ellipsoid (a, c) (um): the nucleus
+    squeezed inside it, the tube expanded by it, their energies, contact extents and
+    forces (the record ``nucdeform contact-ellipsoid`` prints and writes). The ellipsoid
+    must lie between the tube's lumen and the nucleus (a) and be prolate inside the tube (c)."""
+    if not parameters.actin.inner_radius_um < a < parameters.nucleus.outer_radius_um:
+        raise ParameterError(
+            f"--a = {a!r} um must lie between actin.inner_radius_um = "
+            f"{parameters.actin.inner_radius_um!r} and nucleus.outer_radius_um = "
+            f"{parameters.nucleus.outer_radius_um!r}"
+        )
+    if not a <= c < 0.5 * parameters.actin.length_um:
+        raise ParameterError(
+            f"--c = {c!r} um must lie between --a = {a!r} and half the tube's length "
+            f"{0.5 * parameters.actin.length_um!r} um (a prolate ellipsoid inside the tube)"
+        )
+    model = SegregatedModel(parameters)
+    n, t = model.subproblems(a, c)
+    finite = lambda v: None if v is None else float(v)  # numpy scalars as floats; NaN stays, for strict_json_data
+    data = {
+        "converged": bool(n.converged and t.converged),
+        "message": "; ".join(r.message for r in (n, t)),
+        "equatorial_semiaxis_um": a,
+        "polar_semiaxis_um": c,
+        "energy_nucleus_fJ": finite(n.energy_fJ),
+        "energy_actin_fJ": finite(t.energy_fJ),
+        "energy_total_fJ": finite(n.energy_fJ + t.energy_fJ),
+        "actin_thickness_min_nm": finite(t.actin_thickness_min_nm),
+        "contact_extent_nucleus_z_min_um": finite(n.contact_z_min_um),
+        "contact_extent_nucleus_z_max_um": finite(n.contact_z_max_um),
+        "contact_extent_actin_z_min_um": finite(t.contact_z_min_um),
+        "contact_extent_actin_z_max_um": finite(t.contact_z_max_um),
+        "contact_force_nucleus_nN": finite(n.contact_force_nN),
+        "contact_force_actin_nN": finite(t.contact_force_nN),
+        "parameters": parameters.to_json_dict(),
+    }
+    return data

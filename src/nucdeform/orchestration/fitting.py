@@ -29,19 +29,22 @@ import logging
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
+from ..io.figures import curve_figure, likelihood_figure, save_figure
 from ..io.files import read_json, staged_folder
 from ..io.result_files import write_record
 from ..model.analysis import analyse
 from ..model.engulfment import continue_full_engulfment, solve_full_engulfment
 from ..model.parameters import ParameterError, Parameters
+from ..model.quantities import Quantities
 from ..model.segregated import SegregatedModel
 from ..validation import ComputationError, ParameterTypeError, ResultFileError
 from .engulfment import run_segregated
+from .protocol import copy_folder, data_frame, record_fields
 
 __all__ = [
     "Observation",
@@ -55,6 +58,8 @@ __all__ = [
     "fit_over_poisson_ratios",
     "FitResult",
     "fit_observation",
+    "PoissonRangeFit",
+    "fit_poisson_range",
 ]
 
 log = logging.getLogger(__name__)
@@ -479,10 +484,45 @@ class FitResult:
     source: str = ""
     observation: Observation | None = None
     parameters: Parameters | None = None
+    # the folder it was read from (:meth:`load`): saved again, it is copied unchanged
+    directory: Path | None = field(default=None, repr=False, compare=False)
 
     @property
     def converged(self) -> bool:
         return True  # a fit that cannot be made raises; one that is made is a result
+
+    @property
+    def events(self) -> tuple:
+        return ()  # a fit follows no load path
+
+    @property
+    def quantities(self) -> Quantities:
+        return Quantities({"youngs_modulus_kPa": self.youngs_modulus_kPa})
+
+    def plot(self, ax=None):
+        """The model's c/a against E_s on the way, the observation (its band) and the fit."""
+        fig = curve_figure(self.to_dict()["model_points"], "youngs_modulus_kPa", ("aspect_ratio",), ax=ax,
+                           title=f"{self.message[:70]}")  # fmt: skip
+        axes = fig.axes[0] if ax is None else ax
+        if self.observation is not None:
+            mean, sd = self.observation.aspect_ratio, self.observation.aspect_ratio_sd
+            axes.axhspan(mean - sd, mean + sd, color="0.85", zorder=0, label="observed c/a +- sd")
+        axes.axvline(self.youngs_modulus_kPa, color="r", lw=0.8, label="fitted E_s")
+        axes.legend(fontsize=7)
+        return fig
+
+    @classmethod
+    def load(cls, directory: str | Path) -> "FitResult":
+        """A fit's folder (fit.json) read back as a FitResult."""
+        directory = Path(directory)
+        data = read_json(directory / "fit.json", "fit record")
+        with record_fields(directory / "fit.json"):
+            observation = None if data.get("observation") is None else Observation(**data["observation"])
+            interval = data["interval_kPa"]
+            points = {p["youngs_modulus_kPa"]: dict(p) for p in data.get("model_points", [])}
+            return cls(float(data["youngs_modulus_kPa"]), None if interval is None else tuple(interval),
+                       float(data["poisson_ratio"]), data["method"], data["message"], points, data.get("source", ""),
+                       observation, Parameters.from_dict(data["parameters"]), directory)  # fmt: skip
 
     def to_dict(self) -> dict:
         data = {
@@ -507,18 +547,17 @@ class FitResult:
         return data
 
     def save(self, directory: str | Path) -> Path:
-        """fit.json (with the parameters, versions and the command), written atomically."""
+        """fit.json (with the parameters, versions and the command), written atomically;
+        a fit read back is copied unchanged."""
+        if self.directory is not None:
+            return copy_folder(self.directory, directory)
         with staged_folder(directory) as staging:
             write_record(staging / "fit.json", self.parameters or Parameters(), self.to_dict())
         return Path(directory)
 
     def to_dataframe(self):
         """The model's points on the way (E_s, c/a, the wall at contact) as a pandas table."""
-        try:
-            import pandas as pd
-        except ImportError as error:  # pandas is optional
-            raise ImportError("to_dataframe needs pandas: pip install pandas") from error
-        return pd.DataFrame(self.to_dict()["model_points"]).set_index("youngs_modulus_kPa")
+        return data_frame(self.to_dict()["model_points"], index="youngs_modulus_kPa")
 
 
 def fit_observation(
@@ -543,3 +582,96 @@ def fit_observation(
     has_sd = observation.aspect_ratio_sd > 0 or observation.thickness_nm is not None
     return FitResult(best, tuple(interval) if has_sd else None, nu, parameters.method, message,
                      dict(getattr(model, "solved", {})), source, observation, parameters)  # fmt: skip
+
+
+@dataclass
+class PoissonRangeFit:
+    """E_s fitted at each nu_s of a range (``rows``), the best of them, whether the data
+    identify nu_s (a profile minimum inside the range, chi2 rising by more than 1 at both
+    ends) and the chi2 surface over (E_s, nu_s) (:func:`fit_over_poisson_ratios`)."""
+
+    observation: Observation
+    rows: list[dict]
+    best: dict
+    poisson_ratio_identified: bool
+    surface: dict
+    parameters: Parameters
+    directory: Path | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def converged(self) -> bool:
+        return True  # a range that cannot be fitted raises
+
+    @property
+    def message(self) -> str:
+        if self.poisson_ratio_identified:
+            return "the data identify nu_s"
+        return "the data do not identify nu_s in this range (the misfit's profile is flat to within 1)"
+
+    @property
+    def events(self) -> tuple:
+        return ()
+
+    @property
+    def quantities(self) -> Quantities:
+        return Quantities({"youngs_modulus_kPa": self.best["youngs_modulus_kPa"]})
+
+    def to_dict(self) -> dict:
+        return {"rows": self.rows, "best": self.best, "poisson_ratio_identified": self.poisson_ratio_identified,
+                "surface": self.surface, "observation": dataclasses.asdict(self.observation)}  # fmt: skip
+
+    def to_dataframe(self):
+        """One row per nu_s: the E_s fitted there, its interval and the misfit."""
+        return data_frame(self.rows, index="poisson_ratio")
+
+    def plot(self, ax=None):
+        """The chi2 surface over (E_s, nu_s) with the best point (:func:`~nucdeform.io.figures.likelihood_figure`)."""
+        obs = self.observation
+        return likelihood_figure(self.surface, ax=ax, best=self.best,
+                                 title=f"c/a = {obs.aspect_ratio:g} +- {obs.aspect_ratio_sd:g}")  # fmt: skip
+
+    def save(self, directory: str | Path) -> Path:
+        """fit.json and likelihood.png, atomically; one read back is copied unchanged."""
+        if self.directory is not None:
+            return copy_folder(self.directory, directory)
+        with staged_folder(directory) as staging:
+            write_record(staging / "fit.json", self.parameters, self.to_dict())
+            save_figure(self.plot(), staging / "likelihood.png")
+        return Path(directory)
+
+    @classmethod
+    def load(cls, directory: str | Path) -> "PoissonRangeFit":
+        directory = Path(directory)
+        data = read_json(directory / "fit.json", "fit record")
+        with record_fields(directory / "fit.json"):
+            return cls(Observation(**data["observation"]), data["rows"], data["best"],
+                       bool(data["poisson_ratio_identified"]), data["surface"],
+                       Parameters.from_dict(data["parameters"]), directory)  # fmt: skip
+
+
+def fit_poisson_range(
+    observation: Observation,
+    parameters: Parameters,
+    poisson_ratios: Sequence[float],
+    from_sweep: str | Path | None = None,
+    bounds_kPa: tuple[float, float] = (10.0, 200.0),
+) -> PoissonRangeFit:
+    """E_s at each of ``poisson_ratios`` (by direct solves of ``parameters``' cell, or in the
+    sweep ``from_sweep``, then at the sweep's own nu_s within their range) and whether the
+    data identify nu_s (:func:`fit_over_poisson_ratios`)."""
+    ratios = [float(nu) for nu in poisson_ratios]
+    if len(ratios) < 2:
+        raise ParameterError(f"a fit over nu_s needs at least two values of nu_s, got {ratios}")
+    low, high = min(ratios), max(ratios)
+    if from_sweep is not None:  # the sweep's own nu_s inside the range
+        ratios = [nu for nu in SweepTable.poisson_ratios(from_sweep) if low - 1e-12 <= nu <= high + 1e-12]
+        if len(ratios) < 2:
+            raise ParameterError(f"{from_sweep}: fewer than two nu_s of the sweep lie in {low:g}-{high:g}")
+    models = {}
+    for nu in ratios:
+        params = parameters.with_values({"nucleus.poisson_ratio": nu})  # validates each nu_s
+        models[nu] = SweepTable(from_sweep, nu, params) if from_sweep is not None else direct_model(params)
+    bounds = next(iter(models.values())).bounds if from_sweep is not None else bounds_kPa
+    out = fit_over_poisson_ratios(observation, models, bounds, np.geomspace(bounds[0], bounds[1], 9))
+    return PoissonRangeFit(observation, out["rows"], out["best"], out["poisson_ratio_identified"], out["surface"],
+                           parameters)  # fmt: skip

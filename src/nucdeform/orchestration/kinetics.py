@@ -18,9 +18,11 @@ from ..kinetics.fit import KineticsFit, aspect_ratio_course, fit_movie
 from ..kinetics.laws import ForceVelocity
 from ..kinetics.trajectory import ForceProfile, Trajectory, minimal_filament_density, trajectory
 from ..model.parameters import Parameters
-from ..model.quantities import KINETICS_COLUMNS
+from ..model.quantities import KINETICS_COLUMNS, QUANTITIES, Quantities
 from ..validation import ComputationError, ParameterError, ResultFileError
 from .path import EngulfmentPath, run_engulfment_path
+from .protocol import data_frame
+from .results import SavedKinetics
 
 __all__ = [
     "KineticsResult",
@@ -110,6 +112,42 @@ class KineticsResult:
     source: str
     path_summary: dict = field(default_factory=dict)
     movie_fit: MovieFit | None = None  # set by fit_to_movie: written as fit.json and fit.png
+
+    @property
+    def converged(self) -> bool:
+        return True  # a time course integrated along converged positions; a failure raises
+
+    @property
+    def message(self) -> str:
+        course = self.course
+        if course.stalled:
+            return f"stalled at z = {course.stall_position_um:.3f} um: the load reaches the layer's stall force"
+        return f"fully engulfed at t = {course.time_to_full_engulfment_s:.4g} s"
+
+    @property
+    def events(self) -> tuple:
+        """None of its own: the path's snaps are the time course's jumps (``course.jump_times_s``)."""
+        return ()
+
+    @property
+    def quantities(self) -> Quantities:
+        """The run's numbers (time to full engulfment, stall, minimal density, filaments)."""
+        record = self.to_dict()
+        numbers = {k: v for k, v in record.items() if k in QUANTITIES and not isinstance(v, (bool, list, dict, str))}
+        return Quantities({k: math.nan if v is None else float(v) for k, v in numbers.items()})
+
+    def to_dataframe(self):
+        """kinetics.csv's table: the time course."""
+        return data_frame(self.course.rows(), KINETICS_COLUMNS)
+
+    def plot(self, ax=None):
+        """z(t), f(t) and c/a(t) (:func:`~nucdeform.io.figures.kinetics_figure`; ``ax``: three axes)."""
+        return kinetics_figure(self.course, ax=ax)
+
+    @staticmethod
+    def load(directory: str | Path) -> SavedKinetics:
+        """A kinetics run's folder read back (:class:`~nucdeform.orchestration.results.SavedKinetics`)."""
+        return SavedKinetics.load(directory)
 
     def to_dict(self) -> dict:
         law = self.course.law

@@ -17,8 +17,11 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from ..io.figures import save_figure
-from ..io.files import staged_folder
+from ..io.files import read_json, staged_folder
+from ..io.result_files import write_record
+from ..model.quantities import Quantities
 from ..validation import ParameterError
+from .protocol import copy_folder, data_frame, read_table, record_fields
 
 __all__ = ["ImageOutcome", "NucleiMeasurement", "measure_images"]
 
@@ -44,11 +47,74 @@ class ImageOutcome:
 
 @dataclass
 class NucleiMeasurement:
-    """Every image's outcome, the table's columns, and whether groups were given."""
+    """Every image's outcome, the table's columns, whether groups were given, and the
+    settings it was measured with (the result protocol: :mod:`.protocol`)."""
 
     images: list[ImageOutcome]
     columns: tuple[str, ...] | None
     grouped: bool
+    settings: dict[str, Any] = field(default_factory=dict)
+    # the folder it was read from (:meth:`load`): saved again, it is copied unchanged
+    directory: Path | None = field(default=None, repr=False, compare=False)
+
+    parameters = None  # an image measurement runs no model
+
+    @property
+    def converged(self) -> bool:
+        """Every image measured (an image without a nucleus is measured: it has none)."""
+        return not self.failed
+
+    @property
+    def message(self) -> str:
+        failed = f"; not measured: {', '.join(i.file for i in self.failed)}" if self.failed else ""
+        return f"{len(self.rows)} nuclei in {len(self.images) - len(self.failed)} image(s){failed}"
+
+    @property
+    def events(self) -> tuple:
+        return ()
+
+    @property
+    def quantities(self) -> Quantities:
+        return Quantities()  # its numbers are its table, one row per nucleus and frame
+
+    def to_dataframe(self):
+        """nuclei.csv's table: one row per nucleus and frame."""
+        return data_frame(self.rows, None if self.columns is None else self.table_columns)
+
+    @property
+    def table_columns(self) -> tuple[str, ...]:
+        return self.columns + (("group",) if self.grouped else ())
+
+    def plot(self, ax=None):
+        """The aspect ratios of each group side by side (one group where none was given)."""
+        from .. import imaging
+
+        return imaging.groups_figure(self.rows, ax=ax)
+
+    def record(self) -> dict[str, Any]:
+        """measurement.json: the settings, the table's columns, and each image's outcome."""
+        images = [{"file": i.file, "group": i.group, "frames": i.frames, "how": i.how, "pixel": i.pixel_text,
+                   "error": i.error, "nuclei": len(i.rows)} for i in self.images]  # fmt: skip
+        return {"scenario": "measurement", "converged": self.converged, "message": self.message,
+                "settings": self.settings, "columns": list(self.columns or ()), "grouped": self.grouped,
+                "images": images}  # fmt: skip
+
+    @classmethod
+    def load(cls, directory: str | Path) -> "NucleiMeasurement":
+        """A measurement's folder (measurement.json and nuclei.csv) read back; the overlays
+        stay on disk."""
+        directory = Path(directory)
+        data = read_json(directory / "measurement.json", "measurement record")
+        rows = read_table(directory / "nuclei.csv", "table of nuclei")
+        with record_fields(directory / "measurement.json"):
+            images = [ImageOutcome(i["file"], i["group"], [], int(i["frames"]), i["how"], i["pixel"], i["error"])
+                      for i in data["images"]]  # fmt: skip
+            for row in rows:  # each row to its image (the table names it as the image's file or its name)
+                owner = next((i for i in images if row.get("image") in (i.file, Path(i.file).name)), None)
+                if owner is not None:
+                    owner.rows.append(row)
+            return cls(images, tuple(data["columns"]) or None, bool(data["grouped"]), dict(data["settings"]),
+                       directory)  # fmt: skip
 
     @property
     def rows(self) -> list[dict]:
@@ -78,15 +144,19 @@ class NucleiMeasurement:
 
         written: dict[str, Path] = {}
         final = Path(directory)
+        if self.directory is not None:
+            copy_folder(self.directory, directory)
+            return {"table": final / "nuclei.csv", "record": final / "measurement.json"}
         with staged_folder(directory) as staging:
             for image in self.images:
                 if image.overlay is not None:
                     name = f"{Path(image.file).stem}_nuclei.png"
                     save_figure(imaging.nuclei_overlay(*image.overlay), staging / name, 120)
                     written[f"overlay:{image.file}"] = final / name
-            columns = self.columns + (("group",) if self.grouped else ())
-            imaging.write_rows(self.rows, columns, staging / "nuclei.csv")
+            imaging.write_rows(self.rows, self.table_columns, staging / "nuclei.csv")
             written["table"] = final / "nuclei.csv"
+            write_record(staging / "measurement.json", None, self.record())
+            written["record"] = final / "measurement.json"
             if self.grouped:
                 imaging.write_rows(self.groups(), imaging.GROUP_COLUMNS, staging / "groups.csv")
                 save_figure(imaging.groups_figure(self.rows), staging / "aspect_ratio_by_group.png")
@@ -129,49 +199,68 @@ def measure_images(
         raise ParameterError(
             f"--labels given {len(labels)} time(s) for {len(files)} image(s): one label image per image"
         )
+    settings = {"labels": list(labels or []), "channel": channel, "pixel_size_um": pixel_size_um,
+                "z_step_um": z_step_um, "frame_interval_s": frame_interval_s, "smoothing_um": smoothing_um,
+                "threshold": threshold, "min_size_um": min_size_um, "keep_border": keep_border,
+                "max_displacement_um": max_displacement_um,
+                "psf_sigma_um": None if psf_sigma_um is None else list(psf_sigma_um)}  # fmt: skip
     outcomes, columns = [], None
     for number, (name, group) in enumerate(files):
         outcome = ImageOutcome(name, group)
         outcomes.append(outcome)
         try:  # one bad file is recorded and the others are still measured
-            frames, interval = imaging.read_frames(name, channel, pixel_size_um, z_step_um, frame_interval_s)
-            given = imaging.read_labels(labels[number], frames) if labels else None
-            if len(frames) > 1 and interval is None:
-                raise imaging.ImageError(
-                    f"{name}: a time-lapse of {len(frames)} frames without a frame interval in its metadata: "
-                    "give it with --frame-interval-s"
-                )
-            found_frames = []
-            for k, image in enumerate(frames):
-                if given is not None:  # the user's segmentation replaces the threshold
-                    segmented, level = given[k], math.nan
-                else:
-                    segmented, level = imaging.segment_nuclei(image, smoothing_um, threshold, min_size_um, keep_border)
-                kind = imaging.NUCLEUS_COLUMNS_3D if image.is_3d else imaging.NUCLEUS_COLUMNS_2D
-                if columns is not None and kind != columns[: len(kind)]:
-                    raise imaging.ImageError(
-                        f"{name}: a z-stack among 2D images (or the reverse): measure them in separate runs"
-                    )
-                found_frames.append((image, segmented, level, imaging.measure_nuclei(image, segmented, psf_sigma_um)))
+            columns = _measure_file(outcome, labels[number] if labels else None, settings, columns)
         except ParameterError as error:
             outcome.error = str(error)
-            continue
-        columns = kind + imaging.TIME_COLUMNS
-        image, segmented, level, found = found_frames[0]
-        outcome.frames = len(frames)
-        outcome.how = f"labels from {labels[number]}" if labels else f"threshold {threshold} = {level:.4g}"
-        outcome.pixel_text = f"pixel {image.pixel_size_um[1]:.4g} um from {image.metadata['pixel_size_source']}"
-        outcome.overlay = (image, segmented, found)
-        measured = []
-        for frame, (*_, rows) in enumerate(found_frames):
-            time_s = frame * interval if interval is not None else 0.0
-            measured += [{**row, "frame": frame, "time_s": time_s, "group": group} for row in rows]
-        if len(frames) > 1:
-            measured = imaging.link_nuclei(measured, max_displacement_um)
-        else:
-            measured = [{**row, "track_id": row["label"]} for row in measured]
-        outcome.rows = measured
     if columns is None:
         reasons = "; ".join(o.error for o in outcomes)
         raise imaging.ImageError(f"none of the {len(files)} image(s) could be measured: {reasons}")
-    return NucleiMeasurement(outcomes, columns, any(group for _, group in files))
+    return NucleiMeasurement(outcomes, columns, any(group for _, group in files), settings)
+
+
+def _measure_file(outcome: ImageOutcome, label_file: str | None, settings: dict[str, Any],
+                  columns: tuple[str, ...] | None) -> tuple[str, ...]:  # fmt: skip
+    """Measure the nuclei of ``outcome``'s file, every frame, into ``outcome`` (its rows,
+    linked into tracks across frames, and how it was segmented); returns the table's
+    columns, which must be ``columns`` where an earlier file set them (2D or 3D alike).
+    Raises a :class:`~nucdeform.validation.ParameterError` (an ImageError) for a file that
+    cannot be measured."""
+    from .. import imaging
+
+    s = settings
+    frames, interval = imaging.read_frames(outcome.file, s["channel"], s["pixel_size_um"], s["z_step_um"],
+                                           s["frame_interval_s"])  # fmt: skip
+    given = imaging.read_labels(label_file, frames) if label_file else None
+    if len(frames) > 1 and interval is None:
+        raise imaging.ImageError(
+            f"{outcome.file}: a time-lapse of {len(frames)} frames without a frame interval in its metadata: "
+            "give it with --frame-interval-s"
+        )
+    found_frames = []
+    for k, image in enumerate(frames):
+        if given is not None:  # the user's segmentation replaces the threshold
+            segmented, level = given[k], math.nan
+        else:
+            segmented, level = imaging.segment_nuclei(image, s["smoothing_um"], s["threshold"], s["min_size_um"],
+                                                      s["keep_border"])  # fmt: skip
+        kind = imaging.NUCLEUS_COLUMNS_3D if image.is_3d else imaging.NUCLEUS_COLUMNS_2D
+        if columns is not None and kind != columns[: len(kind)]:
+            raise imaging.ImageError(
+                f"{outcome.file}: a z-stack among 2D images (or the reverse): measure them in separate runs"
+            )
+        found_frames.append((image, segmented, level, imaging.measure_nuclei(image, segmented, s["psf_sigma_um"])))
+    image, segmented, level, found = found_frames[0]
+    outcome.frames = len(frames)
+    outcome.how = f"labels from {label_file}" if label_file else f"threshold {s['threshold']} = {level:.4g}"
+    outcome.pixel_text = f"pixel {image.pixel_size_um[1]:.4g} um from {image.metadata['pixel_size_source']}"
+    outcome.overlay = (image, segmented, found)
+    measured = []
+    for frame, (*_, rows) in enumerate(found_frames):
+        time_s = frame * interval if interval is not None else 0.0
+        measured += [{**row, "frame": frame, "time_s": time_s, "group": outcome.group} for row in rows]
+    if len(frames) > 1:
+        measured = imaging.link_nuclei(measured, s["max_displacement_um"])
+    else:
+        measured = [{**row, "track_id": row["label"]} for row in measured]
+    outcome.rows = measured
+    return kind + imaging.TIME_COLUMNS

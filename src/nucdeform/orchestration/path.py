@@ -117,7 +117,7 @@ from typing import Callable
 import numpy as np
 
 from ..io.fields import write_body_fields
-from ..io.figures import path_figures
+from ..io.figures import force_position_figure, path_figures
 from ..io.files import staged_folder
 from ..io.result_files import write_result_files
 from ..mechanics.contact import tributary_areas
@@ -128,7 +128,9 @@ from ..mechanics.solver import SolveResult, solve
 from ..model.analysis import analyse_state
 from ..model.engulfment import HOLD, EngulfmentModel, build_full_engulfment, cap_inversion_um, grown_problem
 from ..model.parameters import Parameters
-from ..model.quantities import PATH_COLUMNS
+from ..model.quantities import PATH_COLUMNS, QUANTITIES, Quantities
+from .protocol import data_frame
+from .results import SavedPath
 
 __all__ = [
     "PathPoint",
@@ -202,8 +204,36 @@ class EngulfmentPath:
         """The path reached its end, or stopped at a detected instability, with converged positions."""
         return bool(self.points) and bool(self.summary)
 
+    @property
+    def message(self) -> str:
+        return self.stop_reason
+
+    @property
+    def events(self) -> tuple[Event, ...]:
+        """The snaps passed, in order (a stop is said by ``completed`` and ``message``)."""
+        return tuple(self.snaps)
+
+    @property
+    def quantities(self) -> Quantities:
+        """The path's summary (f_max, where, the filaments, the indirect force), empty
+        unless ``converged``."""
+        return Quantities({k: v for k, v in self.summary.items() if k in QUANTITIES})
+
     def rows(self) -> list[dict[str, float]]:
         return [p.row() for p in self.points]
+
+    def to_dataframe(self):
+        """path.csv's table: one row per converged position."""
+        return data_frame(self.rows(), PATH_COLUMNS)
+
+    def plot(self, ax=None):
+        """The force against the nucleus's position (:func:`~nucdeform.io.figures.force_position_figure`)."""
+        return force_position_figure(self, ax=ax)
+
+    @staticmethod
+    def load(directory: str | Path) -> SavedPath:
+        """A path's folder read back (:class:`~nucdeform.orchestration.results.SavedPath`)."""
+        return SavedPath.load(directory)
 
     def save(self, directory: str | Path, fields: bool = True) -> Path:
         """path.csv, result.json, force_vs_position.png, pressure_profiles.png and, with
@@ -429,6 +459,43 @@ def _starting_state(path: EngulfmentPath) -> tuple[SolveResult, str]:
     return balanced, f"the starting state under the {parameters.path.hold} hold"
 
 
+def _take_move(path: EngulfmentPath, walk: "_Continuation", z_here: float, move: float, push_in: bool):
+    """One move of the hold by ``move`` (um): past a limit point by a jump (a snap,
+    recorded), a jump within the move recorded as one; returns (the moved state, its
+    first derivative, a stop reason or "") where the path must stop (an instability with
+    ``path.on_instability = "stop"``, a state that does not settle, an inverted cap)."""
+    model, settings = path.model, path.parameters.path
+    z_next = z_here + walk.direction * move
+    moved, d1 = walk.advance(move)
+    snapped = False
+    if not moved.converged:
+        where = (
+            f"no equilibrium beyond z_nuc = {_z_nuc(model, moved.x):.3f} um (towards {z_next:.3f} um): "
+            f"a limit point or a bifurcation; the solver: {moved.message}"
+        )
+        if settings.on_instability == "stop":
+            return moved, d1, where
+        moved, d1, snap, unsettled = walk.jump_past_limit(moved, d1)
+        if unsettled:
+            return moved, d1, f"{where}; {unsettled}"
+        if snap is not None:
+            snapped = True
+            path.snaps.append(snap)
+            log.warning("snap-through at z_nuc = %.3f um -> %.3f um, %.2f fJ released",
+                        snap.details["z_before_um"], snap.details["z_after_um"],
+                        snap.details["energy_released_fJ"])  # fmt: skip
+    branch_change = None if snapped else walk.left_the_branch(moved, d1)
+    if branch_change is not None:
+        if settings.on_instability == "stop":
+            return moved, d1, branch_change[0]
+        path.snaps.append(_snap(model, (walk.x, walk.force), moved, "jump within a move", walk.holding))
+        log.warning("%s", branch_change[0])
+    if _leading_pole_inverted(model, moved.x, moving_up=push_in):
+        return moved, d1, (f"the shell's leading cap inverted between z_nuc = {z_here:.3f} and "
+                           f"{z_next:.3f} um (its pole pushed in behind its neighbours)")  # fmt: skip
+    return moved, d1, ""
+
+
 def run_engulfment_path(parameters: Parameters, on_point: Callable[[PathPoint], None] | None = None) -> EngulfmentPath:
     """Follow the engulfment path (``parameters.path``); see the module docstring."""
     start = time.perf_counter()
@@ -468,39 +535,9 @@ def run_engulfment_path(parameters: Parameters, on_point: Callable[[PathPoint], 
                 path.stop_reason = f"moved to z_nuc = {z_here:.3f} um and the nucleus still touches the tube"
             break
         move = min(settings.step_um, travel - walk.moved_so_far)
-        z_next = z_here + walk.direction * move
-        moved, d1 = walk.advance(move)
-        snapped = False
-        if not moved.converged:
-            where = (
-                f"no equilibrium beyond z_nuc = {_z_nuc(model, moved.x):.3f} um (towards {z_next:.3f} um): "
-                f"a limit point or a bifurcation; the solver: {moved.message}"
-            )
-            if settings.on_instability == "stop":
-                path.stop_reason = where
-                break
-            moved, d1, snap, unsettled = walk.jump_past_limit(moved, d1)
-            if unsettled:
-                path.stop_reason = f"{where}; {unsettled}"
-                break
-            if snap is not None:
-                snapped = True
-                path.snaps.append(snap)
-                log.warning("snap-through at z_nuc = %.3f um -> %.3f um, %.2f fJ released",
-                            snap.details["z_before_um"], snap.details["z_after_um"],
-                            snap.details["energy_released_fJ"])  # fmt: skip
-        branch_change = None if snapped else walk.left_the_branch(moved, d1)
-        if branch_change is not None:
-            if settings.on_instability == "stop":
-                path.stop_reason = branch_change[0]
-                break
-            path.snaps.append(_snap(model, (walk.x, walk.force), moved, "jump within a move", walk.holding))
-            log.warning("%s", branch_change[0])
-        if _leading_pole_inverted(model, moved.x, moving_up=push_in):
-            path.stop_reason = (
-                f"the shell's leading cap inverted between z_nuc = {z_here:.3f} and "
-                f"{z_next:.3f} um (its pole pushed in behind its neighbours)"
-            )
+        moved, d1, stop = _take_move(path, walk, z_here, move, push_in)
+        if stop:
+            path.stop_reason = stop
             break
         walk.accept(moved, d1)
         point = _point(model, walk.x, walk.force, moved.total_newton_iterations, path.holding)

@@ -1,25 +1,25 @@
-"""Result objects: what a run gives, in memory, and its folder on disk.
+"""Result objects of the engulfed state: what a solve gives, in memory, and its folder on
+disk, read back (with a path's and a kinetics run's folders).
 
-Every result of the fully engulfed state has ``converged``, ``message``,
-``quantities`` (empty unless converged), ``parameters``, ``method``, ``fields()``,
-``plot()``, ``to_dataframe()`` and ``save(dir)``; ``Result.load(dir)`` (``nucdeform.load``)
-reads a folder back. Fields go to one VTU file per body (reference coordinates
-(r, z, 0) with the displacement as a 3-component vector, so ParaView's "Warp By
-Vector" shows the deformed state).
+Every result of the fully engulfed state has the result protocol (:mod:`.protocol`):
+``converged``, ``message``, ``events``, ``quantities`` (empty unless converged),
+``parameters``, ``save(dir)``, ``to_dataframe()``, ``plot()`` and ``load(dir)``, with
+``method`` and ``fields()``; :func:`nucdeform.load` reads any folder back. Fields go to
+one VTU file per body (reference coordinates (r, z, 0) with the displacement as a
+3-component vector, so ParaView's "Warp By Vector" shows the deformed state).
 """
 
 from __future__ import annotations
 
 import math
-import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from ..io.fields import BodyFields, body_fields, read_fields, write_body_fields
-from ..io.figures import cross_section_figure, energy_curves_figure, save_figure
+from ..io.figures import cross_section_figure, curve_figure, energy_curves_figure, save_figure
 from ..io.files import staged_folder
 from ..io.result_files import read_result_folder, write_result_files
 from ..mechanics.events import Event
@@ -28,8 +28,9 @@ from ..model.engulfment import EngulfmentModel
 from ..model.parameters import Parameters
 from ..model.quantities import QUANTITIES, Quantities
 from ..validation import ComputationError, ResultFileError
+from .protocol import copy_folder, data_frame, read_table
 
-__all__ = ["Result", "SavedResult", "FullEngulfmentResult", "SegregatedResult"]
+__all__ = ["Result", "SavedResult", "SavedPath", "SavedKinetics", "FullEngulfmentResult", "SegregatedResult"]
 
 
 BODIES = ("nucleus", "actin", "core")
@@ -153,16 +154,15 @@ class Result:
         --------
         >>> result.to_dataframe().loc["aspect_ratio", "value"]   # doctest: +SKIP
         """
-        try:
-            import pandas as pd
-        except ImportError as error:  # pandas is optional
-            raise ImportError("to_dataframe needs pandas: pip install pandas") from error
-        rows = [(k, v, Quantities.unit(k), Quantities.description(k)) for k, v in self.quantities.items()]
-        return pd.DataFrame(rows, columns=["name", "value", "unit", "description"]).set_index("name")
+        rows = [
+            {"name": k, "value": v, "unit": Quantities.unit(k), "description": Quantities.description(k)}
+            for k, v in self.quantities.items()
+        ]
+        return data_frame(rows, ("name", "value", "unit", "description"), index="name")
 
-    @staticmethod
-    def load(directory: str | Path) -> "SavedResult":
-        """A result folder read back.
+    @classmethod
+    def load(cls, directory: str | Path) -> "SavedResult":
+        """A result folder of a solve read back.
 
         Parameters
         ----------
@@ -186,28 +186,38 @@ class Result:
 
 @dataclass
 class SavedResult(Result):
-    """Any result read back from its folder (``nucdeform.load``): a solve of the engulfed
-    state, an engulfment path or a kinetics run, by the ``scenario`` its result.json
-    names; its ``quantities`` (a solve's, a path's summary, a kinetics run's), its
-    ``events``, and ``save(dir)``, which writes the folder again unchanged."""
+    """A result folder read back (``nucdeform.load``): a solve of the engulfed state, or,
+    as its subclasses :class:`SavedPath` and :class:`SavedKinetics`, an engulfment path or
+    a kinetics run, by the ``scenario`` its result.json names; its ``quantities`` (a
+    solve's, a path's summary, a kinetics run's), its ``events``, and ``save(dir)``,
+    which writes the folder again unchanged."""
 
     directory: Path
     data: dict[str, Any]
     parameters: Parameters
     quantities: Quantities
 
+    SCENARIO: ClassVar[str] = "full_engulfment"
+
     @classmethod
     def load(cls, directory: str | Path) -> "SavedResult":
         directory = Path(directory)
         data = read_result_folder(directory, None, "result folder", "nucdeform.load reads the folders of "
                                   "nucdeform solve, path and kinetics")  # fmt: skip
+        kind = {c.SCENARIO: c for c in (SavedResult, SavedPath, SavedKinetics)}[data["scenario"]]
+        if cls is not SavedResult and kind is not cls:
+            raise ResultFileError(
+                f"{directory} holds a {data['scenario']} result, not a {cls.SCENARIO} one "
+                "(nucdeform.load reads any folder as its own type)",
+                directory / "result.json",
+            )
         parameters = Parameters.from_dict(data["parameters"])
         if data["scenario"] == "full_engulfment":
             found = data["quantities"]
         else:  # a path's summary and a kinetics run's numbers stand at the top of the record
             found = {k: v for k, v in data.items() if k in QUANTITIES and not isinstance(v, (list, dict, bool))}
         values = {k: math.nan if v is None else v for k, v in found.items()}
-        return cls(directory, data, parameters, Quantities(values))
+        return kind(directory, data, parameters, Quantities(values))
 
     @property
     def scenario(self) -> str:
@@ -234,14 +244,7 @@ class SavedResult(Result):
 
     def save(self, directory: str | Path) -> Path:
         """The folder's files written again, unchanged, atomically (:func:`~nucdeform.io.files.staged_folder`)."""
-        if Path(directory).resolve() == self.directory.resolve():
-            return self.directory
-        with staged_folder(directory) as staging:
-            for entry in self.directory.iterdir():
-                if entry.name.startswith("."):
-                    continue
-                (shutil.copytree if entry.is_dir() else shutil.copy2)(entry, staging / entry.name)
-        return Path(directory)
+        return copy_folder(self.directory, directory)
 
     @property
     def has_state(self) -> bool:
@@ -450,3 +453,44 @@ class SegregatedResult(Result):
             write_body_fields(directory, self.body_states())
         if self.converged and figure:
             save_figure(self.plot(), directory / "cross_section.png")
+
+
+class _SavedCurve(SavedResult):
+    """A saved result whose table is a curve (its CSV): to_dataframe and plot read it."""
+
+    TABLE: ClassVar[str] = ""
+    X: ClassVar[str] = ""
+    YS: ClassVar[tuple[str, ...]] = ()
+
+    @property
+    def has_state(self) -> bool:
+        return False  # a curve's folder holds no single state's fields
+
+    def to_dataframe(self):
+        """The curve's table (its CSV), one row per point."""
+        return data_frame(read_table(self.directory / self.TABLE, f"{self.scenario} table"))
+
+    def plot(self, ax=None, title: str | None = None):
+        """The curve from its table (:func:`~nucdeform.io.figures.curve_figure`)."""
+        rows = read_table(self.directory / self.TABLE, f"{self.scenario} table")
+        return curve_figure(rows, self.X, self.YS, ax=ax, title=self.message[:70] if title is None else title)
+
+
+@dataclass
+class SavedPath(_SavedCurve):
+    """An engulfment path's folder read back: path.csv, its summary and snaps."""
+
+    SCENARIO = "engulfment_path"
+    TABLE = "path.csv"
+    X = "z_nuc_um"
+    YS = ("direct_force_nN",)
+
+
+@dataclass
+class SavedKinetics(_SavedCurve):
+    """A kinetics run's folder read back: kinetics.csv and its numbers."""
+
+    SCENARIO = "kinetics"
+    TABLE = "kinetics.csv"
+    X = "time_s"
+    YS = ("position_um", "aspect_ratio")

@@ -67,13 +67,16 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from ..io.figures import curve_figure
 from ..io.files import check_output_folder, read_json, write_json
+from ..io.result_files import write_record
 from ..model.engulfment import continue_full_engulfment
 from ..model.parameters import ParameterError, Parameters
-from ..model.quantities import PATH_SUMMARY, SWEEP_COLUMNS, finite_or_none
+from ..model.quantities import PATH_SUMMARY, SWEEP_COLUMNS, Quantities, finite_or_none
 from ..validation import ResultFileError
 from .engulfment import engulfment_result, run_full_engulfment, run_segregated
 from .path import run_engulfment_path
+from .protocol import copy_folder, data_frame, record_fields
 
 __all__ = [
     "SweepError",
@@ -251,6 +254,11 @@ def _finished(points: Path) -> dict[str, dict]:
 # --------------------------------------------------------------------------- the sweep
 @dataclass
 class SweepSummary:
+    """A sweep's outcome: its points (``total``; ``done`` in this run, ``skipped`` as
+    finished before, ``failed``, and those ``stopped`` by an instability or a nucleus
+    longer than the tube, by status), its table (``rows``, ``table``: sweep.csv), its
+    folder and base ``parameters`` (the result protocol: :mod:`.protocol`)."""
+
     total: int
     done: int = 0
     skipped: int = 0
@@ -260,6 +268,62 @@ class SweepSummary:
     rows: list[dict] = field(default_factory=list)
     # points whose answer is an instability or a nucleus longer than the tube, by status
     stopped: dict[str, int] = field(default_factory=dict)
+    directory: Path | None = None
+    parameters: Parameters | None = None
+    grid_names: tuple[str, ...] = ()
+
+    @property
+    def converged(self) -> bool:
+        """Every point has an answer: converged, or stopped by the model (an instability, a
+        nucleus longer than the tube); a failed point (a numerical failure, a crash) is none."""
+        statuses = [row["status"] for row in self.rows]
+        return len(statuses) == self.total and "failed" not in statuses
+
+    @property
+    def message(self) -> str:
+        return self.line()
+
+    @property
+    def events(self) -> tuple:
+        return ()  # each point's events are in its own folder (points/KEY/result.json)
+
+    @property
+    def quantities(self) -> Quantities:
+        return Quantities()  # its numbers are its table, one row per point
+
+    def to_dataframe(self):
+        """sweep.csv's table: one row per finished point."""
+        return data_frame(self.rows)
+
+    def plot(self, ax=None):
+        """c/a against the first grid's parameter, over the converged points."""
+        converged = [row for row in self.rows if row["status"] == "converged"]
+        return curve_figure(converged, self.grid_names[0], ("aspect_ratio",), ax=ax, title=self.line())
+
+    def save(self, directory: str | Path) -> Path:
+        """The sweep's folder (sweep.json, sweep.csv, its points) copied, atomically."""
+        if self.directory is None:
+            raise ResultFileError("this sweep has no folder to save from", Path("."))
+        return copy_folder(self.directory, directory)
+
+    @classmethod
+    def load(cls, directory: str | Path) -> "SweepSummary":
+        """A sweep's folder read back: its description and every finished point."""
+        directory = Path(directory)
+        held = read_json(directory / "sweep.json", "sweep description")
+        with record_fields(directory / "sweep.json"):
+            grid_names = tuple(grid["name"] for grid in held["grids"])
+            keys = list(held["keys"])
+            parameters = Parameters.from_dict(held["base_parameters"])
+        rows = collect_rows(directory, grid_names, keys)
+        stopped: dict[str, int] = {}
+        for row in rows:
+            if row["status"] not in ("converged", "failed"):
+                stopped[row["status"]] = stopped.get(row["status"], 0) + 1
+        failed = sum(row["status"] == "failed" for row in rows)
+        table = directory / "sweep.csv"
+        return cls(len(keys), 0, len(rows), failed, 0.0, table if table.exists() else None, rows, stopped,
+                   directory, parameters, grid_names)  # fmt: skip
 
     def line(self) -> str:
         stopped = "".join(f", {n} {status}" for status, n in sorted(self.stopped.items()))
@@ -327,12 +391,8 @@ def run_sweep(
     start = time.perf_counter()
     directory = Path(directory)
     points_dir = directory / "points"
-    points = sweep_points(base, grids)
-    grid_names = [name for name, _ in grids]
-    jobs = []
-    for point in points:
-        params = base.with_values(point)
-        jobs.append((point, params, point_key(params, follow_path)))
+    jobs = [(point, base.with_values(point)) for point in sweep_points(base, grids)]
+    jobs = [(point, params, point_key(params, follow_path)) for point, params in jobs]
     keys = [key for _, _, key in jobs]
     if len(set(keys)) != len(keys):
         raise SweepError("two grid points have the same full parameters (a grid repeats a value)")
@@ -348,18 +408,10 @@ def run_sweep(
     points_dir.mkdir(parents=True, exist_ok=True)
     for stale in points_dir.glob(".*.partial-*"):  # left by a killed run: redone below
         shutil.rmtree(stale, ignore_errors=True)
-    finished = _finished(points_dir)
-    summary = SweepSummary(total=len(jobs))
-    todo = []
-    for point, params, key in jobs:
-        record = finished.get(key)
-        if record is not None and (record["status"] == "converged" or not retry_failed):
-            summary.skipped += 1
-            continue
-        if record is not None:
-            shutil.rmtree(points_dir / key, ignore_errors=True)
-        todo.append((point, params, key))
-    write_json(directory / "sweep.json", description)
+    grid_names = tuple(name for name, _ in grids)
+    summary = SweepSummary(total=len(jobs), directory=directory, parameters=base, grid_names=grid_names)
+    todo = _points_to_run(jobs, _finished(points_dir), points_dir, retry_failed, summary)
+    write_record(directory / "sweep.json", base, description)
 
     def account(record: dict) -> None:
         summary.done += 1
@@ -370,50 +422,68 @@ def run_sweep(
         if on_point is not None:
             on_point(record, summary.done, len(todo))
 
-    if warm_start and base.method == "coupled" and not follow_path:
-        # chains along E_s: everything else equal, in increasing E_s
-        chains: dict[str, list] = {}
-        for point, params, key in todo:
-            rest = params.with_values({"nucleus.youngs_modulus_kPa": 1.0})
-            chains.setdefault(rest.to_toml(), []).append((params.nucleus.youngs_modulus_kPa, point, params, key))
-        tasks = [
-            (
-                run_chain,
-                (
-                    [
-                        (p.to_json_dict(), point, str(points_dir), key)
-                        for _, point, p, key in sorted(chain, key=lambda item: item[0])
-                    ],
-                ),
-            )
-            for chain in chains.values()
-        ]
-    else:
-        tasks = [
-            (run_point, (params.to_json_dict(), point, str(points_dir), key, follow_path))
-            for point, params, key in todo
-        ]
+    chained = warm_start and base.method == "coupled" and not follow_path
+    tasks = _chained_tasks(todo, points_dir) if chained else [
+        (run_point, (params.to_json_dict(), point, str(points_dir), key, follow_path)) for point, params, key in todo
+    ]  # fmt: skip
     if tasks:
-        if executor is not None:
-            _run_on(executor, tasks, account)
-        elif scheduler:
-            from distributed import Client
-
-            with Client(scheduler) as client:
-                _run_on(client.get_executor(pure=False), tasks, account)
-        elif (workers or os.cpu_count() or 1) <= 1:
-            for function, args in tasks:
-                _account_all(function(*args), account)
-        else:
-            pool = ProcessPoolExecutor(
-                max_workers=workers or os.cpu_count(), initializer=_exit_with_parent, initargs=(os.getpid(),)
-            )
-            with pool:
-                _run_on(pool, tasks, account)
+        _execute(tasks, account, workers, scheduler, executor)
     summary.rows = collect_rows(directory, grid_names, keys)
     summary.table = _write_table(directory, summary.rows)
     summary.wall_time_s = time.perf_counter() - start
     return summary
+
+
+def _points_to_run(jobs: list[tuple], finished: dict, points_dir: Path, retry_failed: bool,
+                   summary: SweepSummary) -> list[tuple]:  # fmt: skip
+    """The jobs still to run: those without a finished point, and with ``retry_failed`` the
+    failed ones (their folders removed); the others are counted as skipped."""
+    todo = []
+    for point, params, key in jobs:
+        record = finished.get(key)
+        if record is not None and (record["status"] == "converged" or not retry_failed):
+            summary.skipped += 1
+            continue
+        if record is not None:
+            shutil.rmtree(points_dir / key, ignore_errors=True)
+        todo.append((point, params, key))
+    return todo
+
+
+def _chained_tasks(todo: list[tuple], points_dir: Path) -> list[tuple]:
+    """Warm-started chains along E_s: the points that differ only in E_s, in increasing E_s,
+    one task each."""
+    chains: dict[str, list] = {}
+    for point, params, key in todo:
+        rest = params.with_values({"nucleus.youngs_modulus_kPa": 1.0})
+        chains.setdefault(rest.to_toml(), []).append((params.nucleus.youngs_modulus_kPa, point, params, key))
+    return [
+        (run_chain, ([(p.to_json_dict(), point, str(points_dir), key)
+                      for _, point, p, key in sorted(chain, key=lambda item: item[0])],))
+        for chain in chains.values()
+    ]  # fmt: skip
+
+
+def _execute(tasks: list[tuple], account: Callable[[dict], None], workers: int | None, scheduler: str | None,
+             executor: Executor | None) -> None:  # fmt: skip
+    """The tasks on the given executor, a Dask scheduler, serially (one worker) or on a
+    process pool whose workers exit with the sweep (:func:`_exit_with_parent`)."""
+    if executor is not None:
+        _run_on(executor, tasks, account)
+    elif scheduler:
+        from distributed import Client
+
+        with Client(scheduler) as client:
+            _run_on(client.get_executor(pure=False), tasks, account)
+    elif (workers or os.cpu_count() or 1) <= 1:
+        for function, args in tasks:
+            _account_all(function(*args), account)
+    else:
+        pool = ProcessPoolExecutor(
+            max_workers=workers or os.cpu_count(), initializer=_exit_with_parent, initargs=(os.getpid(),)
+        )
+        with pool:
+            _run_on(pool, tasks, account)
 
 
 def check_workers(workers: Any, name: str = "workers") -> None:

@@ -124,6 +124,7 @@ def pressurised_sphere(
             "sets the inner face's pressure"
         )
     bulk = positive_or_infinite("interior_bulk_modulus_kPa", interior_bulk_modulus_kPa)
+    core_law = None
     if interior == "solid":
         if core_youngs_modulus_kPa is None or core_poisson_ratio is None:
             raise ParameterError("interior = 'solid' needs core_youngs_modulus_kPa and core_poisson_ratio")
@@ -139,37 +140,12 @@ def pressurised_sphere(
     )
     mesh_settings = MeshSettings(size_um=size_um, nucleus_wall_elements=wall_elements)
     shell = ElasticBody(shell_mesh(nucleus, mesh_settings), NeoHookean(nucleus.youngs_modulus_kPa, nu))
-    loads = [FollowerPressure(shell, "outer", outer_pressure, "outside")]
-    if inner_pressure:
-        loads.append(FollowerPressure(shell, "inner", inner_pressure, "inside"))
-    bodies, terms, fluid, core = [shell], list(loads), None, None
+    fluid = None
     if interior == "fluid":
-        if math.isinf(bulk):
-            fluid = IncompressibleFluid(shell, PENALTY_PER_MODULUS * nucleus.youngs_modulus_kPa)
-        else:
-            fluid = CompressibleFluid(shell, bulk)
-        terms.append(fluid)
-    if interior == "solid":
-        core = ElasticBody(core_mesh(nucleus, mesh_settings), core_law)
-        bodies.append(core)
-    assembly = Assembly(bodies, terms)
-    fixed = []
-    for body in bodies:
-        start = assembly.slice(body).start
-        points = body.mesh.points_rz
-        equator = np.flatnonzero(np.isclose(points[:, 1], 0.0, atol=1e-12))
-        fixed += [start + body.mesh.dofs("axis", "r"), start + node_dofs(equator, "z")]
-    fixed = np.unique(np.concatenate(fixed))
-    bonds = [] if core is None else bonded_core(assembly, shell, core, fixed)
-    augmentation = None
-    if isinstance(fluid, IncompressibleFluid):
-        augmentation = fluid.augmentation(assembly, max_updates=30)
-
-    def set_load(t: float) -> None:
-        for load in loads:
-            load.scale = t
-
-    problem = Problem(assembly, fixed, lambda t: np.zeros(len(fixed)), set_load, bonds, augmentation)
+        penalty = PENALTY_PER_MODULUS * nucleus.youngs_modulus_kPa
+        fluid = IncompressibleFluid(shell, penalty) if math.isinf(bulk) else CompressibleFluid(shell, bulk)
+    core = None if core_law is None else ElasticBody(core_mesh(nucleus, mesh_settings), core_law)
+    problem, assembly = _sphere_problem(shell, inner_pressure, outer_pressure, fluid, core)
     state = solve(problem, _with_steps(solver or VERIFICATION_SOLVER, steps))
     u_shell = state.x[assembly.slice(shell)]
     deformed = shell.deformed_points_rz(u_shell)
@@ -192,6 +168,34 @@ def pressurised_sphere(
         core,
         state,
     )
+
+
+def _sphere_problem(shell: ElasticBody, inner_pressure: float, outer_pressure: float, fluid, core):
+    """The pressurised sphere's problem: follower pressures on its faces (scaled by the load
+    factor), the fluid or the bonded core inside, the axis and the equator held (by
+    symmetry: no u_r on the axis, no u_z at z = 0). Returns (problem, assembly)."""
+    loads = [FollowerPressure(shell, "outer", outer_pressure, "outside")]
+    if inner_pressure:
+        loads.append(FollowerPressure(shell, "inner", inner_pressure, "inside"))
+    bodies = [shell] + ([core] if core is not None else [])
+    assembly = Assembly(bodies, list(loads) + ([fluid] if fluid is not None else []))
+    fixed = []
+    for body in bodies:
+        start = assembly.slice(body).start
+        points = body.mesh.points_rz
+        equator = np.flatnonzero(np.isclose(points[:, 1], 0.0, atol=1e-12))
+        fixed += [start + body.mesh.dofs("axis", "r"), start + node_dofs(equator, "z")]
+    fixed = np.unique(np.concatenate(fixed))
+    bonds = [] if core is None else bonded_core(assembly, shell, core, fixed)
+    augmentation = None
+    if isinstance(fluid, IncompressibleFluid):
+        augmentation = fluid.augmentation(assembly, max_updates=30)
+
+    def set_load(t: float) -> None:
+        for load in loads:
+            load.scale = t
+
+    return Problem(assembly, fixed, lambda t: np.zeros(len(fixed)), set_load, bonds, augmentation), assembly
 
 
 def pressurised_cylinder(
