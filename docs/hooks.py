@@ -34,7 +34,46 @@ def on_page_markdown(markdown, page, config, files):
                 allowed, _, why = SECTION_RANGES[name].partition(": ")
                 rows.append(f"| `{name}` | {allowed} | {why} |")
         markdown = markdown.replace("{{ ranges_table }}", "\n".join(rows))
+    if "{{ numerics_table }}" in markdown:
+        markdown = markdown.replace("{{ numerics_table }}", numerics_table())
     return markdown
+
+
+# the modules whose fixed numerical constants (tolerances, factors) the docs list with the
+# reason their comment gives
+NUMERICS = ("mechanics/solver.py", "mechanics/linear.py", "mechanics/contact.py", "orchestration/path.py",
+            "model/engulfment.py")  # fmt: skip
+
+
+def numerics_table() -> str:
+    """Every upper-case numerical constant of NUMERICS with its value and the comment above
+    it (a group of constants under one comment shares it): generated, so that it cannot
+    drift from the code."""
+    import ast
+
+    source = Path(__file__).resolve().parent.parent / "src" / "nucdeform"
+    rows = ["| constant | value | why |", "| --- | --- | --- |"]
+    for module in NUMERICS:
+        text = (source / module).read_text()
+        lines = text.splitlines()
+        reason = ""
+        for node in ast.parse(text).body:
+            if not (isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name)):
+                continue
+            name = node.targets[0].id
+            if not name.isupper() or not isinstance(node.value, (ast.Constant, ast.Tuple)):
+                continue
+            comment, k = [], node.lineno - 2
+            while k >= 0 and lines[k].lstrip().startswith("#"):
+                comment.insert(0, lines[k].lstrip("# ").strip())
+                k -= 1
+            reason = " ".join(comment) or reason  # a constant right under another shares its comment
+            value = ast.get_source_segment(text, node.value)
+            if isinstance(node.value, ast.Constant) and not isinstance(node.value.value, (int, float)):
+                continue  # names (HOLD, ORDERING's string) are not numerics
+            why = reason.replace("|", "\\|")  # a modulus |x| inside a table cell
+            rows.append(f"| `{module.removesuffix('.py').replace('/', '.')}.{name}` | `{value}` | {why} |")
+    return "\n".join(rows)
 
 
 SPHINX_ROLE = re.compile(r":(?:func|class|mod|meth|data|attr|exc):\s*(<code>)")

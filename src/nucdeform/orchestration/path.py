@@ -144,8 +144,14 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
+# a move that moves some node by more than this beyond the hold's translation (um), and
+# releases more elastic energy than this share of the hold's work plus 0.5 fJ, left its
+# branch: on the branches at most 0.38 um and 0.27 fJ, at the snap about 1 um and 3-6 fJ
+# (the module docstring says where that was measured)
 SHAPE_JUMP_UM = 0.5
 ENERGY_IMBALANCE = 0.1
+# Newton's budget for one move of the hold: contact sliding over the tube's edge takes
+# 20-80 iterations, and a cut wastes those already made
 PATH_NEWTON_ITERATIONS = 100
 
 
