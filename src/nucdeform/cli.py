@@ -31,7 +31,7 @@ from .io.files import check_output_folder, invoked_as, staged_folder
 from .model import reference
 from .model.parameters import ParameterError, Parameters, load_parameters
 from .model.quantities import FULL_ENGULFMENT_TABLE, PATH_TABLE, SEGREGATED_TABLE, Quantities
-from .validation import ComputationError, InputFileError, NucdeformError
+from .validation import ComputationError, NucdeformError
 
 
 def _print_table(q, names, paper: dict, error: dict | None = None) -> None:
@@ -389,45 +389,8 @@ def _fit_poisson_range(args, base, observation) -> int:
     return 0
 
 
-def _movie_series(file: str, track: str | None) -> tuple[list[float], list[float], str]:
-    """time_s and aspect_ratio of one track of a ``measure nuclei`` table."""
-    import csv as _csv
-
-    path = Path(file)
-    if not path.is_file():
-        raise InputFileError(f"--fit-to {file} " + ("is a folder" if path.is_dir() else "does not exist"), path)
-    try:
-        with open(path, newline="", encoding="utf-8") as handle:
-            rows = list(_csv.DictReader(handle))
-    except (UnicodeDecodeError, _csv.Error) as error:
-        raise InputFileError(f"--fit-to {file} is not a CSV table ({error})", path) from None
-    missing = [c for c in ("time_s", "aspect_ratio") if not rows or c not in rows[0]]
-    if missing:
-        raise InputFileError(
-            f"--fit-to {file}: no column {', '.join(missing)} (a table from nucdeform measure nuclei on a time-lapse)",
-            path,
-        )
-    if "track_id" in rows[0]:
-        tracks = sorted({r["track_id"] for r in rows})
-        if track is None and len(tracks) > 1:
-            raise ParameterError(
-                f"--fit-to {file} holds {len(tracks)} tracks ({', '.join(tracks)}): choose one with --track"
-            )
-        track = track if track is not None else tracks[0]
-        if track not in tracks:
-            raise ParameterError(f"--track {track!r} is not in {file}; its tracks: {', '.join(tracks)}")
-        rows = [r for r in rows if r["track_id"] == track]
-    try:
-        series = sorted((float(r["time_s"]), float(r["aspect_ratio"])) for r in rows)
-    except (TypeError, ValueError):
-        raise InputFileError(f"--fit-to {file}: time_s and aspect_ratio must be numbers in every row", path) from None
-    if not all(math.isfinite(t) and math.isfinite(c) for t, c in series) or len(series) < 3:
-        raise InputFileError(f"--fit-to {file}: needs at least 3 rows of finite time_s and aspect_ratio", path)
-    return [t for t, _ in series], [c for _, c in series], track or "all"
-
-
 def cmd_kinetics(args) -> int:
-    from .orchestration.kinetics import fit_to_movie, run_kinetics
+    from .orchestration.kinetics import fit_to_movie, read_movie_track, run_kinetics
 
     if args.path_from:  # the path's cell: what is set here applies on top of it, and only [kinetics] may differ
         from .orchestration.kinetics import profile_from_folder
@@ -438,7 +401,7 @@ def cmd_kinetics(args) -> int:
     else:
         params = _parameters(args)
     check_output_folder(args.out)
-    series = _movie_series(args.fit_to, args.track) if args.fit_to else None
+    series = read_movie_track(args.fit_to, args.track) if args.fit_to else None
     start = time.perf_counter()
     k = params.kinetics
     if args.path_from is None:
@@ -643,40 +606,26 @@ def cmd_measure_nuclei(args) -> int:
 
 
 def cmd_measure_thickness(args) -> int:
-    from .io.figures import save_figure
+    from .orchestration.measurement import measure_layer
 
-    imaging = _imaging()
-
+    _imaging()  # the extra installed, or a clear error
     check_output_folder(args.out)
-    image = imaging.read_image(args.image, args.channel, args.pixel_size_um, need_z_step=False)
-    lines = [_line(text) for text in (args.line or [])]
-    if args.lines:
-        lines += imaging.read_lines(args.lines)
-    sigma_um = args.psf_sigma_um
-    if sigma_um is None and args.na is not None and args.wavelength_nm is not None:
-        sigma_um = imaging.lateral_psf_sigma_um(
-            args.wavelength_nm, args.na, args.pinhole_au, args.excitation_wavelength_nm
-        )
-        optics = "wide-field" if args.pinhole_au is None else f"confocal, pinhole {args.pinhole_au:g} AU"
-        print(f"lateral PSF from the optics ({optics}): sigma = {1e3 * sigma_um:.0f} nm (Zhang et al. 2007)")
-    widths = imaging.measure_thickness(
-        image, lines, args.width_px, args.background, args.wavelength_nm, args.na, args.z_index, sigma_um
-    )
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)  # checked before the image was read
+    measured = measure_layer(args.image, [_line(text) for text in (args.line or [])], lines_file=args.lines,
+                             channel=args.channel, pixel_size_um=args.pixel_size_um, width_px=args.width_px,
+                             background=args.background, wavelength_nm=args.wavelength_nm, numerical_aperture=args.na,
+                             pinhole_au=args.pinhole_au, excitation_wavelength_nm=args.excitation_wavelength_nm,
+                             z_index=args.z_index, psf_sigma_um=args.psf_sigma_um)  # fmt: skip
+    if measured.psf_source.startswith("from the optics"):
+        print(f"lateral PSF {measured.psf_source}: sigma = {1e3 * measured.psf_sigma_um:.0f} nm (Zhang et al. 2007)")
+    widths = measured.widths
     for k, w in enumerate(widths):
         flag = " BELOW THE DIFFRACTION LIMIT (not resolved)" if w.below_diffraction_limit else ""
         through = f", width {w.width_nm:.0f} +- {1e3 * w.fit.width_sd_um:.0f} nm through the PSF" if w.fit else ""
         print(f"line {k + 1} {w.line}: FWHM {w.fwhm_nm:.0f} nm{through}{flag}")
     if widths[0].diffraction_limit_nm is not None:
         print(f"diffraction limit 0.51 lambda/NA = {widths[0].diffraction_limit_nm:.0f} nm")
-    table = imaging.write_rows([w.row(args.image) for w in widths], imaging.THICKNESS_COLUMNS, out / "thickness.csv")
-    figure = save_figure(
-        imaging.thickness_figure(widths, title=Path(args.image).name),
-        out / f"{Path(args.image).stem}_profiles.png",
-        120,
-    )
-    print(f"-> {table}, {figure}", file=sys.stderr)
+    written = measured.save(args.out)
+    print(f"-> {written['table']}, {written['figure']}", file=sys.stderr)
     return 0
 
 

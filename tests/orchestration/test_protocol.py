@@ -14,7 +14,7 @@ import nucdeform  # noqa: E402
 from nucdeform.model.parameters import Parameters  # noqa: E402
 from nucdeform.orchestration.fitting import FitResult, Observation, PoissonRangeFit  # noqa: E402
 from nucdeform.orchestration.kinetics import KineticsResult, run_kinetics  # noqa: E402
-from nucdeform.orchestration.measurement import NucleiMeasurement, measure_images  # noqa: E402
+from nucdeform.orchestration.measurement import LayerMeasurement, NucleiMeasurement, measure_images  # noqa: E402
 from nucdeform.orchestration.path import EngulfmentPath  # noqa: E402
 from nucdeform.orchestration.protocol import RESULT_MEMBERS  # noqa: E402
 from nucdeform.orchestration.results import (  # noqa: E402
@@ -31,7 +31,8 @@ from nucdeform.verification.suite import Check  # noqa: E402
 
 COARSE = {"mesh.size_um": 0.6}
 TYPES = (FullEngulfmentResult, SegregatedResult, SavedResult, SavedPath, SavedKinetics, EngulfmentPath,
-         KineticsResult, FitResult, PoissonRangeFit, SweepSummary, NucleiMeasurement, VerificationReport)  # fmt: skip
+         KineticsResult, FitResult, PoissonRangeFit, SweepSummary, NucleiMeasurement, LayerMeasurement,
+         VerificationReport)  # fmt: skip
 
 
 @pytest.mark.parametrize("kind", TYPES, ids=[t.__name__ for t in TYPES])
@@ -157,3 +158,24 @@ def test_a_verification_report_loads_back_and_says_which_check_failed(tmp_path):
     assert loaded.checks == report.checks and list(loaded.to_dataframe()["passed"]) == [True, False]
     with pytest.raises(ParameterError, match="unknown verification case"):
         run_verification(["no such case"])
+
+
+def test_a_layer_width_measurement_loads_back_with_its_table(tmp_path):
+    pytest.importorskip("skimage")
+    tifffile = pytest.importorskip("tifffile")
+    # a 400 nm band (4 px of 0.1 um) across the image, blurred by sigma 1 px, no noise
+    from scipy import ndimage
+
+    from nucdeform.orchestration.measurement import measure_layer
+
+    band = np.zeros((40, 80))
+    band[:, 38:42] = 1000.0
+    file = tmp_path / "band.tif"
+    tifffile.imwrite(file, (ndimage.gaussian_filter(band, 1.0) + 50).astype(np.uint16), imagej=True,
+                     resolution=(10.0, 10.0), metadata={"unit": "um"})  # fmt: skip
+    measured = measure_layer(str(file), [(20, 20, 60, 20)], psf_sigma_um=0.1)
+    assert measured.converged and measured.psf_source == "given"
+    loaded = _round_trip(measured, tmp_path, LayerMeasurement)
+    width = loaded.to_dataframe()["width_nm"].iloc[0]
+    assert width == pytest.approx(400.0, abs=40.0)  # the band's width, through the PSF given
+    assert loaded.settings["lines"] == [[20, 20, 60, 20]] and loaded.psf_sigma_um == 0.1

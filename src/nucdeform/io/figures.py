@@ -443,3 +443,18 @@ def verification_figure(checks, ax=None, title: str = ""):
     ax.set_xlabel("error / bound")
     fig.tight_layout()
     return _finish(fig, ax, title)
+
+
+def layer_widths_figure(rows: list[dict], ax=None, title: str = ""):
+    """The layer's FWHM and, where fitted, its width through the PSF (nm), line by line,
+    from a thickness.csv table's rows."""
+    fig, ax = _axes(ax, (5, 3.5))
+    lines = np.arange(1, len(rows) + 1)
+    for column, marker, label in (("fwhm_nm", "o", "FWHM"), ("width_nm", "s", "width through the PSF")):
+        values = np.array([np.nan if r.get(column) in (None, "") else float(r[column]) for r in rows])
+        if np.isfinite(values).any():
+            ax.plot(lines, values, marker, label=label)
+    ax.set_xlabel("line")
+    ax.set_ylabel("actin layer width (nm)")
+    ax.legend(fontsize=7)
+    return _finish(fig, ax, title)

@@ -54,7 +54,7 @@ __all__ = [
 # the files whose presence makes a folder loadable (by nucdeform.load, kinetics --path-from,
 # fit --from-sweep): moved into place last
 MARKERS = ("result.json", "sweep.json", "fit.json", "contact_ellipsoid.json", "report.md", "measurement.json",
-           "verification.json")  # fmt: skip
+           "layer.json", "verification.json")  # fmt: skip
 
 
 # the command line that is running, for the records it writes (None from Python)

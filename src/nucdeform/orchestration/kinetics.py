@@ -19,7 +19,7 @@ from ..kinetics.laws import ForceVelocity
 from ..kinetics.trajectory import ForceProfile, Trajectory, minimal_filament_density, trajectory
 from ..model.parameters import Parameters
 from ..model.quantities import KINETICS_COLUMNS, QUANTITIES, Quantities
-from ..validation import ComputationError, ParameterError, ResultFileError
+from ..validation import ComputationError, InputFileError, ParameterError, ResultFileError
 from .path import EngulfmentPath, run_engulfment_path
 from .protocol import data_frame
 from .results import SavedKinetics
@@ -28,6 +28,7 @@ __all__ = [
     "KineticsResult",
     "MovieFit",
     "fit_to_movie",
+    "read_movie_track",
     "profile_from_path",
     "profile_from_folder",
     "fixed_by_path",
@@ -261,3 +262,41 @@ def run_kinetics(
     course = trajectory(profile, law)
     minimal = minimal_filament_density(profile, settings, settings.observation_time_s)
     return KineticsResult(parameters, profile, course, minimal, source, summary)
+
+
+def read_movie_track(file: str | Path, track: str | None) -> tuple[list[float], list[float], str]:
+    """time_s and aspect_ratio of one track of a ``measure nuclei`` table (``track``: its
+    track_id; None where the table holds one track), sorted by time, and the track's id.
+    Raises :class:`~nucdeform.validation.InputFileError` or
+    :class:`~nucdeform.validation.ParameterError` naming the file, column or track."""
+    path = Path(file)
+    if not path.is_file():
+        raise InputFileError(f"--fit-to {file} " + ("is a folder" if path.is_dir() else "does not exist"), path)
+    try:
+        with open(path, newline="", encoding="utf-8") as handle:
+            rows = list(csv.DictReader(handle))
+    except (UnicodeDecodeError, csv.Error) as error:
+        raise InputFileError(f"--fit-to {file} is not a CSV table ({error})", path) from None
+    missing = [c for c in ("time_s", "aspect_ratio") if not rows or c not in rows[0]]
+    if missing:
+        raise InputFileError(
+            f"--fit-to {file}: no column {', '.join(missing)} (a table from nucdeform measure nuclei on a time-lapse)",
+            path,
+        )
+    if "track_id" in rows[0]:
+        tracks = sorted({r["track_id"] for r in rows})
+        if track is None and len(tracks) > 1:
+            raise ParameterError(
+                f"--fit-to {file} holds {len(tracks)} tracks ({', '.join(tracks)}): choose one with --track"
+            )
+        track = track if track is not None else tracks[0]
+        if track not in tracks:
+            raise ParameterError(f"--track {track!r} is not in {file}; its tracks: {', '.join(tracks)}")
+        rows = [r for r in rows if r["track_id"] == track]
+    try:
+        series = sorted((float(r["time_s"]), float(r["aspect_ratio"])) for r in rows)
+    except (TypeError, ValueError):
+        raise InputFileError(f"--fit-to {file}: time_s and aspect_ratio must be numbers in every row", path) from None
+    if not all(math.isfinite(t) and math.isfinite(c) for t, c in series) or len(series) < 3:
+        raise InputFileError(f"--fit-to {file}: needs at least 3 rows of finite time_s and aspect_ratio", path)
+    return [t for t, _ in series], [c for _, c in series], track or "all"

@@ -2,8 +2,8 @@
 
 The folder's record says what it holds: ``result.json`` (a solve, an engulfment path, a
 kinetics run, by its ``scenario``), ``sweep.json`` (a sweep), ``fit.json`` (a fit, or a
-fit over nu_s), ``measurement.json`` (an image measurement) or ``verification.json``
-(the verification suite). Each type's ``load``
+fit over nu_s), ``measurement.json`` (an image measurement of nuclei), ``layer.json`` (of the
+actin layer's width) or ``verification.json`` (the verification suite). Each type's ``load``
 reads it and its ``save`` writes it again unchanged (:mod:`.protocol`).
 """
 
@@ -14,7 +14,7 @@ from pathlib import Path
 from ..io.files import read_json
 from ..validation import ResultFileError
 from .fitting import FitResult, PoissonRangeFit
-from .measurement import NucleiMeasurement
+from .measurement import LayerMeasurement, NucleiMeasurement
 from .results import SavedResult
 from .sweeps import SweepSummary
 from .verification import VerificationReport
@@ -29,13 +29,13 @@ def load(directory: str | Path):
     ----------
     directory : path
         A folder that nucdeform wrote: ``solve``, ``path``, ``kinetics``, ``sweep``,
-        ``fit``, ``measure nuclei`` or ``verify``.
+        ``fit``, ``measure nuclei``, ``measure thickness`` or ``verify``.
 
     Returns
     -------
     result
         The folder's own type: SavedResult, SavedPath, SavedKinetics, SweepSummary,
-        FitResult, PoissonRangeFit, NucleiMeasurement or VerificationReport; each with
+        FitResult, PoissonRangeFit, NucleiMeasurement, LayerMeasurement or VerificationReport; each with
         ``converged``, ``message``, ``events``, ``parameters``, ``quantities``,
         ``save(dir)``, ``to_dataframe()`` and ``plot()``.
 
@@ -63,10 +63,12 @@ def load(directory: str | Path):
         return (PoissonRangeFit if over_nu else FitResult).load(directory)
     if (directory / "measurement.json").exists():
         return NucleiMeasurement.load(directory)
+    if (directory / "layer.json").exists():
+        return LayerMeasurement.load(directory)
     if (directory / "verification.json").exists():
         return VerificationReport.load(directory)
     raise ResultFileError(
         f"{directory} holds no result of nucdeform: no result.json (solve, path, kinetics), sweep.json, fit.json "
-        "measurement.json or verification.json",
+        "measurement.json, layer.json or verification.json",
         directory,
     )

@@ -16,14 +16,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
 
-from ..io.figures import save_figure
+from ..io.figures import layer_widths_figure, save_figure
 from ..io.files import read_json, staged_folder
 from ..io.result_files import write_record
 from ..model.quantities import Quantities
 from ..validation import ParameterError
 from .protocol import copy_folder, data_frame, read_table, record_fields
 
-__all__ = ["ImageOutcome", "NucleiMeasurement", "measure_images"]
+__all__ = ["ImageOutcome", "NucleiMeasurement", "measure_images", "LayerMeasurement", "measure_layer"]
 
 
 @dataclass
@@ -264,3 +264,122 @@ def _measure_file(outcome: ImageOutcome, label_file: str | None, settings: dict[
         measured = [{**row, "track_id": row["label"]} for row in measured]
     outcome.rows = measured
     return kind + imaging.TIME_COLUMNS
+
+
+@dataclass
+class LayerMeasurement:
+    """The actin layer's width along each line of one image (``widths``: FWHM, and with a
+    PSF the width fitted through it), the lateral PSF used and where it came from, and the
+    settings (the result protocol: :mod:`.protocol`)."""
+
+    image: str
+    widths: list
+    psf_sigma_um: float | None
+    psf_source: str
+    settings: dict[str, Any] = field(default_factory=dict)
+    rows_read: list[dict] | None = field(default=None, repr=False)  # a measurement read back: its table
+    directory: Path | None = field(default=None, repr=False, compare=False)
+
+    parameters = None  # an image measurement runs no model
+
+    @property
+    def converged(self) -> bool:
+        return True  # a line that cannot be measured raises, naming it
+
+    @property
+    def message(self) -> str:
+        below = sum(r.get("below_diffraction_limit") in (True, "true") for r in self.rows())
+        return f"{len(self.rows())} line(s) of {Path(self.image).name}" + (
+            f"; {below} below the diffraction limit (not resolved)" if below else "")  # fmt: skip
+
+    @property
+    def events(self) -> tuple:
+        return ()
+
+    @property
+    def quantities(self) -> Quantities:
+        return Quantities()  # its numbers are its table, one row per line
+
+    def rows(self) -> list[dict]:
+        return self.rows_read if self.rows_read is not None else [w.row(self.image) for w in self.widths]
+
+    def to_dataframe(self):
+        """thickness.csv's table: one row per line."""
+        from .. import imaging
+
+        return data_frame(self.rows(), imaging.THICKNESS_COLUMNS)
+
+    def plot(self, ax=None):
+        """Each line's profile with its FWHM (and the fit through the PSF); read back, each
+        line's widths from the table (the profiles are in the PNG written beside it)."""
+        from .. import imaging
+
+        if self.rows_read is not None:
+            return layer_widths_figure(self.rows_read, ax=ax, title=Path(self.image).name)
+        return imaging.thickness_figure(self.widths, ax=ax, title=Path(self.image).name)
+
+    def save(self, directory: str | Path) -> dict[str, Path]:
+        """thickness.csv, layer.json (the settings, the PSF) and the profiles' figure, atomically."""
+        from .. import imaging
+
+        final = Path(directory)
+        written = {"table": final / "thickness.csv", "record": final / "layer.json",
+                   "figure": final / f"{Path(self.image).stem}_profiles.png"}  # fmt: skip
+        if self.directory is not None:
+            copy_folder(self.directory, directory)
+            return written
+        with staged_folder(directory) as staging:
+            imaging.write_rows(self.rows(), imaging.THICKNESS_COLUMNS, staging / "thickness.csv")
+            save_figure(self.plot(), staging / written["figure"].name, 120)
+            record = {"scenario": "layer_width", "image": self.image, "psf_sigma_um": self.psf_sigma_um,
+                      "psf_source": self.psf_source, "settings": self.settings}  # fmt: skip
+            write_record(staging / "layer.json", None, record)
+        return written
+
+    @classmethod
+    def load(cls, directory: str | Path) -> "LayerMeasurement":
+        directory = Path(directory)
+        data = read_json(directory / "layer.json", "layer-width record")
+        rows = read_table(directory / "thickness.csv", "table of widths")
+        with record_fields(directory / "layer.json"):
+            return cls(data["image"], [], data["psf_sigma_um"], data["psf_source"], dict(data["settings"]), rows,
+                       directory)  # fmt: skip
+
+
+def measure_layer(
+    image_file: str,
+    lines: Sequence[Sequence[float]] = (),
+    *,
+    lines_file: str | None = None,
+    channel: int | None = None,
+    pixel_size_um: float | None = None,
+    width_px: float = 1.0,
+    background: float | None = None,
+    wavelength_nm: float | None = None,
+    numerical_aperture: float | None = None,
+    pinhole_au: float | None = None,
+    excitation_wavelength_nm: float | None = None,
+    z_index: int | None = None,
+    psf_sigma_um: float | None = None,
+) -> LayerMeasurement:
+    """The actin layer's width along ``lines`` (x0, y0, x1, y1 in pixels, and those of
+    ``lines_file``) of one image: the FWHM and, with a lateral PSF (``psf_sigma_um``, or
+    from the optics where the wavelength and NA are given), the width fitted through it
+    (:func:`nucdeform.imaging.measure_thickness`)."""
+    from .. import imaging
+
+    image = imaging.read_image(image_file, channel, pixel_size_um, need_z_step=False)
+    every = [tuple(line) for line in lines] + (imaging.read_lines(lines_file) if lines_file else [])
+    source = "given" if psf_sigma_um is not None else "none"
+    if psf_sigma_um is None and numerical_aperture is not None and wavelength_nm is not None:
+        psf_sigma_um = imaging.lateral_psf_sigma_um(wavelength_nm, numerical_aperture, pinhole_au,
+                                                    excitation_wavelength_nm)  # fmt: skip
+        optics = "wide-field" if pinhole_au is None else f"confocal, pinhole {pinhole_au:g} AU"
+        source = f"from the optics ({optics})"  # Zhang et al. 2007's Gaussian approximations
+    widths = imaging.measure_thickness(image, every, width_px, background, wavelength_nm, numerical_aperture,
+                                       z_index, psf_sigma_um)  # fmt: skip
+    settings = {"lines": [list(line) for line in every], "channel": channel, "pixel_size_um": pixel_size_um,
+                "width_px": width_px, "background": background, "wavelength_nm": wavelength_nm,
+                "numerical_aperture": numerical_aperture, "pinhole_au": pinhole_au,
+                "excitation_wavelength_nm": excitation_wavelength_nm, "z_index": z_index}  # fmt: skip
+    return LayerMeasurement(str(image_file), widths, psf_sigma_um, source, settings)
