@@ -238,3 +238,37 @@ def test_uzawa_update_moves_the_multipliers_to_the_pressure_carried():
     assert np.array_equal(contact.multipliers_kPa, pressure)
     # at the same state the pressure is now lambda - eps g: twice as large where deep
     assert np.allclose(contact.pressure_kPa(u)[deep], 2 * pressure[deep])
+
+
+# ---------------------------------------------------------------- segment-to-segment
+@pytest.fixture(scope="module")
+def segment_state(penetrating_state):
+    _, u_actin, u_nucleus = penetrating_state
+    params = Parameters(mesh=MeshSettings(size_um=0.6)).with_values({"contact.formulation": "segment_to_segment"})
+    return build_full_engulfment(params), u_actin, u_nucleus
+
+
+def test_segment_contact_residual_and_tangent_match_finite_differences(segment_state):
+    model, u_actin, u_nucleus = segment_state
+    c = model.contact
+    assert len(model.contacts) == 1 and (c.state(u_actin, u_nucleus).gap < 0).sum() >= 10
+    n = len(u_actin)
+    X = np.concatenate([u_actin, u_nucleus])
+    energy = lambda X: c.energy(X[:n], X[n:])
+    gradient = lambda X: np.concatenate(c.gradient(X[:n], X[n:]))
+    hessian = lambda X: sp.bmat(c.hessian(X[:n], X[n:])).tocsr()
+    check_derivatives(energy, gradient, hessian, X, seed=2, h=1e-7, rel=1e-5)
+
+
+def test_segment_contact_action_equals_reaction_and_integrates_the_surface(segment_state):
+    model, u_actin, u_nucleus = segment_state
+    c = model.contact
+    g_actin, g_nucleus = c.gradient(u_actin, u_nucleus)
+    for component in (0, 1):
+        assert abs(g_actin[component::2].sum()) > 1e-3
+        assert g_actin[component::2].sum() == pytest.approx(-g_nucleus[component::2].sum(), rel=1e-10, abs=1e-12)
+    # the quadrature points' areas sum to the surface of revolution's, as the nodes' do
+    from nucdeform.mechanics.contact import tributary_areas
+
+    nodal = tributary_areas(model.actin.mesh.points_rz, c.slave_edges)[c.slave_nodes].sum()
+    assert c.areas_um2.sum() == pytest.approx(nodal, rel=1e-12)

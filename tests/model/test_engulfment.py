@@ -224,3 +224,36 @@ def test_a_newton_budget_too_small_for_any_step_stops_the_path_and_names_the_set
     assert "3 hard steps in a row" in solve.message and "solver.max_newton_iterations = 1" in solve.message
     assert [event["kind"] for event in solve.snaps[-3:]] == ["hard_step"] * 3
     assert solve.load_factor < 0.2
+
+
+# ----------------------------------------------------------------- the mortar contact
+def test_the_mortar_contact_gives_the_nodal_contact_s_shape_within_its_mesh_error():
+    # the same equilibrium by another discretisation of the contact: at mesh 0.6 um the
+    # nodal contact's c/a moves by 0.8 % when the mesh is halved (--check-mesh), so the two
+    # formulations must agree to that; the tube's force balance holds in both
+    import nucdeform
+
+    coarse = {"mesh.size_um": 0.6}
+    nodal = nucdeform.solve(overrides=coarse)
+    mortar = nucdeform.solve(overrides={**coarse, "contact.formulation": "segment_to_segment"})
+    assert nodal.converged and mortar.converged, mortar.message
+    assert len(mortar.model.contacts) == 1  # one pass: the quadrature points see the whole surface
+    assert mortar.quantities.aspect_ratio == pytest.approx(nodal.quantities.aspect_ratio, rel=0.008)
+    q = mortar.quantities
+    assert abs(q.base_reaction_nN + q.nucleus_holding_force_nN) < 1e-3 * abs(q.indirect_force_nN)
+
+
+@pytest.mark.slow
+def test_the_mortar_contact_s_pressure_and_force_converge_under_refinement_faster_than_the_nodal():
+    # the issue the mortar contact answers: the nodal contact samples the pressure at the
+    # nodes, so its peak and the indirect force move by percents when the mesh is halved
+    import nucdeform
+
+    errors = {}
+    for formulation in ("node_to_segment", "segment_to_segment"):
+        result = nucdeform.solve(overrides={"mesh.size_um": 0.6, "contact.formulation": formulation},
+                                 check_mesh_error=True)  # fmt: skip
+        errors[formulation] = result.discretisation_error["relative_change"]
+    for key in ("max_contact_pressure_kPa", "indirect_force_nN", "aspect_ratio"):
+        assert errors["segment_to_segment"][key] < errors["node_to_segment"][key], key
+    assert errors["segment_to_segment"]["max_contact_pressure_kPa"] < 0.01

@@ -110,6 +110,7 @@ from .problem import Augmentation
 
 __all__ = [
     "AugmentedLagrangianContact",
+    "SegmentContact",
     "SplineSurface",
     "RigidEllipse",
     "Projection",
@@ -455,11 +456,20 @@ class AugmentedLagrangianContact:
 
     # ---------------------------------------------------------------- geometry
     def slave_points(self, u_slave: np.ndarray) -> np.ndarray:
+        """The deformed slave nodes (s, 2), (r, z)."""
         return self.slave.mesh.points_rz[self.slave_nodes] + BodyMesh.to_rz(u_slave)[self.slave_nodes]
 
+    def projected_points(self, u_slave: np.ndarray) -> np.ndarray:
+        """The points whose gaps the energy takes: here the slave nodes."""
+        return self.slave_points(u_slave)
+
     def state(self, u_slave: np.ndarray, *u_master: np.ndarray) -> Projection:
-        """Closest points and gaps (um) of the slave nodes."""
+        """Closest points and gaps (um) of the slave points (here its nodes)."""
         return self._projected(u_slave, u_master)[1]
+
+    def node_state(self, u_slave: np.ndarray, *u_master: np.ndarray) -> Projection:
+        """Closest points and gaps (um) of the slave nodes (the contact profile's points)."""
+        return self.state(u_slave, *u_master)
 
     def _projected(self, u_slave: np.ndarray, u_master) -> tuple[np.ndarray, Projection]:
         """The slave points and their projection on the master. The master's geometry is
@@ -467,12 +477,12 @@ class AugmentedLagrangianContact:
         solves), so the last few projections are kept by both: the energy, the gradient
         and the tangent at one state share one projection."""
         key = (np.asarray(u_slave).tobytes(),) + tuple(np.asarray(u).tobytes() for u in u_master)
-        if isinstance(self.master, RigidEllipse):
+        if not self.master.bodies:  # a rigid master: its shape, changed between solves
             key += (self.master.shape,)
         for cached_key, value in self._projections:
             if cached_key == key:
                 return value
-        points = self.slave_points(u_slave)
+        points = self.projected_points(u_slave)
         value = (points, self.master.project(points, *u_master))
         self._projections = ([(key, value)] + self._projections)[: self.projections_kept]
         return value
@@ -622,3 +632,174 @@ def contact_force_nN(contacts, assembly, x: np.ndarray, body: ElasticBody) -> np
             gradients = contact.gradient(*assembly.term_states(contact, x))
             force -= gradients[[b is body for b in contact.bodies].index(True)]
     return force
+
+
+class SegmentContact(AugmentedLagrangianContact):
+    """Segment-to-segment (mortar) contact of a slave boundary's surface with a master
+    surface: the constraint on each slave node is its *weighted* gap, integrated over the
+    slave's quadratic edges, with the same augmented-Lagrangian penalty as
+    :class:`AugmentedLagrangianContact`.
+
+    Formulation
+    -----------
+    With the slave's quadratic shape functions N_j on its surface of revolution, each
+    slave node j has the weighted (mortar) gap and its mean,
+
+        g~_j = int_slave N_j g 2 pi R dS ~ sum_q W_jq g(x_q),   gbar_j = g~_j / A_j,
+        W_jq = N_j(xi_q) w_q 2 pi R(xi_q) |dX/dxi|(xi_q),       A_j = sum_q W_jq,
+
+    where the sum runs over the Gauss-Legendre points q of the edges around j
+    (``points_per_edge`` each), x_q = sum_a N_a(xi_q) x_a the deformed point and g its
+    signed closest-point gap to the master (as a node's; A_j is the node's tributary
+    area). The energy is the node-wise penalty of the mean weighted gaps,
+
+        Pi_c = sum_j A_j e(gbar_j - lambda_j / eps),
+
+    so there are as many multipliers as slave nodes (the constraints g~_j >= 0 are not
+    more than the slave's dofs allow, as a penalty at every Gauss point would be), but the
+    gap they constrain is sampled on the surface between the nodes. Since gbar_j is a
+    fixed linear combination of the points' gaps, and x_q is linear in its edge's nodes,
+
+        dPi/dX = sum_q c_q dg_q/dX,                    c_q = sum_j e'(gbar_j) W_jq,
+        d2Pi/dX2 = sum_j A_j e''(gbar_j) dgbar_j dgbar_j^T + sum_q c_q d2g_q/dX2,
+
+    with dg_q/dx_a = N_a dg/dp and d2g_q/dx_a dx_b = N_a N_b d2g/dp2 (the node's
+    derivatives by the chain rule): residual and tangent stay exact. The Uzawa update
+    moves lambda_j to the node's pressure -e'(gbar_j - lambda_j / eps).
+
+    Why: a node carries the pressure of its whole tributary area at its own gap, so as the
+    master's curvature slides past the slave's nodes the energy rises and falls at the
+    node spacing (the path force's ripple), and the master's nodes, unseen, can pierce the
+    slave between its nodes (what the second pass of the nodal contact was for).
+    """
+
+    def __init__(
+        self,
+        slave: ElasticBody,
+        slave_boundary: str,
+        master: SplineSurface | RigidEllipse,
+        penalty_kPa_per_um: float,
+        smoothing_um: float = 1e-5,
+        weight: float = 1.0,
+        state_cache: bool = True,
+        points_per_edge: int = 4,
+    ):
+        super().__init__(slave, slave_boundary, master, penalty_kPa_per_um, smoothing_um, weight, state_cache)
+        xi, w = np.polynomial.legendre.leggauss(int(points_per_edge))
+        N = np.stack([xi * (xi - 1) / 2, 1 - xi**2, xi * (xi + 1) / 2])  # (3 nodes, q)
+        dN = np.stack([xi - 0.5, -2 * xi, xi + 0.5])
+        X = slave.mesh.points_rz[self.slave_edges]  # (e, 3, 2)
+        r = np.einsum("ea,aq->eq", X[..., 0], N)
+        ds = np.linalg.norm(np.einsum("eak,aq->eqk", X, dN), axis=-1)
+        self.points_per_edge = int(points_per_edge)
+        self.shape_functions = N
+        # the quadrature points' three slave nodes and their shape functions there
+        self.point_nodes = np.repeat(self.slave_edges, len(xi), axis=0)  # (e q, 3) mesh node numbers
+        self.point_weights = np.tile(N.T, (len(self.slave_edges), 1))  # (e q, 3)
+        point_areas = weight * (2 * np.pi * r * ds * w[None]).ravel()  # (e q,) um^2
+        # W (slave nodes x points): N_j(xi_q) times the point's area
+        index = {node: k for k, node in enumerate(self.slave_nodes)}
+        rows = np.vectorize(index.__getitem__)(self.point_nodes).ravel()
+        cols = np.repeat(np.arange(len(point_areas)), 3)
+        values = (self.point_weights * point_areas[:, None]).ravel()
+        self.mortar_weights = sp.csr_matrix((values, (rows, cols)), shape=(len(self.slave_nodes), len(point_areas)))
+        self.areas_um2 = np.asarray(self.mortar_weights.sum(axis=1)).ravel()  # = the nodes' tributary areas
+
+    def projected_points(self, u_slave: np.ndarray) -> np.ndarray:
+        """The deformed quadrature points (e q, 2), (r, z), whose gaps the energy takes."""
+        x = self.slave.mesh.points_rz[self.slave_edges] + BodyMesh.to_rz(u_slave)[self.slave_edges]
+        return np.einsum("eak,aq->eqk", x, self.shape_functions).reshape(-1, 2)
+
+    def node_state(self, u_slave: np.ndarray, *u_master: np.ndarray) -> Projection:
+        """Closest points and gaps (um) of the slave *nodes* (the profile's points)."""
+        return self.master.project(self.slave_points(u_slave), *u_master)
+
+    def mean_gap(self, u_slave, *u_master) -> np.ndarray:
+        """gbar_j = g~_j / A_j, each slave node's mean weighted gap (um)."""
+        return (self.mortar_weights @ self.state(u_slave, *u_master).gap) / self.areas_um2
+
+    def pressure_kPa(self, u_slave, *u_master) -> np.ndarray:
+        """The slave nodes' contact pressures, -e'(gbar - lambda/eps) (kPa), per reference area."""
+        return -self.ramp(self.shifted_gap(self.mean_gap(u_slave, *u_master)), 1)
+
+    def penetration_um(self, u_slave, *u_master) -> float:
+        """The largest overlap at the quadrature points and the slave's nodes (um)."""
+        points = self.state(u_slave, *u_master).gap
+        nodes = self.node_state(u_slave, *u_master).gap
+        return float(max(0.0, -points.min(), -nodes.min()))
+
+    def violation_um(self, u_slave, *u_master) -> float:
+        """The largest violation of the weighted contact conditions (um): a mean weighted
+        gap below zero, or above it at a node that carries pressure."""
+        gap = self.mean_gap(u_slave, *u_master)
+        pressure = -self.ramp(self.shifted_gap(gap), 1)
+        return max(0.0, -float(gap.min()), float(gap[pressure > 0].max(initial=0.0)))
+
+    def energy(self, u_slave, *u_master) -> float:
+        g = self.shifted_gap(self.mean_gap(u_slave, *u_master))
+        return float(np.sum(self.areas_um2 * self.ramp(g, 0)))
+
+    def _point_derivatives(self, u_slave, u_master, points: np.ndarray, second: bool = True):
+        """dg/dX and (with ``second``) d2g/dX2 of the quadrature points ``points`` in their
+        local dofs (the edge's three nodes, then the master's), and those dofs' global numbers."""
+        p, pr = self._projected(u_slave, u_master)
+        sub = Projection(*(getattr(pr, f)[points] for f in Projection.__dataclass_fields__))
+        G, H = _gap_derivatives(p[points], sub)
+        # X = (p, y) -> (x_1, x_2, x_3, y) with p = sum_a N_a x_a: the chain rule block by block
+        Na = self.point_weights[points]  # (s, 3)
+        s = len(G)
+        G = np.concatenate([(Na[:, :, None] * G[:, None, :2]).reshape(s, 6), G[:, 2:]], axis=1)
+        if second:
+            Hpp, Hpm, Hmm = H[:, :2, :2], H[:, :2, 2:], H[:, 2:, 2:]
+            full = np.empty((s, G.shape[1], G.shape[1]))
+            pp = Na[:, :, None, None, None] * Na[:, None, None, :, None] * Hpp[:, None, :, None, :]
+            full[:, :6, :6] = pp.reshape(s, 6, 6)
+            pm = (Na[:, :, None, None] * Hpm[:, None]).reshape(s, 6, Hpm.shape[2])
+            full[:, :6, 6:] = pm
+            full[:, 6:, :6] = pm.transpose(0, 2, 1)
+            full[:, 6:, 6:] = Hmm
+            H = full
+        nodes = self.point_nodes[points]
+        columns = []
+        for a in range(3):
+            columns += [node_dofs(nodes[:, a], "r"), node_dofs(nodes[:, a], "z")]
+        for j in range(sub.nodes.shape[1]):
+            columns += [self.slave.ndof + node_dofs(sub.nodes[:, j], "r"),
+                        self.slave.ndof + node_dofs(sub.nodes[:, j], "z")]  # fmt: skip
+        return G, H, np.stack(columns, axis=1)
+
+    def _active(self, u_slave, u_master, second: bool = True):
+        """The active slave nodes, their shifted mean gaps, and every quadrature point that
+        one of them weighs: the weights, dg/dX, d2g/dX2 (with ``second``) and global dofs."""
+        shifted = self.shifted_gap(self.mean_gap(u_slave, *u_master))
+        active = np.flatnonzero(shifted < self.delta)
+        weights = self.mortar_weights[active]  # (active nodes, points)
+        points = np.unique(weights.indices)
+        G, H, dofs = self._point_derivatives(u_slave, u_master, points, second)
+        return active, shifted[active], weights[:, points], G, H, dofs
+
+    def gradient(self, u_slave, *u_master) -> list[np.ndarray]:
+        active, g, weights, G, _, dofs = self._active(u_slave, u_master, second=False)
+        c = weights.T @ self.ramp(g, 1)  # c_q = sum_j e'(gbar_j) W_jq
+        out = np.zeros(self._ndof())
+        np.add.at(out, dofs.ravel(), (c[:, None] * G).ravel())
+        return self._split(out)
+
+    def hessian_triplets(self, u_slave, *u_master) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        active, g, weights, G, H, dofs = self._active(u_slave, u_master)
+        c = weights.T @ self.ramp(g, 1)
+        K = c[:, None, None] * H
+        rows = [np.broadcast_to(dofs[:, :, None], K.shape).ravel()]
+        cols = [np.broadcast_to(dofs[:, None, :], K.shape).ravel()]
+        values = [K.ravel()]
+        # sum_j A_j e''(gbar_j) dgbar_j dgbar_j^T, dgbar_j = sum_q (W_jq / A_j) dg_q/dX
+        point_gradients = sp.csr_matrix(
+            (G.ravel(), (np.repeat(np.arange(len(G)), G.shape[1]), dofs.ravel())), shape=(len(G), self._ndof())
+        )
+        A = self.areas_um2[active]
+        mean_gradients = sp.diags(1.0 / A) @ weights @ point_gradients
+        outer = (mean_gradients.T @ sp.diags(A * self.ramp(g, 2)) @ mean_gradients).tocoo()
+        rows.append(outer.row)
+        cols.append(outer.col)
+        values.append(outer.data)
+        return np.concatenate(rows), np.concatenate(cols), np.concatenate(values)

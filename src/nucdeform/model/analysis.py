@@ -162,7 +162,7 @@ def _tube_contact_forces(model: EngulfmentModel, x: np.ndarray):
     contact = model.contact
     u_nucleus, u_actin = (x[model.assembly.slice(body)] for body in (model.nucleus, model.actin))
     force = BodyMesh.to_rz(contact_force_nN(model.contacts, model.assembly, x, model.actin))[contact.slave_nodes]
-    return contact.state(u_actin, u_nucleus), force
+    return contact.node_state(u_actin, u_nucleus), force
 
 
 def contact_profile(model: EngulfmentModel, x: np.ndarray, forces=None) -> dict[str, np.ndarray]:

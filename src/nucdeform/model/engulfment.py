@@ -43,7 +43,7 @@ from typing import Callable
 import numpy as np
 
 from ..mechanics.bodies import ElasticBody
-from ..mechanics.contact import AugmentedLagrangianContact, SplineSurface, joint_augmentation
+from ..mechanics.contact import AugmentedLagrangianContact, SegmentContact, SplineSurface, joint_augmentation
 from ..mechanics.events import Event, EventKind
 from ..mechanics.geometry import core_mesh, fine_zone_half_length_um, node_dofs, shell_mesh, tube_mesh
 from ..mechanics.interior import PENALTY_PER_MODULUS, CompressibleFluid, IncompressibleFluid, bonded_core
@@ -197,6 +197,13 @@ def build_full_engulfment(
 def _contacts(parameters: Parameters, nucleus: ElasticBody, actin: ElasticBody, contact_boundary: str) -> list:
     """The contact of the tube's ``contact_boundary`` with the nucleus's outer surface and,
     with ``contact.passes = 2`` on the inner surface, the second pass the other way."""
+    settings = parameters.contact
+    if settings.formulation == "segment_to_segment":
+        # the tube's surface, integrated over its edges, against the nucleus's spline: one
+        # pass (the quadrature points see a fold of the shell between the tube's nodes)
+        return [SegmentContact(actin, contact_boundary, SplineSurface(nucleus, "outer"), settings.penalty_kPa_per_um,
+                               settings.smoothing_um, 1.0, parameters.solver.state_cache,
+                               settings.points_per_edge)]  # fmt: skip
     # slave: the tube's inner nodes; master: the spline through the nucleus's outer
     # nodes, convex as seen from the tube, so that the closest point is unique
     two_pass = parameters.contact.passes == 2 and contact_boundary == "inner"

@@ -225,6 +225,11 @@ class ContactSettings:
     and the nucleus's outer nodes out of the tube; 1 only the first (a fold
     of the shell can then pierce the tube between its nodes, see
     :mod:`nucdeform.mechanics.contact`). The engulfment path uses one pass.
+    ``formulation``: ``"node_to_segment"`` (default: the tube's nodes against the
+    nucleus's spline, :class:`~nucdeform.mechanics.contact.AugmentedLagrangianContact`)
+    or ``"segment_to_segment"`` (the tube's surface, integrated at
+    ``points_per_edge`` Gauss points per quadratic edge,
+    :class:`~nucdeform.mechanics.contact.SegmentContact`; one pass).
 
     Examples
     --------
@@ -240,9 +245,16 @@ class ContactSettings:
     smoothing_um: float = 1.0e-5
     growth_clearance_um: float = 0.05
     passes: int = 2
+    formulation: str = "node_to_segment"
+    points_per_edge: int = 4
 
     def __post_init__(self) -> None:
         p = "contact."
+        set_field(self, "formulation", choice(p + "formulation", self.formulation, FORMULATIONS))
+        points = count(p + "points_per_edge", self.points_per_edge, 2)
+        if points > 10:
+            raise ParameterError(f"contact.points_per_edge = {points!r} is not allowed: it must lie in 2-10")
+        set_field(self, "points_per_edge", points)
         passes = count(p + "passes", self.passes, 1)
         if passes > 2:
             raise ParameterError(f"contact.passes = {passes!r} is not allowed: it must be 1 or 2")
@@ -253,6 +265,8 @@ class ContactSettings:
 
 
 COINCIDENCE = ("contact_extent", "contact_force")
+# the contact's formulations (:class:`ContactSettings`)
+FORMULATIONS = ("node_to_segment", "segment_to_segment")
 
 
 @dataclass(frozen=True)
@@ -575,6 +589,8 @@ SECTION_RANGES: dict[str, str] = {
     "solver.relaxation_iterations": "an integer >= 0 (0: stop at a limit point)",
     "solver.relaxation_step": "(0, 0.1]",
     "solver.linear_solver": "one of ('ldl', 'superlu'): the same solutions to round-off, LDL^T the faster",
+    "contact.formulation": "one of ('node_to_segment', 'segment_to_segment'): the tube's nodes, or its surface",
+    "contact.points_per_edge": "an integer 2-10: Gauss points per quadratic edge (segment_to_segment)",
     "solver.assembly": "one of ('vectorised', 'felupe'): the same integrals, FElupe's the reference",
     "solver.state_cache": "true or false: the same results, false recomputes each state's F and projections",
     "segregated.equatorial_semiaxis_min_um": "absent (derived from the cell) or in (actin.inner_radius_um, "

@@ -86,7 +86,7 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from ..mechanics.bodies import ElasticBody
-from ..mechanics.contact import AugmentedLagrangianContact, RigidEllipse
+from ..mechanics.contact import AugmentedLagrangianContact, RigidEllipse, SegmentContact
 from ..mechanics.geometry import fine_zone_half_length_um, node_dofs, shell_mesh, tube_mesh
 from ..mechanics.linear import SaddleSolver
 from ..mechanics.materials import NeoHookean
@@ -222,14 +222,20 @@ class EllipsoidSubproblem:
         self.parameters = parameters
         self.start = start_semiaxes_um
         self.ellipse = RigidEllipse(1.0, 1.0, centre_z_um, side)
-        self.contact = AugmentedLagrangianContact(
-            body,
-            boundary,
-            self.ellipse,
-            parameters.contact.penalty_kPa_per_um,
-            parameters.contact.smoothing_um,
-            state_cache=parameters.solver.state_cache,
-        )
+        settings = parameters.contact
+        if settings.formulation == "segment_to_segment":
+            self.contact = SegmentContact(body, boundary, self.ellipse, settings.penalty_kPa_per_um,
+                                          settings.smoothing_um, 1.0, parameters.solver.state_cache,
+                                          settings.points_per_edge)  # fmt: skip
+        else:
+            self.contact = AugmentedLagrangianContact(
+                body,
+                boundary,
+                self.ellipse,
+                settings.penalty_kPa_per_um,
+                settings.smoothing_um,
+                state_cache=parameters.solver.state_cache,
+            )
         self.assembly = Assembly([body], [self.contact])
         # one solver of the Newton systems for every solve of this subproblem: its pattern
         # and symbolic analysis carry over from one ellipsoid to the next
@@ -293,7 +299,7 @@ class EllipsoidSubproblem:
         x = solved.x
         pressure = self.contact.pressure_kPa(x)
         z = self.contact.slave_points(x)[:, 1]
-        z_min, z_max = contact_edges_um(z, self.contact.state(x).gap)
+        z_min, z_max = contact_edges_um(z, self.contact.node_state(x).gap)
         result = SubproblemResult(
             self.name,
             a,
