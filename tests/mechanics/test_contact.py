@@ -31,15 +31,20 @@ def test_contact_is_active_in_the_test_state(penetrating_state):
     assert (gap < 0).sum() >= 5
 
 
-def test_contact_residual_and_tangent_match_finite_differences(penetrating_state):
-    model, u_actin, u_nucleus = penetrating_state
-    c = model.contact
+def _check_contact_derivatives(contact, u_actin, u_nucleus, seed):
+    """The contact's residual and tangent against finite differences of its energy, in
+    the stacked displacements of the tube and the nucleus."""
     n = len(u_actin)
     X = np.concatenate([u_actin, u_nucleus])
-    energy = lambda X: c.energy(X[:n], X[n:])
-    gradient = lambda X: np.concatenate(c.gradient(X[:n], X[n:]))
-    hessian = lambda X: sp.bmat(c.hessian(X[:n], X[n:])).tocsr()
-    check_derivatives(energy, gradient, hessian, X, seed=1, h=1e-7, rel=1e-5)
+    energy = lambda X: contact.energy(X[:n], X[n:])
+    gradient = lambda X: np.concatenate(contact.gradient(X[:n], X[n:]))
+    hessian = lambda X: sp.bmat(contact.hessian(X[:n], X[n:])).tocsr()
+    check_derivatives(energy, gradient, hessian, X, seed=seed, h=1e-7, rel=1e-5)
+
+
+def test_contact_residual_and_tangent_match_finite_differences(penetrating_state):
+    model, u_actin, u_nucleus = penetrating_state
+    _check_contact_derivatives(model.contact, u_actin, u_nucleus, seed=1)
 
 
 def test_contact_action_equals_reaction(penetrating_state):
@@ -252,12 +257,7 @@ def test_segment_contact_residual_and_tangent_match_finite_differences(segment_s
     model, u_actin, u_nucleus = segment_state
     c = model.contact
     assert len(model.contacts) == 1 and (c.state(u_actin, u_nucleus).gap < 0).sum() >= 10
-    n = len(u_actin)
-    X = np.concatenate([u_actin, u_nucleus])
-    energy = lambda X: c.energy(X[:n], X[n:])
-    gradient = lambda X: np.concatenate(c.gradient(X[:n], X[n:]))
-    hessian = lambda X: sp.bmat(c.hessian(X[:n], X[n:])).tocsr()
-    check_derivatives(energy, gradient, hessian, X, seed=2, h=1e-7, rel=1e-5)
+    _check_contact_derivatives(c, u_actin, u_nucleus, seed=2)
 
 
 def test_segment_contact_action_equals_reaction_and_integrates_the_surface(segment_state):

@@ -103,3 +103,49 @@ def test_a_moved_tool_is_projected_anew():
     plate.move_to(5.5)
     assert contact.state(u).gap.min() == pytest.approx(before - 0.1, abs=1e-9)
     assert math.isclose(-before, 0.2, abs_tol=1e-9)  # the pole at z = 5.8 um, 0.2 um past the plate
+
+
+# ---------------------------------------------------------------- a solve between two plates
+def _squeezed(formulation, depth_um):
+    """The shell (radius 2.8 um, centre z = 3 um) squeezed between a substrate rising and
+    a plate falling by ``depth_um`` each (symmetric about the equator, whose nodes are
+    held axially), solved with the augmented-Lagrangian contacts against both plates."""
+    from nucdeform.mechanics.contact import joint_augmentation
+    from nucdeform.mechanics.problem import Assembly, Problem
+    from nucdeform.mechanics.settings import SolverSettings
+    from nucdeform.mechanics.solver import solve
+    from nucdeform.model.parameters import ContactSettings
+
+    body = _shell()
+    below, above = RigidPlane(0.2, 10.0, "above"), RigidPlane(5.8, 10.0, "below")
+    contacts = [formulation(body, "outer", plate, penalty_kPa_per_um=1e3) for plate in (below, above)]
+    assembly = Assembly([body], contacts)
+    equator = np.flatnonzero(np.isclose(body.mesh.points_rz[:, 1], 3.0, atol=1e-12))
+    fixed = np.unique(np.concatenate([body.mesh.dofs("axis", "r"), 2 * equator]))  # u_r on the axis, u_z there
+
+    def set_load(t):
+        below.move_to(0.2 + t * depth_um)
+        above.move_to(5.8 - t * depth_um)
+
+    augmentation = joint_augmentation(contacts, assembly, ContactSettings(penetration_tolerance_nm=0.01))
+    problem = Problem(assembly, fixed, lambda t: np.zeros(len(fixed)), set_load, [], augmentation)
+    state = solve(problem, SolverSettings(initial_steps=4))
+    assert state.converged, state.message
+    forces = [float(c.gradient(state.x)[0][0::2].sum()) for c in contacts]  # dPi_c/du_z: the plates' push
+    return body.energy(state.x), forces
+
+
+@pytest.mark.parametrize("formulation", [AugmentedLagrangianContact, SegmentContact], ids=["nodes", "mortar"])
+def test_a_shell_squeezed_between_plates_balances_their_forces_and_its_energy(formulation):
+    # action = reaction between the plates (the equator's hold carries nothing by symmetry),
+    # and the work the plates do is the elastic energy stored: dW/dd = 2 F (each plate
+    # moves by d) by central differences
+    d, h = 0.3, 0.01
+    energy, (push_up, push_down) = _squeezed(formulation, d)
+    assert push_up < 0 < push_down or push_down < 0 < push_up
+    assert push_up == pytest.approx(-push_down, rel=1e-3)
+    above, _ = _squeezed(formulation, d + h)
+    below, _ = _squeezed(formulation, d - h)
+    force = abs(push_up)
+    assert (above - below) / (2 * h) == pytest.approx(2 * force, rel=0.01)
+    assert energy > 0
