@@ -42,6 +42,7 @@ BAD_SETS = [
     ("solver.max_newton_iterations", "0"),
     ("solver.state_cache", "maybe"),
     ("contact.formulation", "mortar"),
+    ("contact.master_spline", "nurbs"),
     ("contact.points_per_edge", "1"),
     ("contact.points_per_edge", "11"),
     ("solver.assembly", "abaqus"),

@@ -272,3 +272,39 @@ def test_segment_contact_action_equals_reaction_and_integrates_the_surface(segme
 
     nodal = tributary_areas(model.actin.mesh.points_rz, c.slave_edges)[c.slave_nodes].sum()
     assert c.areas_um2.sum() == pytest.approx(nodal, rel=1e-12)
+
+
+# ---------------------------------------------------------------- the C2 master
+def test_the_b_spline_master_is_c2_and_within_its_offset_of_the_sphere():
+    from nucdeform.mechanics.contact import SplineSurface
+
+    deviations = []
+    for size in (0.6, 0.3):
+        body = _shell(size)
+        surface = SplineSurface(body, "outer", basis="b_spline")
+        nodes = surface.positions(np.zeros(body.ndof))
+        extended = np.einsum("ijc,jc->ic", surface.extension, nodes)
+        # position, slope and curvature agree at both sides of every interior knot (C2)
+        for k in range(1, len(nodes) - 1):
+            D = surface.powers @ extended[k - 1 : k + 3]  # the span before the knot, at t = 1
+            E = surface.powers @ extended[k : k + 4]  # the span after it, at t = 0
+            assert np.allclose(D.sum(axis=0), E[0], atol=1e-12)
+            assert np.allclose(D[1] + 2 * D[2] + 3 * D[3], E[1], atol=1e-12)
+            assert np.allclose(2 * D[2] + 6 * D[3], 2 * E[2], atol=1e-12)
+        t = np.linspace(0.0, 1.0, 41)
+        powers = np.stack([t**0, t, t**2, t**3], axis=1) @ surface.powers
+        curve = np.concatenate([powers @ extended[i : i + 4] for i in range(len(nodes) - 1)])
+        deviations.append(np.abs(np.hypot(curve[:, 0], curve[:, 1] - 6.0) - 2.8).max())
+    # inside the chain by ~h^2 / (6 R) (h the node spacing): second order, about 1-5 nm
+    assert deviations[0] < 0.01 and deviations[1] < deviations[0] / 3
+
+
+@pytest.mark.parametrize("formulation", ["node_to_segment", "segment_to_segment"])
+def test_contact_on_the_b_spline_master_has_the_exact_residual_and_tangent(penetrating_state, formulation):
+    _, u_actin, u_nucleus = penetrating_state
+    params = Parameters(mesh=MeshSettings(size_um=0.6)).with_values(
+        {"contact.formulation": formulation, "contact.master_spline": "b_spline"}
+    )
+    model = build_full_engulfment(params)
+    assert model.contact.master.basis == "b_spline"
+    _check_contact_derivatives(model.contact, u_actin, u_nucleus, seed=3)

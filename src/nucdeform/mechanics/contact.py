@@ -162,6 +162,12 @@ PROJECTIONS_KEPT = 4
 # the Catmull-Rom basis as polynomials: b_q(t) = sum_k CATMULL_ROM_POWERS[k, q] t^k
 CATMULL_ROM_POWERS = 0.5 * np.array([[0.0, 2.0, 0.0, 0.0], [-1.0, 0.0, 1.0, 0.0], [2.0, -5.0, 4.0, -1.0],
                                      [-1.0, 3.0, -3.0, 1.0]])  # fmt: skip
+# the uniform cubic B-spline basis, the same way: C2 (its curvature continuous), but it
+# passes near its control points, not through them (inside a convex chain by about
+# h^2 kappa / 6: 1 nm for the nucleus's outer nodes at the default mesh)
+B_SPLINE_POWERS = np.array([[1.0, 4.0, 1.0, 0.0], [-3.0, 0.0, 3.0, 0.0], [3.0, -6.0, 3.0, 0.0],
+                            [-1.0, 3.0, -3.0, 1.0]]) / 6.0  # fmt: skip
+SPLINE_BASES = {"catmull_rom": CATMULL_ROM_POWERS, "b_spline": B_SPLINE_POWERS}
 # a Newton step on the curve parameter below this has converged: the iteration converges
 # quadratically, so the error left after the step is about its square, 1e-14, round-off
 PROJECTION_STEP_TOLERANCE = 1e-7
@@ -225,10 +231,15 @@ class SplineSurface:
 
     ``normal_sign`` = +1 when rot90 of the chain's direction points to the
     side where the slave belongs (the shell's outer chain runs from the +z
-    pole to the -z pole, and rot90 points outwards).
+    pole to the -z pole, and rot90 points outwards). ``basis``: ``"catmull_rom"``
+    (C1, through the nodes) or ``"b_spline"`` (C2, the nodes its control points).
     """
 
-    def __init__(self, body: ElasticBody, boundary: str, normal_sign: float = 1.0):
+    def __init__(self, body: ElasticBody, boundary: str, normal_sign: float = 1.0, basis: str = "catmull_rom"):
+        if basis not in SPLINE_BASES:
+            raise ValueError(f"basis must be one of {tuple(SPLINE_BASES)}, got {basis!r}")
+        self.basis = basis
+        self.powers = SPLINE_BASES[basis]
         self.body = body
         self.bodies = (body,)
         self.sign = float(normal_sign)
@@ -273,7 +284,7 @@ class SplineSurface:
         extended[[0, n + 1]] = np.einsum("gjc,jc->gc", self._ghosts, y)
         control = np.stack([extended[i : i + n - 1] for i in range(4)], axis=1)  # (n-1, 4, 2)
         # every span as a cubic, x(t) = D0 + D1 t + D2 t^2 + D3 t^3: (n-1, power, 2)
-        cubics = CATMULL_ROM_POWERS @ control
+        cubics = self.powers @ control
         # candidate spans: both spans at each of the two nearest nodes
         distance2 = (p[:, None, 0] - y[None, :, 0]) ** 2 + (p[:, None, 1] - y[None, :, 1]) ** 2
         nearest = np.argpartition(distance2, 1, axis=1)[:, :2]
@@ -297,8 +308,8 @@ class SplineSurface:
         tangent = a1 + tt * (2 * a2 + 3 * tt * a3)
         second = 2 * a2 + 6 * tt * a3
         ones = np.ones_like(t)
-        b = np.stack([ones, t, t * t, t * t * t], axis=1) @ CATMULL_ROM_POWERS
-        db = np.stack([0 * t, ones, 2 * t, 3 * t * t], axis=1) @ CATMULL_ROM_POWERS
+        b = np.stack([ones, t, t * t, t * t * t], axis=1) @ self.powers
+        db = np.stack([0 * t, ones, 2 * t, 3 * t * t], axis=1) @ self.powers
         Q = self.span_weights[span]  # (s, 4 rows, 4 nodes, 2)
         weights = np.einsum("sq,sqjc->sjc", b, Q)
         dweights = np.einsum("sq,sqjc->sjc", db, Q)

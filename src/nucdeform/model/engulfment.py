@@ -201,7 +201,8 @@ def _contacts(parameters: Parameters, nucleus: ElasticBody, actin: ElasticBody, 
     if settings.formulation == "segment_to_segment":
         # the tube's surface, integrated over its edges, against the nucleus's spline: one
         # pass (the quadrature points see a fold of the shell between the tube's nodes)
-        return [SegmentContact(actin, contact_boundary, SplineSurface(nucleus, "outer"), settings.penalty_kPa_per_um,
+        master = SplineSurface(nucleus, "outer", basis=settings.master_spline)
+        return [SegmentContact(actin, contact_boundary, master, settings.penalty_kPa_per_um,
                                settings.smoothing_um, 1.0, parameters.solver.state_cache,
                                settings.points_per_edge)]  # fmt: skip
     # slave: the tube's inner nodes; master: the spline through the nucleus's outer
@@ -211,7 +212,7 @@ def _contacts(parameters: Parameters, nucleus: ElasticBody, actin: ElasticBody, 
     contact = AugmentedLagrangianContact(
         actin,
         contact_boundary,
-        SplineSurface(nucleus, "outer"),
+        SplineSurface(nucleus, "outer", basis=settings.master_spline),
         parameters.contact.penalty_kPa_per_um,
         parameters.contact.smoothing_um,
         weight,

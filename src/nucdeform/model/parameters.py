@@ -230,6 +230,9 @@ class ContactSettings:
     or ``"segment_to_segment"`` (the tube's surface, integrated at
     ``points_per_edge`` Gauss points per quadratic edge,
     :class:`~nucdeform.mechanics.contact.SegmentContact`; one pass).
+    ``master_spline``: the curve through the nucleus's outer nodes that the tube
+    contacts, ``"catmull_rom"`` (C1, through the nodes) or ``"b_spline"`` (C2, its
+    curvature continuous, within about h^2 kappa / 6 of the nodes).
 
     Examples
     --------
@@ -247,10 +250,12 @@ class ContactSettings:
     passes: int = 2
     formulation: str = "node_to_segment"
     points_per_edge: int = 4
+    master_spline: str = "catmull_rom"
 
     def __post_init__(self) -> None:
         p = "contact."
         set_field(self, "formulation", choice(p + "formulation", self.formulation, FORMULATIONS))
+        set_field(self, "master_spline", choice(p + "master_spline", self.master_spline, MASTER_SPLINES))
         points = count(p + "points_per_edge", self.points_per_edge, 2)
         if points > 10:
             raise ParameterError(f"contact.points_per_edge = {points!r} is not allowed: it must lie in 2-10")
@@ -265,8 +270,9 @@ class ContactSettings:
 
 
 COINCIDENCE = ("contact_extent", "contact_force")
-# the contact's formulations (:class:`ContactSettings`)
+# the contact's formulations and the nucleus's surface as its master (:class:`ContactSettings`)
 FORMULATIONS = ("node_to_segment", "segment_to_segment")
+MASTER_SPLINES = ("catmull_rom", "b_spline")
 
 
 @dataclass(frozen=True)
@@ -591,6 +597,7 @@ SECTION_RANGES: dict[str, str] = {
     "solver.linear_solver": "one of ('ldl', 'superlu'): the same solutions to round-off, LDL^T the faster",
     "contact.formulation": "one of ('node_to_segment', 'segment_to_segment'): the tube's nodes, or its surface",
     "contact.points_per_edge": "an integer 2-10: Gauss points per quadratic edge (segment_to_segment)",
+    "contact.master_spline": "one of ('catmull_rom', 'b_spline'): the nucleus's surface C1 through its nodes, or C2",
     "solver.assembly": "one of ('vectorised', 'felupe'): the same integrals, FElupe's the reference",
     "solver.state_cache": "true or false: the same results, false recomputes each state's F and projections",
     "segregated.equatorial_semiaxis_min_um": "absent (derived from the cell) or in (actin.inner_radius_um, "
