@@ -86,6 +86,7 @@ def test_a_fit_over_poisson_ratios_loads_back_as_its_own_type(tmp_path):
 
 def test_a_solve_loads_back_as_a_saved_solve_with_its_table(tmp_path):
     result = nucdeform.solve(overrides=COARSE)
+    assert result.converged, result.message
     loaded = _round_trip(result, tmp_path, SavedResult)
     frame = loaded.to_dataframe()
     assert frame.loc["aspect_ratio", "value"] == result.quantities.aspect_ratio
@@ -143,6 +144,11 @@ def test_an_image_measurement_loads_back_with_its_nuclei_and_settings(tmp_path):
     assert loaded.parameters is None and loaded.settings["threshold"] == "otsu"
     assert loaded.rows[0]["aspect_ratio"] == pytest.approx(measured.rows[0]["aspect_ratio"], rel=1e-5)
     assert loaded.images[0].group == "control" and loaded.grouped
+    # a table edited since (a nucleus removed) no longer matches its record: named, not read
+    table = tmp_path / "first" / "nuclei.csv"
+    table.write_text(table.read_text().splitlines()[0] + "\n")
+    with pytest.raises(ResultFileError, match="measurement.json"):
+        nucdeform.load(tmp_path / "first")
 
 
 def test_a_folder_without_a_record_is_named(tmp_path):

@@ -407,6 +407,12 @@ def quantity_label(name: str) -> str:
     return f"{entry.label} ({entry.unit})" if entry.unit else entry.label
 
 
+def _unit(name: str) -> str | None:
+    """A quantity's unit from the registry (None for a name that is not a quantity)."""
+    entry = QUANTITIES.get(name)
+    return None if entry is None else entry.unit
+
+
 def curve_figure(rows: list[dict], x: str, ys: tuple[str, ...], ax=None, title: str = ""):
     """Columns ``ys`` of a table's ``rows`` against its column ``x`` (a saved path's or
     kinetics run's table, a sweep's), labelled from the quantities' registry; one axes,
@@ -416,7 +422,7 @@ def curve_figure(rows: list[dict], x: str, ys: tuple[str, ...], ax=None, title: 
     axes = [ax]
     for n, name in enumerate(ys):
         target = ax
-        if n and quantity_label(name).split("(")[-1] != quantity_label(ys[0]).split("(")[-1]:
+        if n and _unit(name) != _unit(ys[0]):
             target = ax.twinx()
             axes.append(target)
         values = np.array([np.nan if r.get(name) is None else float(r[name]) for r in rows])

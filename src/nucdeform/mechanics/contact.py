@@ -105,7 +105,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .bodies import ElasticBody
-from .geometry import BodyMesh, EdgeQuadrature, node_dofs
+from .geometry import BodyMesh, EdgeQuadrature, node_dofs, quadratic_edge_functions
 from .problem import Augmentation
 
 __all__ = [
@@ -697,20 +697,19 @@ class SegmentContact(AugmentedLagrangianContact):
     ):
         super().__init__(slave, slave_boundary, master, penalty_kPa_per_um, smoothing_um, weight, state_cache)
         xi, w = np.polynomial.legendre.leggauss(int(points_per_edge))
-        N = np.stack([xi * (xi - 1) / 2, 1 - xi**2, xi * (xi + 1) / 2])  # (3 nodes, q)
-        dN = np.stack([xi - 0.5, -2 * xi, xi + 0.5])
+        N, dN = quadratic_edge_functions(xi)  # (3 nodes, q)
         X = slave.mesh.points_rz[self.slave_edges]  # (e, 3, 2)
         r = np.einsum("ea,aq->eq", X[..., 0], N)
         ds = np.linalg.norm(np.einsum("eak,aq->eqk", X, dN), axis=-1)
-        self.points_per_edge = int(points_per_edge)
         self.shape_functions = N
         # the quadrature points' three slave nodes and their shape functions there
         self.point_nodes = np.repeat(self.slave_edges, len(xi), axis=0)  # (e q, 3) mesh node numbers
         self.point_weights = np.tile(N.T, (len(self.slave_edges), 1))  # (e q, 3)
         point_areas = weight * (2 * np.pi * r * ds * w[None]).ravel()  # (e q,) um^2
         # W (slave nodes x points): N_j(xi_q) times the point's area
-        index = {node: k for k, node in enumerate(self.slave_nodes)}
-        rows = np.vectorize(index.__getitem__)(self.point_nodes).ravel()
+        position = np.full(len(slave.mesh.points_rz), -1)
+        position[self.slave_nodes] = np.arange(len(self.slave_nodes))  # mesh node -> row of W
+        rows = position[self.point_nodes].ravel()
         cols = np.repeat(np.arange(len(point_areas)), 3)
         values = (self.point_weights * point_areas[:, None]).ravel()
         self.mortar_weights = sp.csr_matrix((values, (rows, cols)), shape=(len(self.slave_nodes), len(point_areas)))

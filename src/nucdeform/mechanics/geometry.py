@@ -153,14 +153,20 @@ _GAUSS_XI = np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)])
 _GAUSS_W = np.array([5.0, 8.0, 5.0]) / 9.0
 
 
+def quadratic_edge_functions(xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A quadratic edge's shape functions N and dN/dxi (3 nodes x points) at ``xi`` in
+    [-1, 1], the nodes in the edge's order (end, middle, end)."""
+    xi = np.asarray(xi, dtype=float)
+    return np.stack([xi * (xi - 1) / 2, 1 - xi**2, xi * (xi + 1) / 2]), np.stack([xi - 0.5, -2 * xi, xi + 0.5])
+
+
 class EdgeQuadrature:
     """Quadratic edge shape functions at 3 Gauss points (exact for the polynomials of
     degree <= 5 the edge integrals of loads and contact produce): N (3 nodes x 3 points), dN/dxi."""
 
     xi = _GAUSS_XI
     weights = _GAUSS_W
-    N = np.stack([_GAUSS_XI * (_GAUSS_XI - 1) / 2, 1 - _GAUSS_XI**2, _GAUSS_XI * (_GAUSS_XI + 1) / 2])
-    dN = np.stack([_GAUSS_XI - 0.5, -2 * _GAUSS_XI, _GAUSS_XI + 0.5])
+    N, dN = quadratic_edge_functions(_GAUSS_XI)
 
 
 def graded_coordinates(

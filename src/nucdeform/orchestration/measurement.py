@@ -111,8 +111,15 @@ class NucleiMeasurement:
                       for i in data["images"]]  # fmt: skip
             for row in rows:  # each row to its image (the table names it as the image's file or its name)
                 owner = next((i for i in images if row.get("image") in (i.file, Path(i.file).name)), None)
-                if owner is not None:
-                    owner.rows.append(row)
+                if owner is None:
+                    raise ValueError(
+                        f"nuclei.csv has a row of image {row.get('image')!r}, which the record does not list"
+                    )
+                owner.rows.append(row)
+            for image, recorded in zip(images, data["images"]):
+                if len(image.rows) != int(recorded["nuclei"]):
+                    raise ValueError(f"nuclei.csv has {len(image.rows)} rows of {image.file}, the record "
+                                     f"{recorded['nuclei']}: the table was edited since")  # fmt: skip
             return cls(images, tuple(data["columns"]) or None, bool(data["grouped"]), dict(data["settings"]),
                        directory)  # fmt: skip
 
@@ -342,6 +349,9 @@ class LayerMeasurement:
         data = read_json(directory / "layer.json", "layer-width record")
         rows = read_table(directory / "thickness.csv", "table of widths")
         with record_fields(directory / "layer.json"):
+            if len(rows) != len(data["settings"]["lines"]):
+                raise ValueError(f"thickness.csv has {len(rows)} rows, the record {len(data['settings']['lines'])} "
+                                 "lines: the table was edited since")  # fmt: skip
             return cls(data["image"], [], data["psf_sigma_um"], data["psf_source"], dict(data["settings"]), rows,
                        directory)  # fmt: skip
 
