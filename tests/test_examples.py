@@ -110,3 +110,20 @@ def test_layer_width_shows_the_fwhm_bias_that_the_fit_removes(tmp_path):
             assert abs(fitted - true) <= max(0.1 * true, 25), (true, fitted)
         if true <= 250:  # the FWHM of a box blurred by a Gaussian exceeds the box's width
             assert fwhm > true + 50
+
+
+@pytest.mark.slow
+def test_indentation_tends_to_hertz_and_reads_a_shell_far_softer_than_its_material(tmp_path):
+    _run("indentation.py", "0.6", str(tmp_path))
+    record = json.loads((tmp_path / "indentation.json").read_text())
+    # the homogeneous sphere against Hertz's formula, written out here from its statement
+    R, Rt, E_star = 2.8, 2.5, 1.0 / (1 - 0.3**2)
+    compliance = (R * Rt / (R + Rt)) ** (-1 / 3) + R ** (-1 / 3)
+    first = record["hertz_limit"][0]
+    hertz = 4 / 3 * E_star * first["depth_um"] ** 1.5 / compliance**1.5
+    assert first["contact_radius_over_radius"] < 0.06
+    assert first["force_nN"] == pytest.approx(hertz, rel=0.03)
+    # every interior's curve reached its depth, and stored the work done on it
+    for interior in record["interiors"]:
+        assert interior["completed"] and abs(interior["work_energy_error"]) < 0.01
+        assert interior["hertz_modulus_kPa"] < interior["youngs_modulus_kPa"]

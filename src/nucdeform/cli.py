@@ -3,6 +3,7 @@
     nucdeform solve [--config FILE] [--set name=value ...] [--out DIR]
     nucdeform contact-ellipsoid --a A --c C [--set name=value ...] [--out DIR]
     nucdeform path [--config FILE] [--set name=value ...] [--out DIR]
+    nucdeform indent [--set indenter.shape=sphere|flat ...] [--out DIR]
     nucdeform sweep --grid name=start:stop:count [--grid ...] [--set ...] [--workers N | --scheduler ADDR]
     nucdeform fit --aspect-ratio 2.0 --aspect-ratio-sd 0.2 [--thickness-nm 410 --thickness-sd-nm 92]
     nucdeform reproduce [--quick] [--out DIR]
@@ -254,6 +255,40 @@ def cmd_path(args) -> int:
         f"written: {out / 'path.csv'}, {out / 'result.json'}, {out / 'force_vs_position.png'}, "
         f"{out / 'pressure_profiles.png'}" + ("" if args.no_fields else f", {out / 'path.pvd'}")
     )
+    return 0
+
+
+def cmd_indent(args) -> int:
+    from .model.quantities import INDENTATION_TABLE
+    from .orchestration.indentation import run_indentation
+
+    params = _parameters(args)
+    check_output_folder(args.out)
+    start = time.perf_counter()
+    n, ind = params.nucleus, params.indenter
+    tool = f"a sphere of radius {ind.radius_um:g} um" if ind.shape == "sphere" else "a flat plate"
+    cell = f"E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, interior {n.interior}"
+    print(f"indentation by {tool} to {ind.max_depth_um:g} um in {ind.points} steps: {cell}", file=sys.stderr)
+
+    def progress(point):
+        print(f"  depth {point.depth_um:6.3f} um: force {point.force_nN:9.4g} nN, contact radius "
+              f"{point.quantities['contact_radius_top_um']:.3f} um  ({time.perf_counter() - start:6.1f} s)",
+              file=sys.stderr, flush=True)  # fmt: skip
+
+    curve = run_indentation(params, on_point=progress)
+    out = Path(args.out)
+    curve.save(out)
+    print(f"indentation: {curve.stop_reason}", file=sys.stderr)
+    for event in curve.events:
+        print(event.message)
+    if not curve.converged:
+        print(f"NOT CONVERGED: no depth of the curve converged ({curve.stop_reason})", file=sys.stderr)
+        return 1
+    _print_table(curve.quantities, INDENTATION_TABLE, {})
+    if not curve.completed:
+        print("note: the curve stopped before its last depth (see above)")
+    print(f"solver: {len(curve.points)} depths, {curve.newton_iterations} Newton iterations, {curve.wall_time_s:.1f} s")
+    print(f"written: {out / 'indentation.csv'}, {out / 'result.json'}, {out / 'indentation.png'}")
     return 0
 
 
@@ -709,6 +744,17 @@ def _path_parser(sub) -> None:
     p.set_defaults(func=cmd_path)
 
 
+def _indent_parser(sub) -> None:
+    p = sub.add_parser(
+        "indent",
+        help="indentation: the nucleus on a rigid substrate pressed by a rigid sphere or plate; "
+        "force (nN) against depth (um) and the modulus a Hertz fit would report",
+    )
+    _add_parameter_options(p)
+    p.add_argument("--out", default="nucdeform-indent", metavar="DIR", help="output folder (default: nucdeform-indent)")
+    p.set_defaults(func=cmd_indent)
+
+
 def _sweep_parser(sub) -> None:
     p = sub.add_parser(
         "sweep",
@@ -948,6 +994,7 @@ def build_parser() -> argparse.ArgumentParser:
     _solve_parser(sub)
     _contact_ellipsoid_parser(sub)
     _path_parser(sub)
+    _indent_parser(sub)
     _kinetics_parser(sub)
     _sweep_parser(sub)
     _fit_parser(sub)

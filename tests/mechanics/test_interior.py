@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from nucdeform.mechanics.bodies import ElasticBody
-from nucdeform.mechanics.geometry import core_mesh, core_nodes, shell_mesh
+from nucdeform.mechanics.geometry import core_mesh, core_nodes, meridian_angles, shell_mesh
 from nucdeform.mechanics.interior import CompressibleFluid, IncompressibleFluid, bonded_core
 from nucdeform.mechanics.loads import EnclosedVolume
 from nucdeform.mechanics.materials import NeoHookean
@@ -87,6 +87,32 @@ def test_the_core_mesh_fills_the_cavity_without_degenerate_elements(size_um, rad
     assert volume == pytest.approx(4 / 3 * math.pi * radii[0] ** 3, rel=1e-4)
     assert np.all(mesh.points_rz[:, 0] >= 0)
     assert np.all(mesh.points_rz[mesh.boundary_nodes("axis"), 0] == 0)
+
+
+@pytest.mark.parametrize("radii", [(2.7, 2.8), (1.2, 1.5)])
+def test_a_mesh_refined_at_the_poles_keeps_shell_and_core_matched_and_the_cavity_filled(radii):
+    nucleus = Nucleus(inner_radius_um=radii[0], outer_radius_um=radii[1])
+    settings = MeshSettings(size_um=0.3)
+    angles = meridian_angles(nucleus, settings, pole_size_um=0.02)
+    ends = angles[0::2]
+    lengths = np.diff(ends) * radii[1]  # the elements' arcs on the outer surface
+    assert ends[0] == 0.0 and ends[-1] == math.pi and np.all(lengths > 0)
+    assert lengths[0] == pytest.approx(0.02) and lengths[-1] == pytest.approx(0.02)
+    assert np.all(lengths <= 0.3 + 1e-9)  # nowhere coarser than the rest of the mesh
+    growth = lengths[1:] / lengths[:-1]
+    np.testing.assert_allclose(growth[:5], 1.2)  # away from the pole by the grading
+    assert np.max(np.maximum(growth, 1 / growth)) <= 2.0  # no abrupt jump where the ramp meets the rest
+    np.testing.assert_allclose(angles[1::2], 0.5 * (ends[:-1] + ends[1:]))  # middle nodes half way
+    shell = shell_mesh(nucleus, settings, 2.0, pole_size_um=0.02)
+    mesh = core_mesh(nucleus, settings, 2.0, pole_size_um=0.02)
+    assert mesh.npoints == core_nodes(nucleus, settings, pole_size_um=0.02)
+    np.testing.assert_array_equal(
+        mesh.points_rz[mesh.boundary_nodes("outer")], shell.points_rz[shell.boundary_nodes("inner")]
+    )
+    for body in (ElasticBody(mesh, NeoHookean(1.0, 0.3)), ElasticBody(shell, NeoHookean(1.0, 0.3))):
+        assert body._reference_node_jacobians.min() > 0
+    core_volume = ElasticBody(mesh, NeoHookean(1.0, 0.3)).nodal_volumes_um3.sum()
+    assert core_volume == pytest.approx(4 / 3 * math.pi * radii[0] ** 3, rel=1e-4)
 
 
 def test_bonds_tie_every_free_component_of_the_shared_nodes(shell):

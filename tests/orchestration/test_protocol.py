@@ -13,12 +13,14 @@ import pytest  # noqa: E402
 import nucdeform  # noqa: E402
 from nucdeform.model.parameters import Parameters  # noqa: E402
 from nucdeform.orchestration.fitting import FitResult, Observation, PoissonRangeFit  # noqa: E402
+from nucdeform.orchestration.indentation import IndentationCurve, run_indentation  # noqa: E402
 from nucdeform.orchestration.kinetics import KineticsResult, run_kinetics  # noqa: E402
 from nucdeform.orchestration.measurement import LayerMeasurement, NucleiMeasurement, measure_images  # noqa: E402
 from nucdeform.orchestration.path import EngulfmentPath  # noqa: E402
 from nucdeform.orchestration.protocol import RESULT_MEMBERS  # noqa: E402
 from nucdeform.orchestration.results import (  # noqa: E402
     FullEngulfmentResult,
+    SavedIndentation,
     SavedKinetics,
     SavedPath,
     SavedResult,
@@ -32,7 +34,7 @@ from nucdeform.verification.suite import Check  # noqa: E402
 COARSE = {"mesh.size_um": 0.6}
 TYPES = (FullEngulfmentResult, SegregatedResult, SavedResult, SavedPath, SavedKinetics, EngulfmentPath,
          KineticsResult, FitResult, PoissonRangeFit, SweepSummary, NucleiMeasurement, LayerMeasurement,
-         VerificationReport)  # fmt: skip
+         VerificationReport, IndentationCurve, SavedIndentation)  # fmt: skip
 
 
 @pytest.mark.parametrize("kind", TYPES, ids=[t.__name__ for t in TYPES])
@@ -113,6 +115,13 @@ def test_a_kinetics_run_and_its_path_load_back_as_their_own_types(tmp_path):
     loaded = _round_trip(run, tmp_path / "kinetics", SavedKinetics)
     assert loaded.quantities["time_to_full_engulfment_s"] == pytest.approx(run.course.time_to_full_engulfment_s)
     assert len(loaded.to_dataframe()) == len(run.to_dataframe())
+
+
+def test_an_indentation_curve_loads_back_as_its_own_type(tmp_path):
+    curve = run_indentation(Parameters().with_values({**COARSE, "indenter.points": 3, "indenter.max_depth_um": 0.3}))
+    loaded = _round_trip(curve, tmp_path, SavedIndentation)
+    assert loaded.quantities.hertz_modulus_kPa == pytest.approx(curve.quantities.hertz_modulus_kPa)
+    assert len(loaded.to_dataframe()) == len(curve.points) == 3
 
 
 def test_a_sweep_loads_back_as_a_sweep_with_its_table(tmp_path):

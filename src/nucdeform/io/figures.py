@@ -435,6 +435,21 @@ def curve_figure(rows: list[dict], x: str, ys: tuple[str, ...], ax=None, title: 
     return _finish(fig, ax, title)
 
 
+def indentation_figure(rows: list[dict], hertz: dict, ax=None, title: str = ""):
+    """An indentation curve's force against its depth, with Hertz's curve at the modulus
+    its fit reports (``hertz``: depth_um, force_nN, modulus_kPa)."""
+    fig, ax = _axes(ax, (5.5, 4))
+    depth = [r["depth_um"] for r in rows]
+    ax.plot(depth, [r["force_nN"] for r in rows], "o-", ms=3, label="nucdeform")
+    if np.isfinite(hertz["modulus_kPa"]):
+        ax.plot(hertz["depth_um"], hertz["force_nN"], "k--", lw=1,
+                label=f"Hertz fit, E = {hertz['modulus_kPa']:.3g} kPa")  # fmt: skip
+    ax.set_xlabel(quantity_label("depth_um"))
+    ax.set_ylabel(quantity_label("force_nN"))
+    ax.legend(fontsize=7)
+    return _finish(fig, ax, title)
+
+
 def verification_figure(checks, ax=None, title: str = ""):
     """Each verification check's error over its bound (below 1: within it), on a log
     scale, green within its bound and red outside."""

@@ -37,6 +37,7 @@ __all__ = [
     "Boundary",
     "EdgeQuadrature",
     "arc_elements",
+    "meridian_angles",
     "shell_mesh",
     "core_mesh",
     "core_nodes",
@@ -255,32 +256,70 @@ def _chain(ids_line: np.ndarray) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- bodies
-def arc_elements(nucleus: Nucleus, settings: MeshSettings) -> int:
-    """Elements along the shell's meridian (pole to pole): ceil(pi R_o / size), at least 8."""
-    return max(8, math.ceil(math.pi * nucleus.outer_radius_um / settings.size_um))
+def meridian_angles(nucleus: Nucleus, settings: MeshSettings, pole_size_um: float | None = None) -> np.ndarray:
+    """The polar angles (rad, from the +z pole) of the 2 n + 1 nodes along the shell's
+    meridian, every element's middle node half way between its ends.
+
+    Without ``pole_size_um``: ``ceil(pi R_o / size_um)`` equal elements (at least 8).
+    With it (the assays, where a rigid tool touches a pole): the elements at both poles
+    are ``pole_size_um`` long on the outer surface and grow by ``POLE_GRADING`` per
+    element up to ``size_um``, the rest of the meridian divided equally, so that a
+    contact radius of a few pole elements is resolved at small depth."""
+    radius = nucleus.outer_radius_um
+    half_turn = math.pi * radius
+    if pole_size_um is None or pole_size_um >= settings.size_um:
+        n = max(8, math.ceil(half_turn / settings.size_um))
+        lengths = np.full(n, half_turn / n)
+    else:
+        ramp = [pole_size_um]
+        while ramp[-1] * POLE_GRADING < settings.size_um and 2 * (sum(ramp) + ramp[-1] * POLE_GRADING) < half_turn:
+            ramp.append(ramp[-1] * POLE_GRADING)
+        middle = half_turn - 2 * sum(ramp)
+        n_middle = max(1, math.ceil(middle / settings.size_um - 1e-9))
+        lengths = np.concatenate([ramp, np.full(n_middle, middle / n_middle), ramp[::-1]])
+    ends = np.concatenate([[0.0], np.cumsum(lengths)]) / radius
+    ends[-1] = math.pi
+    angles = np.empty(2 * len(lengths) + 1)
+    angles[0::2] = ends
+    angles[1::2] = 0.5 * (ends[:-1] + ends[1:])
+    return angles
 
 
-def _arc_points(radius: float, n_arc: int, start: int, stop: int, centre_z_um: float) -> np.ndarray:
-    """The nodes ``start..stop`` (of 2 n_arc + 1, from the +z pole) on a meridian of the
-    given radius, (r, z); r is exactly 0 at the poles. Shell and core compute their
-    shared nodes with this one function, so they coincide to the last bit."""
-    theta = np.linspace(0.0, math.pi, 2 * n_arc + 1)[start : stop + 1]
+# the growth of the elements' length from a refined pole towards the equator (per element):
+# gentle enough that neighbouring elements differ by a fifth
+POLE_GRADING = 1.2
+
+
+def arc_elements(nucleus: Nucleus, settings: MeshSettings, pole_size_um: float | None = None) -> int:
+    """Elements along the shell's meridian, pole to pole (:func:`meridian_angles`)."""
+    return (len(meridian_angles(nucleus, settings, pole_size_um)) - 1) // 2
+
+
+def _arc_points(radius: float, angles: np.ndarray, start: int, stop: int, centre_z_um: float) -> np.ndarray:
+    """The nodes ``start..stop`` (of the meridian's ``angles``, from the +z pole) on a
+    meridian of the given radius, (r, z); r is exactly 0 at the poles. Shell and core
+    compute their shared nodes with this one function, so they coincide to the last bit."""
+    theta = angles[start : stop + 1]
     r = radius * np.sin(theta)
-    r[(np.arange(start, stop + 1) == 0) | (np.arange(start, stop + 1) == 2 * n_arc)] = 0.0
+    index = np.arange(start, stop + 1)
+    r[(index == 0) | (index == len(angles) - 1)] = 0.0
     return np.stack([r, centre_z_um + radius * np.cos(theta)], axis=1)
 
 
-def shell_mesh(nucleus: Nucleus, settings: MeshSettings, centre_z_um: float = 0.0) -> BodyMesh:
+def shell_mesh(
+    nucleus: Nucleus, settings: MeshSettings, centre_z_um: float = 0.0, pole_size_um: float | None = None
+) -> BodyMesh:
     """The nuclear shell as a half annulus in the r-z plane.
 
     Polar angle theta in [0, pi] from the +z pole; the poles lie on the axis
-    (r = 0). ``ceil(pi R_o / size_um)`` elements along the arc (at least 8),
-    ``nucleus_wall_elements`` through the wall.
+    (r = 0). The elements along the arc as :func:`meridian_angles` places them
+    (``pole_size_um``: refined at the poles), ``nucleus_wall_elements`` through the wall.
     """
-    n_arc = arc_elements(nucleus, settings)
+    angles = meridian_angles(nucleus, settings, pole_size_um)
+    n_arc = (len(angles) - 1) // 2
     n_wall = settings.nucleus_wall_elements
     radii = np.linspace(nucleus.inner_radius_um, nucleus.outer_radius_um, 2 * n_wall + 1)
-    points = np.concatenate([_arc_points(radius, n_arc, 0, 2 * n_arc, centre_z_um) for radius in radii])
+    points = np.concatenate([_arc_points(radius, angles, 0, 2 * n_arc, centre_z_um) for radius in radii])
     cells, ids = _structured_quad9(n_wall, n_arc)
     cells = _orient(cells, points[:, ::-1])
     boundaries = {
@@ -297,58 +336,83 @@ def shell_mesh(nucleus: Nucleus, settings: MeshSettings, centre_z_um: float = 0.
 CORE_BLOCK_FRACTION = 0.5
 
 
-def _core_divisions(nucleus: Nucleus, settings: MeshSettings) -> tuple[int, int, int, int]:
-    """Elements of the core's blocks: along the meridian, each cap, the band, radially."""
-    n_arc = arc_elements(nucleus, settings)
+def _core_divisions(nucleus: Nucleus, settings: MeshSettings, pole_size_um: float | None = None):
+    """The core's divisions: the meridian's angles, the elements of each cap and of the
+    band along it, and the block's radial coordinates zeta (0 at the rectangle, 1 at the
+    meridian; refined towards the meridian where the poles are)."""
+    angles = meridian_angles(nucleus, settings, pole_size_um)
+    n_arc = (len(angles) - 1) // 2
     n_cap = max(1, round(n_arc / 4))
     arc_size = math.pi * nucleus.inner_radius_um / n_arc
-    n_radial = max(1, math.ceil((1 - CORE_BLOCK_FRACTION) * nucleus.inner_radius_um / arc_size - 1e-9))
-    return n_arc, n_cap, n_arc - 2 * n_cap, n_radial
+    depth = (1 - CORE_BLOCK_FRACTION) * nucleus.inner_radius_um
+    if pole_size_um is None:
+        n_radial = max(1, math.ceil(depth / arc_size - 1e-9))
+        zeta = np.linspace(0.0, 1.0, 2 * n_radial + 1)
+    else:
+        # under a pole the stress of a small contact reaches a contact radius deep: the
+        # core's elements next to the shell as thick as the shell's, growing inwards
+        size = max(arc_size, settings.size_um)
+        ramp = [(nucleus.outer_radius_um - nucleus.inner_radius_um) / settings.nucleus_wall_elements]
+        while ramp[-1] * POLE_GRADING < size and sum(ramp) + ramp[-1] * POLE_GRADING < depth:
+            ramp.append(ramp[-1] * POLE_GRADING)
+        rest = depth - sum(ramp)
+        n_rest = max(1, math.ceil(rest / size - 1e-9))
+        lengths = np.concatenate([np.full(n_rest, rest / n_rest), ramp[::-1]]) / depth
+        ends = np.concatenate([[0.0], np.cumsum(lengths)])
+        ends[-1] = 1.0
+        zeta = np.empty(2 * len(lengths) + 1)
+        zeta[0::2], zeta[1::2] = ends, 0.5 * (ends[:-1] + ends[1:])
+    return angles, n_cap, n_arc - 2 * n_cap, zeta
 
 
-def core_nodes(nucleus: Nucleus, settings: MeshSettings) -> int:
+def core_nodes(nucleus: Nucleus, settings: MeshSettings, pole_size_um: float | None = None) -> int:
     """The number of nodes :func:`core_mesh` makes, without meshing: the four blocks'
     grids less the nodes they share (inclusion-exclusion over their common sides)."""
-    _, n_cap, n_band, n_radial = _core_divisions(nucleus, settings)
-    radial, cap, band = 2 * n_radial + 1, 2 * n_cap + 1, 2 * n_band + 1
+    _, n_cap, n_band, zeta = _core_divisions(nucleus, settings, pole_size_um)
+    radial, cap, band = len(zeta), 2 * n_cap + 1, 2 * n_band + 1
     blocks = 2 * radial * cap + radial * band + cap * band
     return blocks - (2 * radial + 2 * cap + band) + 2
 
 
-def core_mesh(nucleus: Nucleus, settings: MeshSettings, centre_z_um: float = 0.0) -> BodyMesh:
+def core_mesh(
+    nucleus: Nucleus, settings: MeshSettings, centre_z_um: float = 0.0, pole_size_um: float | None = None
+) -> BodyMesh:
     """A solid core filling the shell's cavity: the half disc r <= R_i, meshed to the
     axis without degenerate elements.
 
     A rectangle on the axis (its corners at ``CORE_BLOCK_FRACTION`` R_i, at the polar
     angles where the caps end) and three blocks between it and the meridian: the
     two polar caps (a quarter of the meridian's elements each) and the equatorial
-    band. Each block's nodes blend linearly from the rectangle's side to the
-    meridian. The meridian carries the shell's inner nodes (same count, same
-    places, chain ``outer`` from the +z pole), so the core can be bonded node by
-    node; ``axis`` holds the nodes on r = 0.
+    band. Each block's nodes blend from the rectangle's side to the meridian. The
+    meridian carries the shell's inner nodes (same count, same places, chain ``outer``
+    from the +z pole), so the core can be bonded node by node; ``axis`` holds the
+    nodes on r = 0. ``pole_size_um``: the shell's meridian refined at the poles
+    (:func:`meridian_angles`), and the core's elements next to it as thick as the
+    shell's.
     """
-    n_arc, n_cap, n_band, n_radial = _core_divisions(nucleus, settings)
+    angles, n_cap, n_band, zeta_nodes = _core_divisions(nucleus, settings, pole_size_um)
+    n_arc = n_cap * 2 + n_band
     radius = nucleus.inner_radius_um
-    corner_angle = math.pi * n_cap / n_arc
+    corner_angle = float(angles[2 * n_cap])
     width = CORE_BLOCK_FRACTION * radius * math.sin(corner_angle)
     height = CORE_BLOCK_FRACTION * radius * math.cos(corner_angle)
-    zeta = np.linspace(0.0, 1.0, 2 * n_radial + 1)[:, None, None]
+    zeta = zeta_nodes[:, None, None]
 
     def line(start, stop, n):
         s = np.linspace(0.0, 1.0, 2 * n + 1)[:, None]
         return (1 - s) * np.asarray(start, float) + s * np.asarray(stop, float) + [0.0, centre_z_um]
 
     def block(side: np.ndarray, arc: np.ndarray) -> np.ndarray:
-        return (1 - zeta) * side[None] + zeta * arc[None]  # (2 n_radial + 1, nodes, 2)
+        return (1 - zeta) * side[None] + zeta * arc[None]  # (radial nodes, nodes, 2)
 
-    top = block(line((0, height), (width, height), n_cap), _arc_points(radius, n_arc, 0, 2 * n_cap, centre_z_um))
+    top = block(line((0, height), (width, height), n_cap), _arc_points(radius, angles, 0, 2 * n_cap, centre_z_um))
     band = block(
         line((width, height), (width, -height), n_band),
-        _arc_points(radius, n_arc, 2 * n_cap, 2 * (n_cap + n_band), centre_z_um),
+        _arc_points(radius, angles, 2 * n_cap, 2 * (n_cap + n_band), centre_z_um),
     )
     bottom = block(
         line((width, -height), (0, -height), n_cap),
-        _arc_points(radius, n_arc, 2 * (n_cap + n_band), 2 * n_arc, centre_z_um),
+        _arc_points(radius, angles, 2 * (n_cap + n_band), 2 * n_arc, centre_z_um),
     )
     rr, zz = np.meshgrid(np.linspace(0.0, width, 2 * n_cap + 1), np.linspace(height, -height, 2 * n_band + 1))
     rectangle = np.stack([rr.T, zz.T + centre_z_um], axis=-1)  # (2 n_cap + 1, 2 n_band + 1, 2)

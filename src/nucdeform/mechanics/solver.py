@@ -230,9 +230,9 @@ def newton(
     linear = SaddleSolver(settings.linear_solver) if linear is None else linear
     asm, free = problem.assembly, problem.free_dofs
     C = problem.constraint_matrix() if problem.constraints else None
-    # the constraints' columns, dense (a few, on ~10^3 free dofs): the multipliers by an SVD
-    # least squares, which also serves dependent constraints
-    columns = C.T.toarray() if C is not None else None
+    # the constraints' columns, dense, and their pseudo-inverse (the multipliers by least
+    # squares), kept by the linear solver while the constraints are the same
+    columns, projector = linear.constraint_columns(C) if C is not None else (None, None)
     residuals: list[float] = []
     energy = asm.energy(x)
     multipliers = np.zeros(len(problem.constraints))
@@ -243,7 +243,7 @@ def newton(
         g_free = g[free]
         if C is not None:
             # multipliers by least squares: the constrained residual is g_f - C^T lam
-            multipliers = np.linalg.lstsq(columns, g_free, rcond=None)[0]
+            multipliers = projector @ g_free
             g_free = g_free - columns @ multipliers
         norm = float(np.linalg.norm(g_free))
         residuals.append(norm)
@@ -282,7 +282,7 @@ def newton(
             if asm.admissible(trial):
                 g_trial = asm.gradient(trial)[free]
                 if C is not None:
-                    g_trial = g_trial - columns @ np.linalg.lstsq(columns, g_trial, rcond=None)[0]
+                    g_trial = g_trial - columns @ (projector @ g_trial)
                 if np.linalg.norm(g_trial) < norm:
                     accepted, e_trial = True, asm.energy(trial)
         if not accepted:

@@ -45,12 +45,13 @@ import numpy as np
 from ..mechanics.bodies import ElasticBody
 from ..mechanics.contact import AugmentedLagrangianContact, SegmentContact, SplineSurface, joint_augmentation
 from ..mechanics.events import Event, EventKind
-from ..mechanics.geometry import core_mesh, fine_zone_half_length_um, node_dofs, shell_mesh, tube_mesh
-from ..mechanics.interior import PENALTY_PER_MODULUS, CompressibleFluid, IncompressibleFluid, bonded_core
+from ..mechanics.geometry import fine_zone_half_length_um, node_dofs, tube_mesh
+from ..mechanics.interior import CompressibleFluid, IncompressibleFluid, bonded_core
 from ..mechanics.linear import SaddleSolver
 from ..mechanics.materials import NeoHookean
 from ..mechanics.problem import Assembly, LinearConstraint, Problem
 from ..mechanics.solver import SolveResult, solve
+from .nucleus import interior_text, nucleus_bodies
 from .parameters import Parameters
 
 __all__ = [
@@ -153,16 +154,16 @@ def build_full_engulfment(
     clearance = parameters.contact.growth_clearance_um
     mesh_inner = nuc.outer_radius_um + clearance
     shift = mesh_inner - act.inner_radius_um
-    nucleus_mesh = shell_mesh(nuc, mesh, centre_z_um=centre)
     # fine elements where the elongated nucleus can reach
     half = fine_zone_half_length_um(nuc)
     zone = (middle - half, middle + half) if fine_zone_um is None else fine_zone_um
     tube = tube_mesh(act, mesh, fine_zone_um=zone, inner_radius_um=mesh_inner)
-    nucleus = ElasticBody(nucleus_mesh, NeoHookean(nuc.youngs_modulus_kPa, nuc.poisson_ratio), parameters.solver)
     actin = ElasticBody(tube, NeoHookean(act.youngs_modulus_kPa, act.poisson_ratio), parameters.solver)
+    bodies = nucleus_bodies(parameters, centre)
+    nucleus, core, fluid = bodies.shell, bodies.core, bodies.fluid
+    nucleus_mesh = nucleus.mesh
     contacts = _contacts(parameters, nucleus, actin, contact_boundary)
     contact = contacts[0]
-    core, fluid = _interior(parameters, nucleus, centre)
     assembly = Assembly([nucleus, actin] + ([core] if core else []), contacts + ([fluid] if fluid else []))
     offset = assembly.offsets[1]
 
@@ -236,27 +237,6 @@ def _contacts(parameters: Parameters, nucleus: ElasticBody, actin: ElasticBody, 
     return contacts
 
 
-# an incompressible interior's volume is held to |V/V0 - 1| <= this: the Newton solves'
-# own accuracy (residual tolerance 1e-8) bounds how well an augmented Lagrangian can hold
-# it (finer tolerances stall at ~1e-8, measured on the paper's cell)
-INCOMPRESSIBLE_VOLUME_TOLERANCE = 1e-8
-
-
-def _interior(parameters: Parameters, nucleus: ElasticBody, centre_z_um: float):
-    """The nucleus's interior: (a core body or None, a fluid term or None)."""
-    nuc = parameters.nucleus
-    if nuc.interior == "solid":
-        mesh = core_mesh(nuc, parameters.mesh, centre_z_um=centre_z_um)
-        core = ElasticBody(mesh, NeoHookean(nuc.core_youngs_modulus_kPa, nuc.core_poisson_ratio), parameters.solver)
-        return core, None
-    if nuc.interior == "fluid":
-        if np.isinf(nuc.interior_bulk_modulus_kPa):
-            penalty = PENALTY_PER_MODULUS * nuc.youngs_modulus_kPa
-            return None, IncompressibleFluid(nucleus, penalty, tolerance=INCOMPRESSIBLE_VOLUME_TOLERANCE)
-        return None, CompressibleFluid(nucleus, nuc.interior_bulk_modulus_kPa)
-    return None, None
-
-
 def cap_inversion_um(model: EngulfmentModel, x: np.ndarray) -> tuple[float, float]:
     """How far each pole of the nucleus's outer surface (+z, then -z) lies inside the
     surface's axial extreme (um): 0 for a convex or flattened cap, about the dimple's
@@ -294,15 +274,6 @@ def outside_tube(model: EngulfmentModel, x: np.ndarray) -> dict | None:
     return {"z_min_um": float(z.min()), "z_max_um": float(z.max()), "end": end}
 
 
-def _interior_text(nucleus) -> str:
-    if nucleus.interior == "fluid":
-        bulk = nucleus.interior_bulk_modulus_kPa
-        return "an incompressible fluid" if np.isinf(bulk) else f"a fluid of bulk modulus {bulk:g} kPa"
-    if nucleus.interior == "solid":
-        return f"a solid core of {nucleus.core_youngs_modulus_kPa:g} kPa"
-    return "an empty shell"
-
-
 class _FitWatch:
     """An ``on_step`` that stops a path at its first state where the nucleus no longer
     fits the tube (:func:`outside_tube`), and keeps where that was."""
@@ -325,7 +296,7 @@ def _does_not_fit(result: SolveResult, parameters: Parameters, t: float, where: 
     with its ``does_not_fit`` event (the solver's own record is not changed)."""
     nuc, length = parameters.nucleus, parameters.actin.length_um
     message = (
-        f"does not fit: the nucleus ({_interior_text(nuc)}, E_s = {nuc.youngs_modulus_kPa:g} kPa) grows longer "
+        f"does not fit: the nucleus ({interior_text(nuc)}, E_s = {nuc.youngs_modulus_kPa:g} kPa) grows longer "
         f"than the {length:g} um tube: at {along} {t:.4g} its outer surface spans z = "
         f"{where['z_min_um']:.3f} to {where['z_max_um']:.3f} um, past the tube's {where['end']}, so it is no "
         "longer engulfed. The state there is kept"

@@ -53,6 +53,7 @@ __all__ = [
     "SegregatedSettings",
     "PathSettings",
     "KineticsSettings",
+    "IndenterSettings",
     "Parameters",
     "load_parameters",
 ]
@@ -174,7 +175,10 @@ class MeshSettings:
     element length along the surfaces (the nucleus's arc and the tube's length);
     refining means lowering it. The tube is graded: ``size_um`` holds within
     the middle where the nucleus sits, elements grow by ``actin_grading`` per
-    element towards the ends.
+    element towards the ends. ``pole_size_um``: in the assays (indentation, aspiration,
+    transit), where rigid tools touch the nucleus's poles, the meridian's elements there
+    (on the outer surface), growing by 1.2 per element to ``size_um`` (the engulfment's
+    tube touches the nucleus's sides, meshed at ``size_um``).
 
     Guards (checked with the cell, before any meshing, by
     :meth:`Parameters.check_mesh`): ``size_um`` may not exceed
@@ -195,10 +199,12 @@ class MeshSettings:
     actin_wall_elements: int = 4
     actin_grading: float = 1.15
     max_dofs: int = 200_000
+    pole_size_um: float = 0.02
 
     def __post_init__(self) -> None:
         p = "mesh."
         set_field(self, "size_um", positive(p + "size_um", self.size_um))
+        set_field(self, "pole_size_um", positive(p + "pole_size_um", self.pole_size_um))
         set_field(self, "max_dofs", count(p + "max_dofs", self.max_dofs, 1))
         for name in ("nucleus_wall_elements", "actin_wall_elements"):
             set_field(self, name, count(p + name, getattr(self, name), 1))
@@ -439,6 +445,45 @@ class KineticsSettings:
         set_field(self, "temperature_C", in_range(p + "temperature_C", temperature, 0.0, 100.0))
 
 
+INDENTER_SHAPES = ("sphere", "flat")
+
+
+@dataclass(frozen=True)
+class IndenterSettings:
+    """Indentation (``nucdeform indent``, :mod:`nucdeform.orchestration.indentation`): the
+    nucleus on a rigid flat substrate, pressed from the top along the axis by a rigid
+    indenter moved by displacement, frictionless.
+
+    ``shape``: ``"sphere"`` (a colloidal probe of ``radius_um``) or ``"flat"`` (a plate;
+    ``radius_um`` not used). ``max_depth_um``: the indenter's travel from first touch,
+    reached in ``points`` equal steps. ``hertz_poisson_ratio``: the Poisson ratio that the
+    Hertz analysis of the curve assumes (``hertz_modulus_kPa``), as AFM software does
+    (0.5, incompressible), not the model's own.
+
+    Examples
+    --------
+    >>> IndenterSettings().shape, IndenterSettings().radius_um
+    ('sphere', 2.5)
+    """
+
+    shape: str = "sphere"
+    radius_um: float = 2.5
+    max_depth_um: float = 1.0
+    points: int = 25
+    hertz_poisson_ratio: float = 0.5
+
+    def __post_init__(self) -> None:
+        p = "indenter."
+        set_field(self, "shape", choice(p + "shape", self.shape, INDENTER_SHAPES))
+        set_field(self, "radius_um", positive(p + "radius_um", self.radius_um))
+        set_field(self, "max_depth_um", positive(p + "max_depth_um", self.max_depth_um))
+        set_field(self, "points", count(p + "points", self.points, 2))
+        ratio = number(p + "hertz_poisson_ratio", self.hertz_poisson_ratio)
+        if not -1.0 < ratio <= 0.5:
+            raise ParameterError(f"{p}hertz_poisson_ratio = {ratio!r} is not allowed: it must lie in (-1, 0.5]")
+        set_field(self, "hertz_poisson_ratio", ratio)
+
+
 # --------------------------------------------------------------------------- physical ranges
 @dataclass(frozen=True)
 class Limit:
@@ -565,6 +610,19 @@ LIMITS: dict[str, Limit] = {
         0.0, 5.4, "(0, 5.4] nm", "a filament grows by 2.7 nm per subunit, 5.4 nm along one protofilament"
     ),
     "kinetics.observation_time_s": Limit(0.0, 86400.0, "(0, 86400] s", "engulfment takes minutes; a day at most"),
+    "indenter.radius_um": Limit(
+        lambda p: 0.01 * _R(p),
+        lambda p: 100.0 * _R(p),
+        "(nucleus.outer_radius_um / 100, 100 x nucleus.outer_radius_um]",
+        "from a sharp tip (tens of nm) to a probe that is a plate to the nucleus",
+    ),
+    "indenter.max_depth_um": Limit(
+        0.0,
+        _R,
+        "(0, nucleus.outer_radius_um]",
+        "pressed deeper than its radius the nucleus is crushed flat, past any measured indentation",
+    ),
+    "indenter.points": Limit(1, 1000, "[2, 1000]", "a curve needs two points; a thousand resolve any"),
 }
 
 
@@ -616,6 +674,9 @@ SECTION_RANGES: dict[str, str] = {
     "path.jump_iterations": "an integer >= 1",
     "kinetics.law": f"one of {LAWS}",
     "kinetics.temperature_C": "[0, 100] degrees Celsius",
+    "indenter.shape": f"one of {INDENTER_SHAPES}",
+    "mesh.pole_size_um": "> 0: at or above mesh.size_um the assays' meridian is uniform",
+    "indenter.hertz_poisson_ratio": "(-1, 0.5]: 0.5 (incompressible) is what AFM analyses assume",
 }
 
 
@@ -670,7 +731,7 @@ def estimated_dofs(nucleus: Nucleus, actin: Actin, mesh: MeshSettings) -> int:
 
 
 # --------------------------------------------------------------------------- all
-_SECTIONS = ("nucleus", "actin", "mesh", "contact", "solver", "segregated", "path", "kinetics")
+_SECTIONS = ("nucleus", "actin", "mesh", "contact", "solver", "segregated", "path", "kinetics", "indenter")
 _TOP_LEVEL = ("method",)
 
 
@@ -702,6 +763,7 @@ class Parameters:
     segregated: SegregatedSettings = field(default_factory=SegregatedSettings)
     path: PathSettings = field(default_factory=PathSettings)
     kinetics: KineticsSettings = field(default_factory=KineticsSettings)
+    indenter: IndenterSettings = field(default_factory=IndenterSettings)
     method: str = "coupled"
 
     def __post_init__(self) -> None:
@@ -908,6 +970,7 @@ _SECTION_TYPES = {
     "segregated": SegregatedSettings,
     "path": PathSettings,
     "kinetics": KineticsSettings,
+    "indenter": IndenterSettings,
 }
 
 

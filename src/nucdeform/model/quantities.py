@@ -36,6 +36,8 @@ __all__ = [
     "PATH_TABLE",
     "PATH_COLUMNS",
     "KINETICS_COLUMNS",
+    "INDENTATION_COLUMNS",
+    "INDENTATION_TABLE",
 ]
 
 
@@ -54,6 +56,8 @@ TAGS = {
     "path_summary": "kept from a path's summary by a sweep that follows paths",
     "path_column": "a column of path.csv",
     "kinetics_column": "a column of kinetics.csv",
+    "indentation_column": "a column of indentation.csv",
+    "indentation_table": "the table of an indentation curve's summary (nucdeform indent)",
 }
 
 
@@ -94,14 +98,14 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "um",
         "a (equatorial semiaxis)",
         "half the largest radial extent, 2a, of the nucleus's outer surface",
-        tags=("solve_table", "sweep_column", "path_column", "kinetics_column"),
+        tags=("solve_table", "sweep_column", "path_column", "kinetics_column", "indentation_column"),
     ),
     Quantity(
         "polar_semiaxis_um",
         "um",
         "c (polar semiaxis)",
         "half the axial extent, 2c, of the nucleus's outer surface",
-        tags=("solve_table", "sweep_column", "path_column", "kinetics_column"),
+        tags=("solve_table", "sweep_column", "path_column", "kinetics_column", "indentation_column"),
     ),
     Quantity(
         "aspect_ratio",
@@ -205,8 +209,8 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "energy_total_fJ",
         "fJ",
         "elastic energy, total",
-        "nucleus plus actin strain energy, plus the interior's stored energy",
-        tags=("solve_table", "sweep_column", "path_column"),
+        "strain energy of every body (the nucleus; the actin in the engulfment), plus the interior's stored energy",
+        tags=("solve_table", "sweep_column", "path_column", "indentation_column"),
     ),
     Quantity(
         "energy_contact_penalty_fJ",
@@ -445,9 +449,10 @@ QUANTITIES: dict[str, Quantity] = _registry(
     Quantity(
         "force_nN",
         "nN",
-        "load on the layer",
-        "axial force on the bead, shared by the filament ends",
-        tags=("kinetics_column", "signed", "drive"),
+        "force",
+        "the axial force that drives the curve: on the bead, shared by the filament ends (kinetics.csv); on "
+        "the indenter, the nucleus's push back (indentation.csv)",
+        tags=("kinetics_column", "indentation_column", "signed", "drive"),
     ),
     Quantity(
         "velocity_um_per_s",
@@ -475,6 +480,51 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "minimal filament density",
         "smallest filament density that completes the engulfment within kinetics.observation_time_s",
     ),
+    # --- indentation (nucdeform indent)
+    Quantity(
+        "depth_um",
+        "um",
+        "depth",
+        "the indenter's travel from first touch (the approach of indenter and substrate)",
+        tags=("indentation_column", "axis"),
+    ),
+    Quantity(
+        "contact_radius_top_um",
+        "um",
+        "contact radius, indenter",
+        "radius of the nucleus's contact with the indenter (the edge between nodes where p^2 extrapolates to 0)",
+        tags=("indentation_column",),
+    ),
+    Quantity(
+        "contact_radius_bottom_um",
+        "um",
+        "contact radius, substrate",
+        "radius of the nucleus's contact with the substrate",
+        tags=("indentation_column",),
+    ),
+    Quantity(
+        "max_force_nN",
+        "nN",
+        "largest force",
+        "the largest force on the indenter along the curve",
+        tags=("indentation_table",),
+    ),
+    Quantity(
+        "hertz_modulus_kPa",
+        "kPa",
+        "Hertz modulus",
+        "the E a Hertz fit of the whole curve reports (a homogeneous sphere between the indenter and the "
+        "substrate, indenter.hertz_poisson_ratio assumed): the standard analysis, not the model's E_s",
+        tags=("indentation_table",),
+    ),
+    Quantity(
+        "work_energy_error",
+        "",
+        "work vs energy",
+        "largest relative difference along the curve between the indenter's work (the trapezoid integral of "
+        "the force over the depth) and the stored energy: a check of the curve (dE/d(depth) = F)",
+        tags=("indentation_table", "signed"),
+    ),
 )
 
 
@@ -501,6 +551,8 @@ PATH_TABLE = tagged("path_table")
 PATH_SUMMARY = tagged("path_summary")
 PATH_COLUMNS = tagged("path_column")
 KINETICS_COLUMNS = tagged("kinetics_column")
+INDENTATION_COLUMNS = tagged("indentation_column")
+INDENTATION_TABLE = tagged("indentation_table")
 SIGNED = frozenset(tagged("signed"))
 RATIOS = frozenset(tagged("ratio"))
 

@@ -30,7 +30,15 @@ from ..model.quantities import QUANTITIES, Quantities
 from ..validation import ComputationError, ResultFileError
 from .protocol import copy_folder, data_frame, read_table
 
-__all__ = ["Result", "SavedResult", "SavedPath", "SavedKinetics", "FullEngulfmentResult", "SegregatedResult"]
+__all__ = [
+    "Result",
+    "SavedResult",
+    "SavedPath",
+    "SavedKinetics",
+    "SavedIndentation",
+    "FullEngulfmentResult",
+    "SegregatedResult",
+]
 
 
 BODIES = ("nucleus", "actin", "core")
@@ -204,7 +212,7 @@ class SavedResult(Result):
         directory = Path(directory)
         data = read_result_folder(directory, None, "result folder", "nucdeform.load reads the folders of "
                                   "nucdeform solve, path and kinetics")  # fmt: skip
-        kind = {c.SCENARIO: c for c in (SavedResult, SavedPath, SavedKinetics)}[data["scenario"]]
+        kind = {c.SCENARIO: c for c in (SavedResult, SavedPath, SavedKinetics, SavedIndentation)}[data["scenario"]]
         if cls is not SavedResult and kind is not cls:
             raise ResultFileError(
                 f"{directory} holds a {data['scenario']} result, not a {cls.SCENARIO} one "
@@ -494,3 +502,13 @@ class SavedKinetics(_SavedCurve):
     TABLE = "kinetics.csv"
     X = "time_s"
     YS = ("position_um", "aspect_ratio")
+
+
+@dataclass
+class SavedIndentation(_SavedCurve):
+    """An indentation curve's folder read back: indentation.csv, its summary and events."""
+
+    SCENARIO = "indentation"
+    TABLE = "indentation.csv"
+    X = "depth_um"
+    YS = ("force_nN",)
