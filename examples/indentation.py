@@ -46,7 +46,7 @@ for label, interior in INTERIORS.items():
     record["interiors"].append({"interior": label, "completed": curve.completed, "message": curve.message,
                                 "youngs_modulus_kPa": E_s, **curve.summary, "wall_time_s": curve.wall_time_s,
                                 "newton_iterations": curve.newton_iterations, "curve": curve.rows()})  # fmt: skip
-    ax.plot([p.depth_um for p in curve.points], [p.force_nN for p in curve.points], "o-", ms=3, label=label)
+    ax.plot(curve.column("depth_um"), curve.column("force_nN"), "o-", ms=3, label=label)
 ax.set_xlabel("depth (um)")
 ax.set_ylabel("force on the probe (nN)")
 ax.set_yscale("log")
@@ -64,11 +64,11 @@ curve = run_indentation(parameters)
 radius = parameters.nucleus.outer_radius_um
 print(f"{'depth (um)':>10s} {'a/R':>7s} {'F (nN)':>10s} {'Hertz (nN)':>10s} {'F/Hertz - 1':>12s}")
 for point in curve.points:
-    hertz = float(hertz_force_nN(point.depth_um, 1.0, 0.3, radius, parameters.indenter.radius_um))
-    ratio = point.quantities["contact_radius_top_um"] / radius
-    departure = point.force_nN / hertz - 1
-    print(f"{point.depth_um:10.3f} {ratio:7.4f} {point.force_nN:10.4g} {hertz:10.4g} {departure:+12.4f}")
-    record["hertz_limit"].append({"depth_um": point.depth_um, "contact_radius_over_radius": ratio,
-                                  "force_nN": point.force_nN, "hertz_force_nN": hertz})  # fmt: skip
+    depth, force = point.values["depth_um"], point.values["force_nN"]
+    hertz = float(hertz_force_nN(depth, 1.0, 0.3, radius, parameters.indenter.radius_um))
+    ratio = point.values["contact_radius_top_um"] / radius
+    print(f"{depth:10.3f} {ratio:7.4f} {force:10.4g} {hertz:10.4g} {force / hertz - 1:+12.4f}")
+    record["hertz_limit"].append({"depth_um": depth, "contact_radius_over_radius": ratio, "force_nN": force,
+                                  "hertz_force_nN": hertz})  # fmt: skip
 (out / "indentation.json").write_text(json.dumps(record, indent=1) + "\n")
 print(f"written: {out / 'indentation.json'}, {out / 'indentation_curves.png'}")

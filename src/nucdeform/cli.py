@@ -4,6 +4,7 @@
     nucdeform contact-ellipsoid --a A --c C [--set name=value ...] [--out DIR]
     nucdeform path [--config FILE] [--set name=value ...] [--out DIR]
     nucdeform indent [--set indenter.shape=sphere|flat ...] [--out DIR]
+    nucdeform aspirate [--set pipette.inner_radius_um=1 ...] [--out DIR]
     nucdeform sweep --grid name=start:stop:count [--grid ...] [--set ...] [--workers N | --scheduler ADDR]
     nucdeform fit --aspect-ratio 2.0 --aspect-ratio-sd 0.2 [--thickness-nm 410 --thickness-sd-nm 92]
     nucdeform reproduce [--quick] [--out DIR]
@@ -271,24 +272,49 @@ def cmd_indent(args) -> int:
     print(f"indentation by {tool} to {ind.max_depth_um:g} um in {ind.points} steps: {cell}", file=sys.stderr)
 
     def progress(point):
-        print(f"  depth {point.depth_um:6.3f} um: force {point.force_nN:9.4g} nN, contact radius "
-              f"{point.quantities['contact_radius_top_um']:.3f} um  ({time.perf_counter() - start:6.1f} s)",
+        values = point.values
+        print(f"  depth {point.load:6.3f} um: force {values['force_nN']:9.4g} nN, contact radius "
+              f"{values['contact_radius_top_um']:.3f} um  ({time.perf_counter() - start:6.1f} s)",
               file=sys.stderr, flush=True)  # fmt: skip
 
     curve = run_indentation(params, on_point=progress)
-    out = Path(args.out)
+    return _finish_curve(curve, Path(args.out), INDENTATION_TABLE, "depths")
+
+
+def cmd_aspirate(args) -> int:
+    from .model.quantities import ASPIRATION_TABLE
+    from .orchestration.aspiration import run_aspiration
+
+    params = _parameters(args)
+    check_output_folder(args.out)
+    start = time.perf_counter()
+    n, pip = params.nucleus, params.pipette
+    cell = f"E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, interior {n.interior}"
+    print(f"aspiration into a pipette of radius {pip.inner_radius_um:g} um up to {pip.max_pressure_kPa:g} kPa in "
+          f"{pip.points} steps: {cell}", file=sys.stderr)  # fmt: skip
+
+    def progress(point):
+        print(f"  suction {point.load:7.3f} kPa: aspirated length {point.values['aspirated_length_um']:.4f} um  "
+              f"({time.perf_counter() - start:6.1f} s)", file=sys.stderr, flush=True)  # fmt: skip
+
+    curve = run_aspiration(params, on_point=progress)
+    return _finish_curve(curve, Path(args.out), ASPIRATION_TABLE, "suctions")
+
+
+def _finish_curve(curve, out: Path, table, what: str) -> int:
+    """Save an assay's curve, print its events and its table: exit 1 if no point converged."""
     curve.save(out)
-    print(f"indentation: {curve.stop_reason}", file=sys.stderr)
+    print(f"{curve.SCENARIO}: {curve.stop_reason}", file=sys.stderr)
     for event in curve.events:
         print(event.message)
     if not curve.converged:
-        print(f"NOT CONVERGED: no depth of the curve converged ({curve.stop_reason})", file=sys.stderr)
+        print(f"NOT CONVERGED: no point of the curve converged ({curve.stop_reason})", file=sys.stderr)
         return 1
-    _print_table(curve.quantities, INDENTATION_TABLE, {})
+    _print_table(curve.quantities, table, {})
     if not curve.completed:
-        print("note: the curve stopped before its last depth (see above)")
-    print(f"solver: {len(curve.points)} depths, {curve.newton_iterations} Newton iterations, {curve.wall_time_s:.1f} s")
-    print(f"written: {out / 'indentation.csv'}, {out / 'result.json'}, {out / 'indentation.png'}")
+        print("note: the curve stopped before its last point (see above)")
+    print(f"solver: {len(curve.points)} {what}, {curve.newton_iterations} Newton iterations, {curve.wall_time_s:.1f} s")
+    print(f"written: {out / curve.TABLE}, {out / 'result.json'}, {out / curve.FIGURE}")
     return 0
 
 
@@ -755,6 +781,19 @@ def _indent_parser(sub) -> None:
     p.set_defaults(func=cmd_indent)
 
 
+def _aspirate_parser(sub) -> None:
+    p = sub.add_parser(
+        "aspirate",
+        help="micropipette aspiration: the nucleus sucked into a rigid pipette; aspirated length (um) "
+        "against suction (kPa) and the modulus Theret's law would report",
+    )
+    _add_parameter_options(p)
+    p.add_argument(
+        "--out", default="nucdeform-aspirate", metavar="DIR", help="output folder (default: nucdeform-aspirate)"
+    )
+    p.set_defaults(func=cmd_aspirate)
+
+
 def _sweep_parser(sub) -> None:
     p = sub.add_parser(
         "sweep",
@@ -995,6 +1034,7 @@ def build_parser() -> argparse.ArgumentParser:
     _contact_ellipsoid_parser(sub)
     _path_parser(sub)
     _indent_parser(sub)
+    _aspirate_parser(sub)
     _kinetics_parser(sub)
     _sweep_parser(sub)
     _fit_parser(sub)

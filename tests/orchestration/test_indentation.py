@@ -11,7 +11,8 @@ from nucdeform.cli import main
 from nucdeform.model.assays import contact_radius_um
 from nucdeform.model.parameters import Parameters
 from nucdeform.model.standard import hertz_force_nN, hertz_modulus_kPa
-from nucdeform.orchestration.indentation import run_indentation, work_energy_errors
+from nucdeform.orchestration.assay_curves import work_energy_errors
+from nucdeform.orchestration.indentation import run_indentation
 from nucdeform.orchestration.results import SavedIndentation
 from nucdeform.validation import ParameterError
 
@@ -54,7 +55,7 @@ def test_the_contact_radius_is_found_between_nodes_from_a_hertz_pressure():
 
 def test_the_work_energy_check_is_exact_for_a_power_law_curve():
     depth = np.linspace(0.1, 1.0, 10)
-    errors = work_energy_errors(depth, 2.0 * depth**2, 2.0 * depth**3 / 3)  # F = 2 d^2, E = int F
+    errors = work_energy_errors(2.0 * depth**2, depth, 2.0 * depth**3 / 3)  # F = 2 d^2, E = int F
     assert np.max(np.abs(errors)) < 1e-12
     assert len(work_energy_errors(depth[:2], depth[:2], depth[:2])) == 0  # too short to check
 
@@ -69,17 +70,17 @@ def test_a_homogeneous_sphere_tends_to_hertz_as_the_contact_shrinks():
     curve = run_indentation(parameters)
     assert curve.completed, curve.message
     R = parameters.nucleus.outer_radius_um
-    ratio = np.array([p.quantities["contact_radius_top_um"] / R for p in curve.points])
-    depth = np.array([p.depth_um for p in curve.points])
-    error = np.array([p.force_nN for p in curve.points]) / hertz_force_nN(depth, 1.0, 0.3, R, 2.5) - 1
+    ratio = np.array([p.values["contact_radius_top_um"] / R for p in curve.points])
+    depth = curve.column("depth_um")
+    error = curve.column("force_nN") / hertz_force_nN(depth, 1.0, 0.3, R, 2.5) - 1
     assert ratio[0] < 0.05 and 0 < error[0] < 0.02
     assert np.all(np.diff(error) > 0)  # falling as the contact shrinks
     power = np.polyfit(np.log(ratio), np.log(error), 1)[0]
     assert 1.0 < power < 3.0  # a power of a/R: it vanishes in the limit
     # the contact radius is Hertz's, a^2 = R* d_top, with d_top from the force
     star = R * 2.5 / (R + 2.5)
-    d_top = (3 * curve.points[0].force_nN / (4 / (1 - 0.3**2) * math.sqrt(star))) ** (2 / 3)
-    assert curve.points[0].quantities["contact_radius_top_um"] == pytest.approx(math.sqrt(star * d_top), rel=0.05)
+    d_top = (3 * curve.points[0].values["force_nN"] / (4 / (1 - 0.3**2) * math.sqrt(star))) ** (2 / 3)
+    assert curve.points[0].values["contact_radius_top_um"] == pytest.approx(math.sqrt(star * d_top), rel=0.05)
 
 
 def test_the_indenter_and_the_substrate_carry_the_same_force_and_the_work_is_stored():
@@ -88,9 +89,9 @@ def test_the_indenter_and_the_substrate_carry_the_same_force_and_the_work_is_sto
     curve = run_indentation(parameters)
     assert curve.completed, curve.message
     for point in curve.points:
-        assert point.substrate_force_nN == pytest.approx(-point.force_nN, rel=1e-6)
+        assert point.values["substrate_force_nN"] == pytest.approx(-point.values["force_nN"], rel=1e-6)
     assert abs(curve.quantities.work_energy_error) < 0.01  # dE/d(depth) = F along the curve
-    forces = [p.force_nN for p in curve.points]
+    forces = curve.column("force_nN")
     assert np.all(np.diff(forces) > 0)
     # the shell is far softer than a sphere of its material: the Hertz analysis reads a
     # modulus a hundred times below E_s
@@ -108,7 +109,7 @@ def test_every_interior_stiffens_the_shell_under_a_flat_plate(interior):
     empty = run_indentation(Parameters().with_values(common))
     filled = run_indentation(Parameters().with_values({**common, **interior}))
     assert empty.completed and filled.completed, (empty.message, filled.message)
-    assert filled.points[-1].force_nN > empty.points[-1].force_nN
+    assert filled.points[-1].values["force_nN"] > empty.points[-1].values["force_nN"]
     assert abs(filled.quantities.work_energy_error) < 0.02
 
 
@@ -117,7 +118,7 @@ def test_the_homogeneous_sphere_curve_converges_under_mesh_refinement():
     values = {**HOMOGENEOUS, "indenter.max_depth_um": 0.2, "indenter.points": 4}
     coarse = run_indentation(Parameters().with_values({**values, "mesh.size_um": 0.3, "mesh.pole_size_um": 0.02}))
     fine = run_indentation(Parameters().with_values({**values, "mesh.size_um": 0.15, "mesh.pole_size_um": 0.01}))
-    change = [abs(f.force_nN / c.force_nN - 1) for f, c in zip(fine.points, coarse.points)]
+    change = np.abs(fine.column("force_nN") / coarse.column("force_nN") - 1)
     assert max(change) < 0.01
 
 

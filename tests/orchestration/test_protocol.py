@@ -12,6 +12,7 @@ import pytest  # noqa: E402
 
 import nucdeform  # noqa: E402
 from nucdeform.model.parameters import Parameters  # noqa: E402
+from nucdeform.orchestration.aspiration import AspirationCurve, run_aspiration  # noqa: E402
 from nucdeform.orchestration.fitting import FitResult, Observation, PoissonRangeFit  # noqa: E402
 from nucdeform.orchestration.indentation import IndentationCurve, run_indentation  # noqa: E402
 from nucdeform.orchestration.kinetics import KineticsResult, run_kinetics  # noqa: E402
@@ -20,6 +21,7 @@ from nucdeform.orchestration.path import EngulfmentPath  # noqa: E402
 from nucdeform.orchestration.protocol import RESULT_MEMBERS  # noqa: E402
 from nucdeform.orchestration.results import (  # noqa: E402
     FullEngulfmentResult,
+    SavedAspiration,
     SavedIndentation,
     SavedKinetics,
     SavedPath,
@@ -34,7 +36,7 @@ from nucdeform.verification.suite import Check  # noqa: E402
 COARSE = {"mesh.size_um": 0.6}
 TYPES = (FullEngulfmentResult, SegregatedResult, SavedResult, SavedPath, SavedKinetics, EngulfmentPath,
          KineticsResult, FitResult, PoissonRangeFit, SweepSummary, NucleiMeasurement, LayerMeasurement,
-         VerificationReport, IndentationCurve, SavedIndentation)  # fmt: skip
+         VerificationReport, IndentationCurve, SavedIndentation, AspirationCurve, SavedAspiration)  # fmt: skip
 
 
 @pytest.mark.parametrize("kind", TYPES, ids=[t.__name__ for t in TYPES])
@@ -122,6 +124,12 @@ def test_an_indentation_curve_loads_back_as_its_own_type(tmp_path):
     loaded = _round_trip(curve, tmp_path, SavedIndentation)
     assert loaded.quantities.hertz_modulus_kPa == pytest.approx(curve.quantities.hertz_modulus_kPa)
     assert len(loaded.to_dataframe()) == len(curve.points) == 3
+
+
+def test_an_aspiration_curve_loads_back_as_its_own_type(tmp_path):
+    curve = run_aspiration(Parameters().with_values({**COARSE, "pipette.points": 2, "pipette.max_pressure_kPa": 1.0}))
+    loaded = _round_trip(curve, tmp_path, SavedAspiration)
+    assert loaded.quantities.theret_modulus_kPa == pytest.approx(curve.quantities.theret_modulus_kPa)
 
 
 def test_a_sweep_loads_back_as_a_sweep_with_its_table(tmp_path):

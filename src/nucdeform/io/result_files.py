@@ -40,7 +40,9 @@ def write_result_files(directory: str | Path, parameters: Parameters, data: dict
     return write_record(directory / "result.json", parameters, data)
 
 
-SCENARIOS = ("full_engulfment", "engulfment_path", "kinetics", "indentation")
+# the assays' curves, each a list of points under "curve"
+ASSAY_SCENARIOS = ("indentation", "aspiration")
+SCENARIOS = ("full_engulfment", "engulfment_path", "kinetics") + ASSAY_SCENARIOS
 
 
 def validated_result(data: Any, file: Path) -> dict[str, Any]:
@@ -82,8 +84,8 @@ def validated_result(data: Any, file: Path) -> dict[str, Any]:
                 raise fault(f"quantities.{name}", f"is wrong: {problem}")
     if scenario == "engulfment_path" and not isinstance(data.get("path"), list):
         raise fault("path", "is missing or not a list of positions")
-    if scenario == "indentation" and not isinstance(data.get("indentation"), list):
-        raise fault("indentation", "is missing or not a list of depths")
+    if scenario in ASSAY_SCENARIOS and not isinstance(data.get("curve"), list):
+        raise fault("curve", "is missing or not a list of the curve's points")
     return data
 
 

@@ -256,27 +256,36 @@ def _chain(ids_line: np.ndarray) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- bodies
-def meridian_angles(nucleus: Nucleus, settings: MeshSettings, pole_size_um: float | None = None) -> np.ndarray:
+def meridian_angles(
+    nucleus: Nucleus,
+    settings: MeshSettings,
+    pole_size_um: float | None = None,
+    fine_arcs_um: tuple[float, float] = (0.0, 0.0),
+) -> np.ndarray:
     """The polar angles (rad, from the +z pole) of the 2 n + 1 nodes along the shell's
     meridian, every element's middle node half way between its ends.
 
     Without ``pole_size_um``: ``ceil(pi R_o / size_um)`` equal elements (at least 8).
-    With it (the assays, where a rigid tool touches a pole): the elements at both poles
-    are ``pole_size_um`` long on the outer surface and grow by ``POLE_GRADING`` per
-    element up to ``size_um``, the rest of the meridian divided equally, so that a
-    contact radius of a few pole elements is resolved at small depth."""
+    With it (the assays, where a rigid tool touches the nucleus): the elements are
+    ``pole_size_um`` long on the outer surface within ``fine_arcs_um`` (arc lengths from
+    the +z and the -z pole; 0: the pole's element only), then grow by ``POLE_GRADING``
+    per element up to ``size_um``, the rest of the meridian divided equally, so that a
+    contact of a few fine elements is resolved."""
     radius = nucleus.outer_radius_um
     half_turn = math.pi * radius
     if pole_size_um is None or pole_size_um >= settings.size_um:
         n = max(8, math.ceil(half_turn / settings.size_um))
         lengths = np.full(n, half_turn / n)
     else:
-        ramp = [pole_size_um]
-        while ramp[-1] * POLE_GRADING < settings.size_um and 2 * (sum(ramp) + ramp[-1] * POLE_GRADING) < half_turn:
-            ramp.append(ramp[-1] * POLE_GRADING)
-        middle = half_turn - 2 * sum(ramp)
+        ramps = []
+        for fine in fine_arcs_um:
+            ramp = [pole_size_um] * max(1, math.ceil(min(fine, 0.45 * half_turn) / pole_size_um - 1e-9))
+            while ramp[-1] * POLE_GRADING < settings.size_um and sum(ramp) + ramp[-1] * POLE_GRADING < 0.45 * half_turn:
+                ramp.append(ramp[-1] * POLE_GRADING)
+            ramps.append(ramp)
+        middle = half_turn - sum(ramps[0]) - sum(ramps[1])
         n_middle = max(1, math.ceil(middle / settings.size_um - 1e-9))
-        lengths = np.concatenate([ramp, np.full(n_middle, middle / n_middle), ramp[::-1]])
+        lengths = np.concatenate([ramps[0], np.full(n_middle, middle / n_middle), ramps[1][::-1]])
     ends = np.concatenate([[0.0], np.cumsum(lengths)]) / radius
     ends[-1] = math.pi
     angles = np.empty(2 * len(lengths) + 1)
@@ -290,9 +299,10 @@ def meridian_angles(nucleus: Nucleus, settings: MeshSettings, pole_size_um: floa
 POLE_GRADING = 1.2
 
 
-def arc_elements(nucleus: Nucleus, settings: MeshSettings, pole_size_um: float | None = None) -> int:
+def arc_elements(nucleus: Nucleus, settings: MeshSettings, pole_size_um: float | None = None,
+                 fine_arcs_um: tuple[float, float] = (0.0, 0.0)) -> int:  # fmt: skip
     """Elements along the shell's meridian, pole to pole (:func:`meridian_angles`)."""
-    return (len(meridian_angles(nucleus, settings, pole_size_um)) - 1) // 2
+    return (len(meridian_angles(nucleus, settings, pole_size_um, fine_arcs_um)) - 1) // 2
 
 
 def _arc_points(radius: float, angles: np.ndarray, start: int, stop: int, centre_z_um: float) -> np.ndarray:
@@ -307,15 +317,20 @@ def _arc_points(radius: float, angles: np.ndarray, start: int, stop: int, centre
 
 
 def shell_mesh(
-    nucleus: Nucleus, settings: MeshSettings, centre_z_um: float = 0.0, pole_size_um: float | None = None
+    nucleus: Nucleus,
+    settings: MeshSettings,
+    centre_z_um: float = 0.0,
+    pole_size_um: float | None = None,
+    fine_arcs_um: tuple[float, float] = (0.0, 0.0),
 ) -> BodyMesh:
     """The nuclear shell as a half annulus in the r-z plane.
 
     Polar angle theta in [0, pi] from the +z pole; the poles lie on the axis
     (r = 0). The elements along the arc as :func:`meridian_angles` places them
-    (``pole_size_um``: refined at the poles), ``nucleus_wall_elements`` through the wall.
+    (``pole_size_um``, ``fine_arcs_um``: refined at the poles), ``nucleus_wall_elements``
+    through the wall.
     """
-    angles = meridian_angles(nucleus, settings, pole_size_um)
+    angles = meridian_angles(nucleus, settings, pole_size_um, fine_arcs_um)
     n_arc = (len(angles) - 1) // 2
     n_wall = settings.nucleus_wall_elements
     radii = np.linspace(nucleus.inner_radius_um, nucleus.outer_radius_um, 2 * n_wall + 1)
@@ -336,11 +351,12 @@ def shell_mesh(
 CORE_BLOCK_FRACTION = 0.5
 
 
-def _core_divisions(nucleus: Nucleus, settings: MeshSettings, pole_size_um: float | None = None):
+def _core_divisions(nucleus: Nucleus, settings: MeshSettings, pole_size_um: float | None = None,
+                    fine_arcs_um: tuple[float, float] = (0.0, 0.0)):  # fmt: skip
     """The core's divisions: the meridian's angles, the elements of each cap and of the
     band along it, and the block's radial coordinates zeta (0 at the rectangle, 1 at the
     meridian; refined towards the meridian where the poles are)."""
-    angles = meridian_angles(nucleus, settings, pole_size_um)
+    angles = meridian_angles(nucleus, settings, pole_size_um, fine_arcs_um)
     n_arc = (len(angles) - 1) // 2
     n_cap = max(1, round(n_arc / 4))
     arc_size = math.pi * nucleus.inner_radius_um / n_arc
@@ -365,17 +381,22 @@ def _core_divisions(nucleus: Nucleus, settings: MeshSettings, pole_size_um: floa
     return angles, n_cap, n_arc - 2 * n_cap, zeta
 
 
-def core_nodes(nucleus: Nucleus, settings: MeshSettings, pole_size_um: float | None = None) -> int:
+def core_nodes(nucleus: Nucleus, settings: MeshSettings, pole_size_um: float | None = None,
+               fine_arcs_um: tuple[float, float] = (0.0, 0.0)) -> int:  # fmt: skip
     """The number of nodes :func:`core_mesh` makes, without meshing: the four blocks'
     grids less the nodes they share (inclusion-exclusion over their common sides)."""
-    _, n_cap, n_band, zeta = _core_divisions(nucleus, settings, pole_size_um)
+    _, n_cap, n_band, zeta = _core_divisions(nucleus, settings, pole_size_um, fine_arcs_um)
     radial, cap, band = len(zeta), 2 * n_cap + 1, 2 * n_band + 1
     blocks = 2 * radial * cap + radial * band + cap * band
     return blocks - (2 * radial + 2 * cap + band) + 2
 
 
 def core_mesh(
-    nucleus: Nucleus, settings: MeshSettings, centre_z_um: float = 0.0, pole_size_um: float | None = None
+    nucleus: Nucleus,
+    settings: MeshSettings,
+    centre_z_um: float = 0.0,
+    pole_size_um: float | None = None,
+    fine_arcs_um: tuple[float, float] = (0.0, 0.0),
 ) -> BodyMesh:
     """A solid core filling the shell's cavity: the half disc r <= R_i, meshed to the
     axis without degenerate elements.
@@ -390,7 +411,9 @@ def core_mesh(
     (:func:`meridian_angles`), and the core's elements next to it as thick as the
     shell's.
     """
-    angles, n_cap, n_band, zeta_nodes = _core_divisions(nucleus, settings, pole_size_um)
+    if fine_arcs_um[0] != fine_arcs_um[1]:
+        raise ValueError(f"a core's blocks are symmetric about the equator: fine arcs {fine_arcs_um} must be equal")
+    angles, n_cap, n_band, zeta_nodes = _core_divisions(nucleus, settings, pole_size_um, fine_arcs_um)
     n_arc = n_cap * 2 + n_band
     radius = nucleus.inner_radius_um
     corner_angle = float(angles[2 * n_cap])

@@ -29,9 +29,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from .bodies import ElasticBody
-from .geometry import BodyMesh, Boundary, EdgeQuadrature, node_dofs
+from .geometry import BodyMesh, Boundary, EdgeQuadrature, node_dofs, quadratic_edge_functions
 
-__all__ = ["FollowerPressure", "EnclosedVolume", "enclosed_volume"]
+__all__ = ["FollowerPressure", "EnclosedVolume", "enclosed_volume", "Suction", "smoothstep"]
 
 
 def _volume_terms(x_rz_edges: np.ndarray):
@@ -135,3 +135,112 @@ class FollowerPressure:
 
     def hessian(self, u: np.ndarray) -> list[list[sp.spmatrix]]:
         return [[self.sign * self.pressure * self.enclosed.hessian(u)]]
+
+
+def smoothstep(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The C2 step 6u^5 - 15u^4 + 10u^3 on [0, 1] (0 below, 1 above) and its first two
+    derivatives in u."""
+    u = np.clip(u, 0.0, 1.0)
+    return u**3 * (10 - 15 * u + 6 * u**2), 30 * u**2 * (1 - u) ** 2, 60 * u * (1 - u) * (1 - 2 * u)
+
+
+def _smooth_ramp(u: np.ndarray) -> np.ndarray:
+    """The integral of :func:`smoothstep` from 0: max(0, u - 1/2) rounded over [0, 1]."""
+    inside = np.clip(u, 0.0, 1.0)
+    return inside**4 * (inside**2 - 3 * inside + 2.5) + np.maximum(u - 1.0, 0.0)
+
+
+class Suction:
+    """A pressure difference ``pressure_kPa`` (times ``scale``) that sucks a body into a
+    pipette: it pulls on the part of the body's boundary inside the bore, the cylinder
+    r < ``bore_radius_um`` beyond the mouth plane z = ``mouth_z_um``.
+
+    The load is conservative: its potential is -dP V_in, V_in the volume of the body inside
+    that fixed region. Its variation is int n . du dA over the body's surface inside the
+    region only (the region's own walls do not move), which is the suction on the surface
+    inside the pipette: a follower load, decided by the deformed positions at every Newton
+    iteration, its net axial force dP pi R_p^2 once the body fills the bore at the mouth.
+    Along the boundary's generating curve,
+
+        V_in = s int pi m(r)^2 H(z) G(r) dz,
+
+    m(r) = min(r, R_p) (the cross-section within the bore), H the step across the mouth
+    plane, and G a step down across ``wall_limit_um`` (mid-wall: parts of the body beside
+    the pipette, outside it, carry no suction), each rounded (C2) over ``edge_width_um`` so
+    that the load's derivatives are continuous as the surface slides through the edges.
+    The edges' integrals use ``points_per_edge`` Gauss points; the residual and tangent are
+    the exact derivatives of that sum (a symmetric tangent)."""
+
+    def __init__(self, body: ElasticBody, boundary: str, pressure_kPa: float, mouth_z_um: float, bore_radius_um: float,
+                 wall_limit_um: float, edge_width_um: float, points_per_edge: int = 8):  # fmt: skip
+        self.body = body
+        self.bodies = (body,)
+        self.boundary = body.mesh.boundaries[boundary]
+        self.pressure_kPa, self.scale = float(pressure_kPa), 1.0
+        self.mouth_z_um, self.bore_radius_um = float(mouth_z_um), float(bore_radius_um)
+        self.wall_limit_um, self.edge_width_um = float(wall_limit_um), float(edge_width_um)
+        self.orientation = 1.0 if enclosed_volume(body.mesh.points_rz, self.boundary) >= 0 else -1.0
+        xi, self.weights = np.polynomial.legendre.leggauss(int(points_per_edge))
+        self.N, self.dN = quadratic_edge_functions(xi)
+        edges = self.boundary.edges
+        self.dof_r, self.dof_z = node_dofs(edges, "r"), node_dofs(edges, "z")
+
+    @property
+    def pressure(self) -> float:
+        return self.scale * self.pressure_kPa
+
+    def _integrand(self, u: np.ndarray):
+        """At the Gauss points: r, z', H and its z-derivatives, q = m^2 G and its r-derivatives."""
+        x = (self.body.mesh.points_rz + BodyMesh.to_rz(u))[self.boundary.edges]
+        r = np.einsum("ea,aq->eq", x[..., 0], self.N)
+        z = np.einsum("ea,aq->eq", x[..., 1], self.N)
+        dz = np.einsum("ea,aq->eq", x[..., 1], self.dN)
+        width = self.edge_width_um
+        H, H1, H2 = smoothstep((z - self.mouth_z_um) / width + 0.5)
+        u_bore = (r - self.bore_radius_um) / width + 0.5
+        beyond, beyond1, _ = smoothstep(u_bore)
+        m = r - width * _smooth_ramp(u_bore)
+        m1, m2 = 1.0 - beyond, -beyond1 / width
+        step, step1, step2 = smoothstep((r - self.wall_limit_um) / width + 0.5)
+        G, G1, G2 = 1.0 - step, -step1 / width, -step2 / width**2
+        q = m**2 * G
+        q1 = 2 * m * m1 * G + m**2 * G1
+        q2 = 2 * (m1**2 + m * m2) * G + 4 * m * m1 * G1 + m**2 * G2
+        return dz, H, H1 / width, H2 / width**2, q, q1, q2
+
+    def volume(self, u: np.ndarray) -> float:
+        """V_in (um^3): the body's volume inside the bore beyond the mouth plane."""
+        dz, H, _, _, q, _, _ = self._integrand(u)
+        return self.orientation * float(np.sum(np.pi * q * H * dz * self.weights))
+
+    def energy(self, u: np.ndarray) -> float:
+        return -self.pressure * self.volume(u)
+
+    def gradient(self, u: np.ndarray) -> list[np.ndarray]:
+        dz, H, H1, _, q, q1, _ = self._integrand(u)
+        w = self.orientation * np.pi * self.weights
+        g = np.zeros(self.body.ndof)
+        np.add.at(g, self.dof_r.ravel(), np.einsum("eq,aq,q->ea", q1 * H * dz, self.N, w).ravel())
+        d_z = np.einsum("eq,aq,q->ea", q * H1 * dz, self.N, w) + np.einsum("eq,aq,q->ea", q * H, self.dN, w)
+        np.add.at(g, self.dof_z.ravel(), d_z.ravel())
+        return [-self.pressure * g]
+
+    def hessian(self, u: np.ndarray) -> list[list[sp.spmatrix]]:
+        dz, H, H1, H2, q, q1, q2 = self._integrand(u)
+        w = self.orientation * np.pi * self.weights
+        N, dN = self.N, self.dN
+
+        def block(f, A, B):
+            return np.einsum("eq,aq,bq,q->eab", f, A, B, w)
+
+        k_rr = block(q2 * H * dz, N, N)
+        k_rz = block(q1 * H1 * dz, N, N) + block(q1 * H, N, dN)
+        k_zz = block(q * H2 * dz, N, N) + block(q * H1, N, dN) + block(q * H1, dN, N)
+        rows = [self.dof_r[:, :, None], self.dof_r[:, :, None], self.dof_z[:, :, None], self.dof_z[:, :, None]]
+        cols = [self.dof_r[:, None, :], self.dof_z[:, None, :], self.dof_r[:, None, :], self.dof_z[:, None, :]]
+        vals = [k_rr, k_rz, np.transpose(k_rz, (0, 2, 1)), k_zz]
+        I = np.concatenate([np.broadcast_to(rw, v.shape).ravel() for rw, v in zip(rows, vals)])
+        J = np.concatenate([np.broadcast_to(cl, v.shape).ravel() for cl, v in zip(cols, vals)])
+        V = -self.pressure * np.concatenate([v.ravel() for v in vals])
+        n = self.body.ndof
+        return [[sp.coo_matrix((V, (I, J)), shape=(n, n)).tocsr()]]

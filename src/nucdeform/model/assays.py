@@ -52,6 +52,7 @@ class AssayModel:
     bonds: list[LinearConstraint]
     augmentations: list
     tool_poles: dict = field(default_factory=dict)  # the pole each tool touches, "top" or "bottom"
+    loads: list = field(default_factory=list)  # loads on the shell beside the contacts (the suction)
     linear: SaddleSolver = field(repr=False, default=None)
 
     def __post_init__(self) -> None:
@@ -124,11 +125,19 @@ def contact_radius_um(radius_um: np.ndarray, pressure_kPa: np.ndarray, pole: str
     return float(np.clip(np.sqrt(r[k] ** 2 + p[k] ** 2 / slope), r[k], r[k + 1]))
 
 
-def build_assay(parameters: Parameters, tools: dict, poles: dict, centre_z_um: float) -> AssayModel:
+def build_assay(
+    parameters: Parameters,
+    tools: dict,
+    poles: dict,
+    centre_z_um: float,
+    fine_arcs_um: tuple[float, float] = (0.0, 0.0),
+    terms: tuple = (),
+) -> AssayModel:
     """The nucleus of ``parameters`` centred on the axis at ``centre_z_um`` (refined at its
-    poles by ``mesh.pole_size_um``), in contact with each rigid tool of ``tools``
-    (name -> tool); ``poles`` says which pole each tool touches (for its contact radius)."""
-    bodies = nucleus_bodies(parameters, centre_z_um, parameters.mesh.pole_size_um)
+    poles by ``mesh.pole_size_um``, within ``fine_arcs_um`` of them), in contact with each
+    rigid tool of ``tools`` (name -> tool); ``poles`` says which pole each tool touches
+    (for its contact radius); ``terms``: loads on the nucleus's shell beside the contacts."""
+    bodies = nucleus_bodies(parameters, centre_z_um, parameters.mesh.pole_size_um, fine_arcs_um)
     shell, core, fluid = bodies.shell, bodies.core, bodies.fluid
     settings = parameters.contact
     contacts = {}
@@ -138,8 +147,9 @@ def build_assay(parameters: Parameters, tools: dict, poles: dict, centre_z_um: f
             contacts[name] = SegmentContact(shell, "outer", tool, *common, settings.points_per_edge)
         else:
             contacts[name] = AugmentedLagrangianContact(shell, "outer", tool, *common)
-    terms = list(contacts.values()) + ([fluid] if fluid is not None else [])
-    assembly = Assembly([shell] + ([core] if core is not None else []), terms)
+    loads = [term(shell) for term in terms]
+    every_term = list(contacts.values()) + ([fluid] if fluid is not None else []) + loads
+    assembly = Assembly([shell] + ([core] if core is not None else []), every_term)
     fixed = [shell.mesh.dofs("axis", "r")]
     if core is not None:
         fixed.append(assembly.slice(core).start + core.mesh.dofs("axis", "r"))
@@ -149,4 +159,4 @@ def build_assay(parameters: Parameters, tools: dict, poles: dict, centre_z_um: f
     if isinstance(fluid, IncompressibleFluid):
         augmentations.append(fluid.augmentation(assembly, settings.max_augmentations))
     return AssayModel(parameters, bodies, dict(tools), contacts, assembly, fixed_dofs, bonds, augmentations,
-                      tool_poles=dict(poles))  # fmt: skip
+                      tool_poles=dict(poles), loads=loads)  # fmt: skip

@@ -30,16 +30,22 @@ class NucleusBodies:
     fluid: CompressibleFluid | IncompressibleFluid | None = None
 
 
-def nucleus_bodies(parameters: Parameters, centre_z_um: float, pole_size_um: float | None = None) -> NucleusBodies:
-    """The nucleus of ``parameters`` centred on the axis at ``centre_z_um``; ``pole_size_um``:
-    its meridian refined at both poles (:func:`~nucdeform.mechanics.geometry.meridian_angles`),
-    where an assay's tools touch it."""
+def nucleus_bodies(
+    parameters: Parameters,
+    centre_z_um: float,
+    pole_size_um: float | None = None,
+    fine_arcs_um: tuple[float, float] = (0.0, 0.0),
+) -> NucleusBodies:
+    """The nucleus of ``parameters`` centred on the axis at ``centre_z_um``; ``pole_size_um``
+    and ``fine_arcs_um``: its meridian refined at the poles
+    (:func:`~nucdeform.mechanics.geometry.meridian_angles`), where an assay's tools touch it."""
     nuc, mesh = parameters.nucleus, parameters.mesh
-    shell = ElasticBody(shell_mesh(nuc, mesh, centre_z_um, pole_size_um),
+    refinement = (pole_size_um, fine_arcs_um)
+    shell = ElasticBody(shell_mesh(nuc, mesh, centre_z_um, *refinement),
                         NeoHookean(nuc.youngs_modulus_kPa, nuc.poisson_ratio), parameters.solver)  # fmt: skip
     if nuc.interior == "solid":
         material = NeoHookean(nuc.core_youngs_modulus_kPa, nuc.core_poisson_ratio)
-        core = ElasticBody(core_mesh(nuc, mesh, centre_z_um, pole_size_um), material, parameters.solver)
+        core = ElasticBody(core_mesh(nuc, mesh, centre_z_um, *refinement), material, parameters.solver)
         return NucleusBodies(shell, core=core)
     if nuc.interior == "fluid":
         if np.isinf(nuc.interior_bulk_modulus_kPa):

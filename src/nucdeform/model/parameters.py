@@ -54,6 +54,7 @@ __all__ = [
     "PathSettings",
     "KineticsSettings",
     "IndenterSettings",
+    "PipetteSettings",
     "Parameters",
     "load_parameters",
 ]
@@ -484,6 +485,44 @@ class IndenterSettings:
         set_field(self, "hertz_poisson_ratio", ratio)
 
 
+@dataclass(frozen=True)
+class PipetteSettings:
+    """Micropipette aspiration (``nucdeform aspirate``,
+    :mod:`nucdeform.orchestration.aspiration`): the nucleus against the mouth of a rigid
+    pipette on its axis, frictionless, sucked in by a pressure difference.
+
+    ``inner_radius_um`` R_p, ``wall_um`` and ``lip_radius_um`` (the fillet of both edges of
+    the mouth, at most half the wall) shape the pipette; the suction rises to
+    ``max_pressure_kPa`` in ``points`` equal steps. ``theret_wall_function``: the Phi of
+    Theret's half-space law, L / R_p = 3 Phi dP / (2 pi E), with which
+    ``theret_modulus_kPa`` reads the curve (Theret et al. 1988 give 2.0-2.1 by the wall's
+    thickness; 2.1 is what most analyses use).
+
+    Examples
+    --------
+    >>> PipetteSettings().inner_radius_um, PipetteSettings().max_pressure_kPa
+    (1.0, 5.0)
+    """
+
+    inner_radius_um: float = 1.0
+    wall_um: float = 0.5
+    lip_radius_um: float = 0.1
+    max_pressure_kPa: float = 5.0
+    points: int = 25
+    theret_wall_function: float = 2.1
+
+    def __post_init__(self) -> None:
+        p = "pipette."
+        for name in ("inner_radius_um", "wall_um", "lip_radius_um", "max_pressure_kPa", "theret_wall_function"):
+            set_field(self, name, positive(p + name, getattr(self, name)))
+        set_field(self, "points", count(p + "points", self.points, 2))
+        if self.lip_radius_um > 0.5 * self.wall_um:
+            raise ParameterError(
+                f"pipette.lip_radius_um = {self.lip_radius_um!r} is not allowed: it must be at most half the wall, "
+                f"pipette.wall_um / 2 = {0.5 * self.wall_um!r} um (both edges of the mouth are filleted)"
+            )
+
+
 # --------------------------------------------------------------------------- physical ranges
 @dataclass(frozen=True)
 class Limit:
@@ -623,6 +662,24 @@ LIMITS: dict[str, Limit] = {
         "pressed deeper than its radius the nucleus is crushed flat, past any measured indentation",
     ),
     "indenter.points": Limit(1, 1000, "[2, 1000]", "a curve needs two points; a thousand resolve any"),
+    "pipette.inner_radius_um": Limit(
+        lambda p: 0.02 * _R(p),
+        lambda p: 0.9 * _R(p),
+        "(nucleus.outer_radius_um / 50, 0.9 x nucleus.outer_radius_um]",
+        "a bore as wide as the nucleus lets it through; narrower than a fiftieth of it, the mesh no longer "
+        "resolves the tongue",
+    ),
+    "pipette.wall_um": Limit(
+        0.0,
+        lambda p: 10.0 * p.pipette.inner_radius_um,
+        "(0, 10 x pipette.inner_radius_um]",
+        "pulled glass pipettes' walls are 0.1-2 times their bore",
+    ),
+    "pipette.max_pressure_kPa": Limit(
+        0.0, 100.0, "(0, 100] kPa", "aspiration pressures are 0.01-10 kPa; 100 kPa is an atmosphere"
+    ),
+    "pipette.points": Limit(1, 1000, "[2, 1000]", "a curve needs two points; a thousand resolve any"),
+    "pipette.theret_wall_function": Limit(1.0, 3.0, "(1, 3]", "Theret et al. give 2.0-2.1 for real pipettes"),
 }
 
 
@@ -676,6 +733,7 @@ SECTION_RANGES: dict[str, str] = {
     "kinetics.temperature_C": "[0, 100] degrees Celsius",
     "indenter.shape": f"one of {INDENTER_SHAPES}",
     "mesh.pole_size_um": "> 0: at or above mesh.size_um the assays' meridian is uniform",
+    "pipette.lip_radius_um": "(0, pipette.wall_um / 2]: both edges of the mouth are filleted",
     "indenter.hertz_poisson_ratio": "(-1, 0.5]: 0.5 (incompressible) is what AFM analyses assume",
 }
 
@@ -731,7 +789,7 @@ def estimated_dofs(nucleus: Nucleus, actin: Actin, mesh: MeshSettings) -> int:
 
 
 # --------------------------------------------------------------------------- all
-_SECTIONS = ("nucleus", "actin", "mesh", "contact", "solver", "segregated", "path", "kinetics", "indenter")
+_SECTIONS = ("nucleus", "actin", "mesh", "contact", "solver", "segregated", "path", "kinetics", "indenter", "pipette")
 _TOP_LEVEL = ("method",)
 
 
@@ -764,6 +822,7 @@ class Parameters:
     path: PathSettings = field(default_factory=PathSettings)
     kinetics: KineticsSettings = field(default_factory=KineticsSettings)
     indenter: IndenterSettings = field(default_factory=IndenterSettings)
+    pipette: PipetteSettings = field(default_factory=PipetteSettings)
     method: str = "coupled"
 
     def __post_init__(self) -> None:
@@ -971,6 +1030,7 @@ _SECTION_TYPES = {
     "path": PathSettings,
     "kinetics": KineticsSettings,
     "indenter": IndenterSettings,
+    "pipette": PipetteSettings,
 }
 
 

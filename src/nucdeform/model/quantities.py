@@ -38,6 +38,8 @@ __all__ = [
     "KINETICS_COLUMNS",
     "INDENTATION_COLUMNS",
     "INDENTATION_TABLE",
+    "ASPIRATION_COLUMNS",
+    "ASPIRATION_TABLE",
 ]
 
 
@@ -58,6 +60,8 @@ TAGS = {
     "kinetics_column": "a column of kinetics.csv",
     "indentation_column": "a column of indentation.csv",
     "indentation_table": "the table of an indentation curve's summary (nucdeform indent)",
+    "aspiration_column": "a column of aspiration.csv",
+    "aspiration_table": "the table of an aspiration curve's summary (nucdeform aspirate)",
 }
 
 
@@ -145,7 +149,7 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "",
         "nucleus cavity volume / initial",
         "volume the shell's deformed inner surface encloses over its initial value",
-        tags=("solve_table", "sweep_column", "path_column", "ratio"),
+        tags=("solve_table", "sweep_column", "path_column", "aspiration_column", "ratio"),
     ),
     Quantity(
         "interior_pressure_kPa",
@@ -210,7 +214,7 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "fJ",
         "elastic energy, total",
         "strain energy of every body (the nucleus; the actin in the engulfment), plus the interior's stored energy",
-        tags=("solve_table", "sweep_column", "path_column", "indentation_column"),
+        tags=("solve_table", "sweep_column", "path_column", "indentation_column", "aspiration_column"),
     ),
     Quantity(
         "energy_contact_penalty_fJ",
@@ -480,6 +484,36 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "minimal filament density",
         "smallest filament density that completes the engulfment within kinetics.observation_time_s",
     ),
+    # --- aspiration (nucdeform aspirate)
+    Quantity(
+        "pressure_kPa",
+        "kPa",
+        "suction",
+        "the pressure difference that sucks the nucleus into the pipette",
+        tags=("aspiration_column", "axis"),
+    ),
+    Quantity(
+        "aspirated_length_um",
+        "um",
+        "aspirated length",
+        "how far the tongue's tip lies beyond the pipette's mouth plane",
+        tags=("aspiration_column", "drive"),
+    ),
+    Quantity(
+        "theret_modulus_kPa",
+        "kPa",
+        "Theret modulus",
+        "the E Theret's half-space law, L / R_p = 3 Phi dP / (2 pi E), reads from the curve's initial slope "
+        "(its first step): the standard analysis, not the model's E_s",
+        tags=("aspiration_table",),
+    ),
+    Quantity(
+        "max_aspirated_length_um",
+        "um",
+        "largest aspirated length",
+        "the tongue's length beyond the mouth at the largest suction reached",
+        tags=("aspiration_table",),
+    ),
     # --- indentation (nucdeform indent)
     Quantity(
         "depth_um",
@@ -521,9 +555,9 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "work_energy_error",
         "",
         "work vs energy",
-        "largest relative difference along the curve between the indenter's work (the trapezoid integral of "
-        "the force over the depth) and the stored energy: a check of the curve (dE/d(depth) = F)",
-        tags=("indentation_table", "signed"),
+        "largest relative difference along an assay's curve between the work of its load (the indenter's int F "
+        "d(depth), the suction's int dP dV) and the stored energy: a check of the curve (dE = F dx)",
+        tags=("indentation_table", "aspiration_table", "signed"),
     ),
 )
 
@@ -553,6 +587,8 @@ PATH_COLUMNS = tagged("path_column")
 KINETICS_COLUMNS = tagged("kinetics_column")
 INDENTATION_COLUMNS = tagged("indentation_column")
 INDENTATION_TABLE = tagged("indentation_table")
+ASPIRATION_COLUMNS = tagged("aspiration_column")
+ASPIRATION_TABLE = tagged("aspiration_table")
 SIGNED = frozenset(tagged("signed"))
 RATIOS = frozenset(tagged("ratio"))
 

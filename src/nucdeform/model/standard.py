@@ -21,6 +21,16 @@ It is a small-strain limit: the half-space solution each contact is made of hold
 contact radius a / R -> 0; a finite sphere departs by O(a / R) (the far field of each
 contact, F / (E R), compresses the sphere between them: the force at a given depth is
 larger than Hertz's).
+
+Theret (aspiration)
+-------------------
+An incompressible elastic half-space sucked into a rigid pipette of inner radius R_p by
+a pressure difference dP draws in a tongue of length (Theret et al. 1988)
+
+    L / R_p = 3 Phi dP / (2 pi E),
+
+Phi the wall function (2.0-2.1 by the pipette's wall). A limit, as the body's radius
+over R_p grows and L / R_p -> 0: a finite sphere is more compliant.
 """
 
 from __future__ import annotations
@@ -29,7 +39,7 @@ import math
 
 import numpy as np
 
-__all__ = ["hertz_force_nN", "hertz_modulus_kPa", "hertz_effective_radii_um"]
+__all__ = ["hertz_force_nN", "hertz_modulus_kPa", "hertz_effective_radii_um", "theret_modulus_kPa"]
 
 
 def hertz_effective_radii_um(radius_um: float, indenter_radius_um: float | None) -> tuple[float, float]:
@@ -65,3 +75,11 @@ def hertz_modulus_kPa(depth_um, force_nN, poisson_ratio: float, radius_um: float
     if denominator <= 0.0:
         return math.nan
     return float(shape @ force / denominator) * (1.0 - poisson_ratio**2)
+
+
+def theret_modulus_kPa(pressure_kPa: float, length_um: float, inner_radius_um: float, wall_function: float) -> float:
+    """The E (kPa) that Theret's law reads from a suction ``pressure_kPa`` and the tongue's
+    growth ``length_um`` it drew: E = 3 Phi dP R_p / (2 pi L)."""
+    if not length_um > 0:
+        return math.nan
+    return 3.0 * wall_function * pressure_kPa * inner_radius_um / (2.0 * math.pi * length_um)

@@ -36,6 +36,7 @@ __all__ = [
     "SavedPath",
     "SavedKinetics",
     "SavedIndentation",
+    "SavedAspiration",
     "FullEngulfmentResult",
     "SegregatedResult",
 ]
@@ -212,7 +213,9 @@ class SavedResult(Result):
         directory = Path(directory)
         data = read_result_folder(directory, None, "result folder", "nucdeform.load reads the folders of "
                                   "nucdeform solve, path and kinetics")  # fmt: skip
-        kind = {c.SCENARIO: c for c in (SavedResult, SavedPath, SavedKinetics, SavedIndentation)}[data["scenario"]]
+        kind = {c.SCENARIO: c for c in (SavedResult, SavedPath, SavedKinetics, SavedIndentation, SavedAspiration)}[
+            data["scenario"]
+        ]
         if cls is not SavedResult and kind is not cls:
             raise ResultFileError(
                 f"{directory} holds a {data['scenario']} result, not a {cls.SCENARIO} one "
@@ -512,3 +515,13 @@ class SavedIndentation(_SavedCurve):
     TABLE = "indentation.csv"
     X = "depth_um"
     YS = ("force_nN",)
+
+
+@dataclass
+class SavedAspiration(_SavedCurve):
+    """An aspiration curve's folder read back: aspiration.csv, its summary and events."""
+
+    SCENARIO = "aspiration"
+    TABLE = "aspiration.csv"
+    X = "pressure_kPa"
+    YS = ("aspirated_length_um",)

@@ -1,0 +1,196 @@
+"""Micropipette aspiration (``nucdeform aspirate``): the isolated nucleus against the
+mouth of a rigid pipette on its axis, sucked in by a pressure difference.
+
+Set-up
+------
+The pipette (:class:`~nucdeform.mechanics.tools.FilletedPipette`: inner radius R_p,
+wall w, both edges of its mouth filleted with the lip radius rho) stands on the axis
+with its mouth plane at z = 0, opening downwards. The nucleus (shell and interior:
+:mod:`nucdeform.model.assays`) sits below it, touching the inner lip's fillet, its
+meridian refined from the pole out past the outer lip (``mesh.pole_size_um``), where
+the tongue forms. Nothing holds it but the pipette (frictionless; u_r = 0 on the axis):
+the suction pulls it against the lip.
+
+The load
+--------
+The suction dP (``pipette.max_pressure_kPa`` in ``pipette.points`` steps,
+:func:`~nucdeform.orchestration.assay_curves.follow_curve`) acts on the part of the
+nucleus's outer surface inside the bore: the cylinder r < R_p beyond the mouth plane
+z = 0 (:class:`~nucdeform.mechanics.loads.Suction`).
+
+- It is a follower load, normal to the deformed surface, and conservative: its potential
+  is -dP V_in, V_in the volume of the nucleus inside that fixed region, whose variation
+  is exactly the suction on the nucleus's surface inside it. The part that carries the
+  suction is decided by the deformed positions at every Newton iteration, as the surface
+  slides into the bore.
+- Its net axial force is dP pi R_p^2 (the nucleus fills the bore where it meets the mouth
+  plane, sealed against the lip): the force Theret's analysis assumes. The surface on
+  the inner lip's fillet, outside the bore's radius, carries none (at most rho wide).
+- Its edges (the mouth plane, the bore's radius) are rounded C2 over rho / 2, so that the
+  load's derivatives are continuous as the surface crosses them; beyond the middle of the
+  wall (r > R_p + w / 2) nothing is sucked (a nucleus bulging up beside the pipette).
+- Outside the pipette the pressure is the reference (no load).
+
+Outputs
+-------
+At each suction: the aspirated length (the tongue's tip beyond the mouth plane z = 0),
+the cavity's volume ratio and the stored energy. Over the curve: the largest length,
+the modulus Theret's half-space law reads from the initial slope (its first step, from
+the unloaded state, with ``pipette.theret_wall_function``) and the work-energy check
+(the stored energy against int dP dV_in). A step that finds no equilibrium (the nucleus
+drawn into the pipette past a limit pressure) ends the curve with an instability event.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from ..io.figures import curve_figure
+from ..mechanics.loads import EnclosedVolume, Suction
+from ..mechanics.tools import FilletedPipette
+from ..model.assays import AssayModel, build_assay
+from ..model.parameters import Parameters
+from ..model.quantities import ASPIRATION_COLUMNS
+from ..model.standard import theret_modulus_kPa
+from .assay_curves import AssayCurve, CurvePoint, follow_curve, work_energy_errors
+from .results import SavedAspiration
+
+__all__ = ["AspirationCurve", "build_aspiration", "run_aspiration", "resting_centre_z_um"]
+
+# the pipette's length in nuclear radii: longer than any tongue before the nucleus is drawn in
+PIPETTE_LENGTH_RADII = 4.0
+# the suction's edge, across the plane where the bore begins, as a share of the lip radius
+SUCTION_EDGE_SHARE = 0.5
+# the first suction is solved from the nucleus moved this share of a pole element into the lip
+SEATING_SHARE = 0.05
+
+
+def resting_centre_z_um(parameters: Parameters) -> float:
+    """The centre of the undeformed nucleus (radius R) touching the inner lip's fillet (its
+    circle centred at (R_p + rho, rho), radius rho, with the mouth plane at z = 0)."""
+    R, pipette = parameters.nucleus.outer_radius_um, parameters.pipette
+    rho = pipette.lip_radius_um
+    return rho - math.sqrt((R + rho) ** 2 - (pipette.inner_radius_um + rho) ** 2)
+
+
+class AspirationCurve(AssayCurve):
+    """The aspiration curve (:class:`~nucdeform.orchestration.assay_curves.AssayCurve`):
+    each point's ``values`` hold aspiration.csv's columns, ``suction_volume_um3`` (V_in) and
+    the axial forces of the suction on the nucleus and of the nucleus on the pipette, nN
+    (nothing else holds the nucleus: they balance)."""
+
+    SCENARIO = "aspiration"
+    TABLE = "aspiration.csv"
+    COLUMNS = ASPIRATION_COLUMNS
+    FIGURE = "aspiration.png"
+    # the unloaded nucleus's cap beyond the mouth plane (um), and its volume within the bore
+    # beyond the suction's plane (um^3): where the curve starts
+    resting_length_um = math.nan
+    resting_volume_um3 = math.nan
+
+    @property
+    def summary(self) -> dict[str, float]:
+        """The curve's numbers: the largest length, Theret's modulus, the work-energy check."""
+        if not self.points:
+            return {}
+        pressure, length = self.column("pressure_kPa"), self.column("aspirated_length_um")
+        volume = self.column("suction_volume_um3") - self.resting_volume_um3
+        errors = work_energy_errors(pressure, volume, self.column("energy_total_fJ"))
+        pipette = self.parameters.pipette
+        return {
+            "theret_modulus_kPa": theret_modulus_kPa(
+                pressure[0], length[0] - self.resting_length_um, pipette.inner_radius_um, pipette.theret_wall_function
+            ),  # fmt: skip
+            "max_aspirated_length_um": float(length.max()),
+            "work_energy_error": float(errors[np.argmax(np.abs(errors))]) if len(errors) else math.nan,
+        }
+
+    def plot(self, ax=None):
+        """The aspirated length against the suction."""
+        return curve_figure(self.rows(), "pressure_kPa", ("aspirated_length_um",), ax=ax, title=self.message[:70])
+
+    @staticmethod
+    def load(directory: str | Path) -> SavedAspiration:
+        """An aspiration folder read back (:class:`~nucdeform.orchestration.results.SavedAspiration`)."""
+        return SavedAspiration.load(directory)
+
+    def to_dict(self) -> dict:
+        return {**super().to_dict(), "resting_length_um": self.resting_length_um}
+
+
+def build_aspiration(parameters: Parameters) -> tuple[AssayModel, Suction]:
+    """The nucleus resting against the pipette's mouth, and the suction on it (its pressure
+    set by ``suction.scale``, per kPa)."""
+    R, pipette = parameters.nucleus.outer_radius_um, parameters.pipette
+    rho = pipette.lip_radius_um
+    tool = FilletedPipette(pipette.inner_radius_um, pipette.wall_um, rho, 0.0, PIPETTE_LENGTH_RADII * R)
+    # fine from the pole out past the outer lip, where the tongue forms and slides in (at both
+    # poles: a solid core's blocks are laid out symmetric about the equator)
+    rim = min(1.0, (pipette.inner_radius_um + pipette.wall_um) / R)
+    fine_arcs = (R * math.asin(rim),) * 2
+    suction = []
+
+    def suction_on(shell):
+        bore = pipette.inner_radius_um
+        term = Suction(shell, "outer", 1.0, 0.0, bore, bore + 0.5 * pipette.wall_um, SUCTION_EDGE_SHARE * rho)
+        term.scale = 0.0
+        suction.append(term)
+        return term
+
+    model = build_assay(parameters, {"pipette": tool}, {"pipette": "top"}, resting_centre_z_um(parameters), fine_arcs,
+                        terms=(suction_on,))  # fmt: skip
+    return model, suction[0]
+
+
+def run_aspiration(parameters: Parameters, on_point: Callable[[CurvePoint], None] | None = None) -> AspirationCurve:
+    """Suck the nucleus in up to ``pipette.max_pressure_kPa`` (see the module docstring)."""
+    model, suction = build_aspiration(parameters)
+    cavity = EnclosedVolume(model.nucleus, "inner")
+    settings = parameters.pipette
+    pressures = np.linspace(0.0, settings.max_pressure_kPa, settings.points + 1)[1:]
+    curve = AspirationCurve(parameters, model)
+    rest = np.zeros(model.nucleus.ndof)
+    curve.resting_length_um = float(model.nucleus.mesh.points_rz[:, 1].max())
+    curve.resting_volume_um3 = suction.volume(rest)
+
+    def apply(pressure: float) -> None:
+        suction.scale = pressure
+
+    def point_at(pressure: float, x: np.ndarray, iterations: int) -> CurvePoint:
+        u = model.nucleus_state(x)
+        values = {
+            "pressure_kPa": pressure,
+            "aspirated_length_um": float(model.nucleus.deformed_points_rz(u)[:, 1].max()),
+            "nucleus_volume_ratio": cavity.value(u) / cavity.reference_um3,
+            "energy_total_fJ": model.stored_energy(x),
+            "suction_volume_um3": suction.volume(u),
+            "pipette_force_nN": model.tool_force_nN("pipette", x),
+            "suction_force_nN": -float(suction.gradient(u)[0][0::2].sum()),
+        }
+        return CurvePoint(pressure, values, iterations, x)
+
+    def work(before: CurvePoint | None, after: CurvePoint) -> float:
+        p0, v0 = (
+            (0.0, curve.resting_volume_um3) if before is None else (before.load, before.values["suction_volume_um3"])
+        )
+        return 0.5 * (p0 + after.load) * (after.values["suction_volume_um3"] - v0)
+
+    # the first suction solved from the nucleus moved into the lip by a twentieth of a pole
+    # element: in contact, so that the lip holds it against the pull from the first iteration
+    seated = np.zeros(model.assembly.ndof)
+    seated[0 : model.assembly.ndof : 2] = SEATING_SHARE * parameters.mesh.pole_size_um
+    follow_curve(curve, pressures, apply, point_at, work, lambda p: f"suction {p:.4g} kPa", on_point, seated)
+    if curve.instability is not None and curve.points:
+        # under a controlled suction, no equilibrium beyond a limit pressure: the nucleus is drawn in
+        last = curve.points[-1]
+        message = (f"drawn in: beyond a suction of {last.load:.4g} kPa (the tongue "
+                   f"{last.values['aspirated_length_um']:.3g} um long) the pipette holds the nucleus in no "
+                   f"equilibrium; {curve.instability.message}")  # fmt: skip
+        curve.instability = dataclasses.replace(curve.instability, message=message, cause="drawn_in")
+        curve.stop_reason = message
+    return curve

@@ -1,0 +1,79 @@
+"""Aspiration: the suction balanced by the pipette, the work it does stored, the tongue
+growing with the suction, and the nucleus drawn in past a limit pressure."""
+
+import math
+
+import numpy as np
+import pytest
+
+import nucdeform
+from nucdeform.cli import main
+from nucdeform.model.parameters import Parameters
+from nucdeform.model.standard import theret_modulus_kPa
+from nucdeform.orchestration.aspiration import resting_centre_z_um, run_aspiration
+from nucdeform.orchestration.results import SavedAspiration
+from nucdeform.validation import ParameterError
+
+COARSE = {"mesh.size_um": 0.6, "mesh.pole_size_um": 0.03}
+
+
+def test_theret_reads_the_modulus_back_from_its_own_law():
+    # L / R_p = 3 Phi dP / (2 pi E)
+    E, Phi, Rp, dP = 4.0, 2.1, 1.2, 0.3
+    length = Rp * 3 * Phi * dP / (2 * math.pi * E)
+    assert theret_modulus_kPa(dP, length, Rp, Phi) == pytest.approx(E, rel=1e-12)
+    assert math.isnan(theret_modulus_kPa(dP, 0.0, Rp, Phi))
+
+
+def test_the_resting_nucleus_touches_the_inner_lip():
+    parameters = Parameters()
+    R, rho, Rp = 2.8, 0.1, 1.0
+    z = resting_centre_z_um(parameters)
+    assert math.hypot(Rp + rho, rho - z) == pytest.approx(R + rho, rel=1e-12)  # the fillet's circle, externally
+
+
+def test_the_pipette_holds_the_nucleus_against_the_suction_and_the_work_is_stored():
+    parameters = Parameters().with_values({**COARSE, "pipette.max_pressure_kPa": 2.0, "pipette.points": 4})
+    curve = run_aspiration(parameters)
+    assert curve.completed, curve.message
+    for point in curve.points:
+        # nothing else holds the nucleus: the suction's pull is the pipette's push, and it is
+        # dP pi R_p^2 (the nucleus fills the bore at the mouth)
+        pull = point.values["suction_force_nN"]
+        assert point.values["pipette_force_nN"] == pytest.approx(pull, rel=1e-5)
+        assert pull == pytest.approx(point.load * math.pi * 1.0**2, rel=0.01)
+    length = curve.column("aspirated_length_um")
+    assert np.all(np.diff(length) > 0) and length[0] > curve.resting_length_um
+    assert np.all(curve.column("nucleus_volume_ratio") < 1)  # the empty shell's cavity shrinks
+    assert abs(curve.quantities.work_energy_error) < 0.02  # int dP dV_in = the energy stored
+    assert 0 < curve.quantities.theret_modulus_kPa < parameters.nucleus.youngs_modulus_kPa
+
+
+@pytest.mark.slow
+def test_past_a_limit_suction_the_nucleus_is_drawn_in():
+    curve = run_aspiration(Parameters().with_values({**COARSE, "pipette.max_pressure_kPa": 8.0, "pipette.points": 4}))
+    assert not curve.completed and curve.converged
+    assert curve.instability is not None and curve.instability.cause == "drawn_in"
+    assert "drawn in" in curve.message
+
+
+def test_the_aspirate_command_writes_its_curve_and_it_loads_back(tmp_path, capsys):
+    out = tmp_path / "aspirate"
+    code = main(["aspirate", "--set", "pipette.points=2", "--set", "pipette.max_pressure_kPa=1",
+                 "--set", "mesh.size_um=0.6", "--out", str(out)])  # fmt: skip
+    assert code == 0
+    assert "Theret modulus" in capsys.readouterr().out
+    loaded = nucdeform.load(out)
+    assert isinstance(loaded, SavedAspiration) and loaded.converged
+    table = loaded.to_dataframe()
+    assert list(table.columns[:2]) == ["pressure_kPa", "aspirated_length_um"] and len(table) == 2
+
+
+BAD = [("pipette.inner_radius_um", "2.7"), ("pipette.lip_radius_um", "0.3"), ("pipette.max_pressure_kPa", "0"),
+       ("pipette.points", "1"), ("pipette.theret_wall_function", "5")]  # fmt: skip
+
+
+@pytest.mark.parametrize("setting, value", BAD)
+def test_bad_pipette_settings_are_refused_by_name(setting, value):
+    with pytest.raises(ParameterError, match=setting.replace(".", r"\.")):
+        Parameters().with_values({setting: value})
