@@ -20,7 +20,7 @@ nav:
   - The engulfment path: path.md
   - What fills the nucleus: interiors.md
   - The time course of engulfment: kinetics.md
-  - Indentation: indentation.md
+  - Other assays: assays.md
   - Errors, ranges and faults: errors.md
   - How it works: how-it-works.md
   - Status and performance: status.md

@@ -24,7 +24,9 @@ from nucdeform.orchestration.aspiration import run_aspiration  # noqa: E402
 size_um = float(sys.argv[1]) if len(sys.argv) > 1 else 0.3
 out = Path(sys.argv[2] if len(sys.argv) > 2 else tempfile.mkdtemp(prefix="nucdeform-aspiration-"))
 out.mkdir(parents=True, exist_ok=True)
-mesh = {"mesh.size_um": size_um}
+# the pole elements 40 nm: a fluid interior couples every node of the cavity densely, so its
+# tangent grows as the square of the refined meridian
+mesh = {"mesh.size_um": size_um, "mesh.pole_size_um": 0.04}
 INTERIORS = {
     "empty (the paper's)": {"nucleus.interior": "empty"},
     "fluid, incompressible": {"nucleus.interior": "fluid"},

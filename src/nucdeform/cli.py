@@ -5,6 +5,7 @@
     nucdeform path [--config FILE] [--set name=value ...] [--out DIR]
     nucdeform indent [--set indenter.shape=sphere|flat ...] [--out DIR]
     nucdeform aspirate [--set pipette.inner_radius_um=1 ...] [--out DIR]
+    nucdeform transit [--set channel.radius_um=1.5 ...] [--out DIR]
     nucdeform sweep --grid name=start:stop:count [--grid ...] [--set ...] [--workers N | --scheduler ADDR]
     nucdeform fit --aspect-ratio 2.0 --aspect-ratio-sd 0.2 [--thickness-nm 410 --thickness-sd-nm 92]
     nucdeform reproduce [--quick] [--out DIR]
@@ -259,46 +260,65 @@ def cmd_path(args) -> int:
     return 0
 
 
+def _run_assay(args, describe, run, table, what: str, progress_text) -> int:
+    """An assay's command: its parameters, a line saying what it does (``describe``), a
+    progress line per point (``progress_text``), then its files, events and table."""
+    params = _parameters(args)
+    check_output_folder(args.out)
+    start = time.perf_counter()
+    n = params.nucleus
+    cell = f"E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, interior {n.interior}"
+    print(f"{describe(params)}: {cell}", file=sys.stderr)
+
+    def progress(point):
+        print(f"  {progress_text(point)}  ({time.perf_counter() - start:6.1f} s)", file=sys.stderr, flush=True)
+
+    return _finish_curve(run(params, on_point=progress), Path(args.out), table, what)
+
+
 def cmd_indent(args) -> int:
     from .model.quantities import INDENTATION_TABLE
     from .orchestration.indentation import run_indentation
 
-    params = _parameters(args)
-    check_output_folder(args.out)
-    start = time.perf_counter()
-    n, ind = params.nucleus, params.indenter
-    tool = f"a sphere of radius {ind.radius_um:g} um" if ind.shape == "sphere" else "a flat plate"
-    cell = f"E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, interior {n.interior}"
-    print(f"indentation by {tool} to {ind.max_depth_um:g} um in {ind.points} steps: {cell}", file=sys.stderr)
+    def describe(params):
+        ind = params.indenter
+        tool = f"a sphere of radius {ind.radius_um:g} um" if ind.shape == "sphere" else "a flat plate"
+        return f"indentation by {tool} to {ind.max_depth_um:g} um in {ind.points} steps"
 
     def progress(point):
-        values = point.values
-        print(f"  depth {point.load:6.3f} um: force {values['force_nN']:9.4g} nN, contact radius "
-              f"{values['contact_radius_top_um']:.3f} um  ({time.perf_counter() - start:6.1f} s)",
-              file=sys.stderr, flush=True)  # fmt: skip
+        return (f"depth {point.load:6.3f} um: force {point.values['force_nN']:9.4g} nN, contact radius "
+                f"{point.values['contact_radius_top_um']:.3f} um")  # fmt: skip
 
-    curve = run_indentation(params, on_point=progress)
-    return _finish_curve(curve, Path(args.out), INDENTATION_TABLE, "depths")
+    return _run_assay(args, describe, run_indentation, INDENTATION_TABLE, "depths", progress)
 
 
 def cmd_aspirate(args) -> int:
     from .model.quantities import ASPIRATION_TABLE
     from .orchestration.aspiration import run_aspiration
 
-    params = _parameters(args)
-    check_output_folder(args.out)
-    start = time.perf_counter()
-    n, pip = params.nucleus, params.pipette
-    cell = f"E_s = {n.youngs_modulus_kPa:g} kPa, nu_s = {n.poisson_ratio:g}, interior {n.interior}"
-    print(f"aspiration into a pipette of radius {pip.inner_radius_um:g} um up to {pip.max_pressure_kPa:g} kPa in "
-          f"{pip.points} steps: {cell}", file=sys.stderr)  # fmt: skip
+    def describe(params):
+        pip = params.pipette
+        return (f"aspiration into a pipette of radius {pip.inner_radius_um:g} um up to {pip.max_pressure_kPa:g} kPa "
+                f"in {pip.points} steps")  # fmt: skip
 
     def progress(point):
-        print(f"  suction {point.load:7.3f} kPa: aspirated length {point.values['aspirated_length_um']:.4f} um  "
-              f"({time.perf_counter() - start:6.1f} s)", file=sys.stderr, flush=True)  # fmt: skip
+        return f"suction {point.load:7.3f} kPa: aspirated length {point.values['aspirated_length_um']:.4f} um"
 
-    curve = run_aspiration(params, on_point=progress)
-    return _finish_curve(curve, Path(args.out), ASPIRATION_TABLE, "suctions")
+    return _run_assay(args, describe, run_aspiration, ASPIRATION_TABLE, "suctions", progress)
+
+
+def cmd_transit(args) -> int:
+    from .model.quantities import TRANSIT_TABLE
+    from .orchestration.transit import run_transit
+
+    def describe(params):
+        ch = params.channel
+        return f"transit into a channel of radius {ch.radius_um:g} um in steps of {ch.step_um:g} um"
+
+    def progress(point):
+        return f"position {point.values['nucleus_position_um']:7.3f} um: force {point.values['force_nN']:9.4g} nN"
+
+    return _run_assay(args, describe, run_transit, TRANSIT_TABLE, "positions", progress)
 
 
 def _finish_curve(curve, out: Path, table, what: str) -> int:
@@ -314,6 +334,8 @@ def _finish_curve(curve, out: Path, table, what: str) -> int:
     if not curve.completed:
         print("note: the curve stopped before its last point (see above)")
     print(f"solver: {len(curve.points)} {what}, {curve.newton_iterations} Newton iterations, {curve.wall_time_s:.1f} s")
+    if hasattr(curve, "passes"):
+        print(f"passes: {'yes' if curve.passes else 'no'}")
     print(f"written: {out / curve.TABLE}, {out / 'result.json'}, {out / curve.FIGURE}")
     return 0
 
@@ -770,28 +792,23 @@ def _path_parser(sub) -> None:
     p.set_defaults(func=cmd_path)
 
 
-def _indent_parser(sub) -> None:
-    p = sub.add_parser(
-        "indent",
-        help="indentation: the nucleus on a rigid substrate pressed by a rigid sphere or plate; "
-        "force (nN) against depth (um) and the modulus a Hertz fit would report",
-    )
-    _add_parameter_options(p)
-    p.add_argument("--out", default="nucdeform-indent", metavar="DIR", help="output folder (default: nucdeform-indent)")
-    p.set_defaults(func=cmd_indent)
+ASSAY_COMMANDS = {
+    "indent": ("indentation: the nucleus on a rigid substrate pressed by a rigid sphere or plate; force (nN) "
+               "against depth (um) and the modulus a Hertz fit would report", "cmd_indent"),
+    "aspirate": ("micropipette aspiration: the nucleus sucked into a rigid pipette; aspirated length (um) against "
+                 "suction (kPa) and the modulus Theret's law would report", "cmd_aspirate"),
+    "transit": ("transit through a constriction: the nucleus pushed into a rigid channel; force (nN) against its "
+                "position (um), the entry force and pressure, and whether it passes", "cmd_transit"),
+}  # fmt: skip
 
 
-def _aspirate_parser(sub) -> None:
-    p = sub.add_parser(
-        "aspirate",
-        help="micropipette aspiration: the nucleus sucked into a rigid pipette; aspirated length (um) "
-        "against suction (kPa) and the modulus Theret's law would report",
-    )
-    _add_parameter_options(p)
-    p.add_argument(
-        "--out", default="nucdeform-aspirate", metavar="DIR", help="output folder (default: nucdeform-aspirate)"
-    )
-    p.set_defaults(func=cmd_aspirate)
+def _assay_parsers(sub) -> None:
+    for name, (text, command) in ASSAY_COMMANDS.items():
+        p = sub.add_parser(name, help=text)
+        _add_parameter_options(p)
+        default = f"nucdeform-{name}"
+        p.add_argument("--out", default=default, metavar="DIR", help=f"output folder (default: {default})")
+        p.set_defaults(func=globals()[command])
 
 
 def _sweep_parser(sub) -> None:
@@ -1033,8 +1050,7 @@ def build_parser() -> argparse.ArgumentParser:
     _solve_parser(sub)
     _contact_ellipsoid_parser(sub)
     _path_parser(sub)
-    _indent_parser(sub)
-    _aspirate_parser(sub)
+    _assay_parsers(sub)
     _kinetics_parser(sub)
     _sweep_parser(sub)
     _fit_parser(sub)

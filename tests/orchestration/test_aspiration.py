@@ -76,4 +76,4 @@ BAD = [("pipette.inner_radius_um", "2.7"), ("pipette.lip_radius_um", "0.3"), ("p
 @pytest.mark.parametrize("setting, value", BAD)
 def test_bad_pipette_settings_are_refused_by_name(setting, value):
     with pytest.raises(ParameterError, match=setting.replace(".", r"\.")):
-        Parameters().with_values({setting: value})
+        Parameters().with_values({setting: value}).check_assay("pipette")

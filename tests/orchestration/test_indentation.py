@@ -145,4 +145,16 @@ BAD = [("indenter.shape", "cone"), ("indenter.max_depth_um", "3.0"), ("indenter.
 @pytest.mark.parametrize("setting, value", BAD)
 def test_bad_indenter_settings_are_refused_by_name(setting, value):
     with pytest.raises(ParameterError, match=setting.replace(".", r"\.")):
-        Parameters().with_values({setting: value})
+        Parameters().with_values({setting: value}).check_assay("indenter")
+
+
+def test_an_assays_tool_does_not_refuse_a_cell_it_is_not_run_on():
+    # a small nucleus: the default probe's depth and the default pipette and channel are
+    # too large for it, which only their own assays check
+    small = Parameters().with_values({"nucleus.inner_radius_um": 0.6, "nucleus.outer_radius_um": 0.8,
+                                      "actin.inner_radius_um": 0.5, "actin.length_um": 4.0})  # fmt: skip
+    for section in ("indenter", "pipette", "channel"):
+        with pytest.raises(ParameterError, match=section):
+            small.check_assay(section)
+    with pytest.raises(ParameterError, match="indenter.max_depth_um"):
+        run_indentation(small)  # refused before anything is meshed

@@ -41,7 +41,7 @@ def write_result_files(directory: str | Path, parameters: Parameters, data: dict
 
 
 # the assays' curves, each a list of points under "curve"
-ASSAY_SCENARIOS = ("indentation", "aspiration")
+ASSAY_SCENARIOS = ("indentation", "aspiration", "transit")
 SCENARIOS = ("full_engulfment", "engulfment_path", "kinetics") + ASSAY_SCENARIOS
 
 

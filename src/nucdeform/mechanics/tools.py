@@ -22,7 +22,7 @@ import numpy as np
 
 from .contact import Projection, RigidEllipse, _finish
 
-__all__ = ["Line", "Arc", "RigidProfile", "RigidPlane", "RigidSphere", "FilletedPipette"]
+__all__ = ["Line", "Arc", "RigidProfile", "RigidPlane", "RigidSphere", "FilletedPipette", "FilletedChannel"]
 
 
 @dataclass(frozen=True)
@@ -163,3 +163,28 @@ class FilletedPipette(RigidProfile):
 
     def move_to(self, mouth_z_um: float) -> None:
         self.__init__(self.inner_radius_um, self.wall_um, self.lip_radius_um, mouth_z_um, self.length_um)
+
+
+class FilletedChannel(RigidProfile):
+    """A circular channel through a wall, on the axis: the wall's face is the plane
+    z = ``mouth_z_um`` out to r = ``face_radius_um``, the body below it, and the bore of
+    radius ``radius_um`` runs up from it for ``length_um``, its entrance rounded with
+    ``entrance_radius_um`` (a quarter circle from the face into the bore). The body belongs
+    below the face or inside the bore."""
+
+    def __init__(self, radius_um: float, entrance_radius_um: float, length_um: float, mouth_z_um: float = 0.0,
+                 face_radius_um: float = 100.0):  # fmt: skip
+        rc, rho, z0 = float(radius_um), float(entrance_radius_um), float(mouth_z_um)
+        if not (rc > 0 and rho > 0 and length_um > rho and face_radius_um > rc + rho):
+            raise ValueError(
+                f"a channel of radius {rc!r} um, entrance radius {rho!r} um and length {length_um!r} um must have "
+                "positive radii, a length beyond its entrance and a face wider than its mouth"
+            )
+        self.radius_um, self.entrance_radius_um, self.length_um = rc, rho, float(length_um)
+        self.mouth_z_um, self.face_radius_um = z0, float(face_radius_um)
+        pieces = [
+            Line((self.face_radius_um, z0), (rc + rho, z0)),  # across the face inwards: rot90 of -r is -z
+            Arc((rc + rho, z0 + rho), rho, -0.5 * math.pi, -math.pi),  # round the entrance
+            Line((rc, z0 + rho), (rc, z0 + self.length_um)),  # up the bore: rot90 of +z is -r, inside
+        ]
+        super().__init__(pieces, free_ends=(True, True))

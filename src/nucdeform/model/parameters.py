@@ -55,6 +55,7 @@ __all__ = [
     "KineticsSettings",
     "IndenterSettings",
     "PipetteSettings",
+    "ChannelSettings",
     "Parameters",
     "load_parameters",
 ]
@@ -523,6 +524,33 @@ class PipetteSettings:
             )
 
 
+@dataclass(frozen=True)
+class ChannelSettings:
+    """Transit through a constriction (``nucdeform transit``,
+    :mod:`nucdeform.orchestration.transit`): the nucleus pushed into a rigid circular
+    channel on its axis, frictionless.
+
+    The channel has the radius ``radius_um``, an entrance rounded with
+    ``entrance_radius_um`` and the length ``length_um``; the nucleus's mean axial position
+    is moved in steps of ``step_um``, the force that moves it the hold's multiplier.
+
+    Examples
+    --------
+    >>> ChannelSettings().radius_um, ChannelSettings().step_um
+    (1.5, 0.2)
+    """
+
+    radius_um: float = 1.5
+    entrance_radius_um: float = 0.5
+    length_um: float = 10.0
+    step_um: float = 0.2
+
+    def __post_init__(self) -> None:
+        p = "channel."
+        for name in ("radius_um", "entrance_radius_um", "length_um", "step_um"):
+            set_field(self, name, positive(p + name, getattr(self, name)))
+
+
 # --------------------------------------------------------------------------- physical ranges
 @dataclass(frozen=True)
 class Limit:
@@ -563,6 +591,7 @@ _MODULUS = Limit(
 _FORCE_PER_FILAMENT = Limit(
     0.0, 100.0, "(0, 100] pN", "one actin filament end stalls at ~1-9 pN; 100 pN is ten times any measured"
 )
+_CURVE_POINTS = Limit(1, 1000, "[2, 1000]", "a curve needs two points; a thousand resolve any")
 # close packing of actin filaments (6-7 nm thick): hexagonal, 2 / (sqrt(3) d^2) = 0.024-0.032 nm^-2
 MAX_FILAMENT_DENSITY_PER_NM2 = 0.03
 LIMITS: dict[str, Limit] = {
@@ -661,7 +690,7 @@ LIMITS: dict[str, Limit] = {
         "(0, nucleus.outer_radius_um]",
         "pressed deeper than its radius the nucleus is crushed flat, past any measured indentation",
     ),
-    "indenter.points": Limit(1, 1000, "[2, 1000]", "a curve needs two points; a thousand resolve any"),
+    "indenter.points": _CURVE_POINTS,
     "pipette.inner_radius_um": Limit(
         lambda p: 0.02 * _R(p),
         lambda p: 0.9 * _R(p),
@@ -678,8 +707,30 @@ LIMITS: dict[str, Limit] = {
     "pipette.max_pressure_kPa": Limit(
         0.0, 100.0, "(0, 100] kPa", "aspiration pressures are 0.01-10 kPa; 100 kPa is an atmosphere"
     ),
-    "pipette.points": Limit(1, 1000, "[2, 1000]", "a curve needs two points; a thousand resolve any"),
+    "pipette.points": _CURVE_POINTS,
     "pipette.theret_wall_function": Limit(1.0, 3.0, "(1, 3]", "Theret et al. give 2.0-2.1 for real pipettes"),
+    "channel.radius_um": Limit(
+        lambda p: 0.1 * _R(p),
+        lambda p: 0.95 * _R(p),
+        "(nucleus.outer_radius_um / 10, 0.95 x nucleus.outer_radius_um]",
+        "a channel within 5 % of the nucleus's radius barely squeezes it; a tenth of its radius is narrower than "
+        "any pore a nucleus passes",
+    ),
+    "channel.entrance_radius_um": Limit(
+        0.0, _R, "(0, nucleus.outer_radius_um]", "a rounding wider than the nucleus is a funnel, not an entrance"
+    ),
+    "channel.length_um": Limit(
+        lambda p: 2.0 * _R(p) + p.channel.entrance_radius_um,
+        lambda p: 50.0 * _R(p),
+        "(2 x nucleus.outer_radius_um + channel.entrance_radius_um, 50 x nucleus.outer_radius_um]",
+        "the channel holds the whole nucleus once it has entered",
+    ),
+    "channel.step_um": Limit(
+        0.0,
+        lambda p: _R(p) / 4.0,
+        "(0, nucleus.outer_radius_um / 4]",
+        "at least four positions sample the force's rise over the nucleus's radius",
+    ),
 }
 
 
@@ -789,8 +840,22 @@ def estimated_dofs(nucleus: Nucleus, actin: Actin, mesh: MeshSettings) -> int:
 
 
 # --------------------------------------------------------------------------- all
-_SECTIONS = ("nucleus", "actin", "mesh", "contact", "solver", "segregated", "path", "kinetics", "indenter", "pipette")
+_SECTIONS = (
+    "nucleus",
+    "actin",
+    "mesh",
+    "contact",
+    "solver",
+    "segregated",
+    "path",
+    "kinetics",
+    "indenter",
+    "pipette",
+    "channel",
+)
 _TOP_LEVEL = ("method",)
+# the assays' tools: their ranges relative to the cell are checked when the assay runs
+ASSAY_SECTIONS = ("indenter", "pipette", "channel")
 
 
 @dataclass(frozen=True)
@@ -823,6 +888,7 @@ class Parameters:
     kinetics: KineticsSettings = field(default_factory=KineticsSettings)
     indenter: IndenterSettings = field(default_factory=IndenterSettings)
     pipette: PipetteSettings = field(default_factory=PipetteSettings)
+    channel: ChannelSettings = field(default_factory=ChannelSettings)
     method: str = "coupled"
 
     def __post_init__(self) -> None:
@@ -843,10 +909,25 @@ class Parameters:
                 "does not touch the nucleus and there is nothing to compute"
             )
         for name, limit in LIMITS.items():  # the physical ranges, some relative to the cell
+            if name.split(".")[0] in ASSAY_SECTIONS:
+                continue  # an assay's tool is checked against the cell when that assay runs
             problem = limit.problem(name, self.get(name), self)
             if problem is not None:
                 raise ParameterError(problem)
         self.check_mesh()
+
+    def check_assay(self, section: str) -> None:
+        """Check an assay's settings (``indenter``, ``pipette`` or ``channel``) against the
+        cell, before anything is meshed: its ranges relative to the nucleus (a probe's
+        depth, a pipette's or channel's bore) are not checked at construction, so that a
+        cell outside them can still be engulfed or pressed by another tool."""
+        if section not in ASSAY_SECTIONS:
+            raise ValueError(f"{section!r} is not an assay's section: one of {ASSAY_SECTIONS}")
+        for name, limit in LIMITS.items():
+            if name.split(".")[0] == section:
+                problem = limit.problem(name, self.get(name), self)
+                if problem is not None:
+                    raise ParameterError(problem)
 
     # ------------------------------------------------------------ mesh guards
     def smallest_length_um(self) -> tuple[float, str]:
@@ -1031,6 +1112,7 @@ _SECTION_TYPES = {
     "kinetics": KineticsSettings,
     "indenter": IndenterSettings,
     "pipette": PipetteSettings,
+    "channel": ChannelSettings,
 }
 
 

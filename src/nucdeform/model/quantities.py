@@ -40,6 +40,8 @@ __all__ = [
     "INDENTATION_TABLE",
     "ASPIRATION_COLUMNS",
     "ASPIRATION_TABLE",
+    "TRANSIT_COLUMNS",
+    "TRANSIT_TABLE",
 ]
 
 
@@ -62,6 +64,8 @@ TAGS = {
     "indentation_table": "the table of an indentation curve's summary (nucdeform indent)",
     "aspiration_column": "a column of aspiration.csv",
     "aspiration_table": "the table of an aspiration curve's summary (nucdeform aspirate)",
+    "transit_column": "a column of transit.csv",
+    "transit_table": "the table of a transit's summary (nucdeform transit)",
 }
 
 
@@ -116,7 +120,7 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "",
         "c/a",
         "polar over equatorial semiaxis of the nucleus's outer surface",
-        tags=("solve_table", "sweep_column", "path_column", "kinetics_column", "ratio"),
+        tags=("transit_column", "solve_table", "sweep_column", "path_column", "kinetics_column", "ratio"),
     ),
     Quantity(
         "equatorial_semiaxis_fit_um",
@@ -214,7 +218,14 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "fJ",
         "elastic energy, total",
         "strain energy of every body (the nucleus; the actin in the engulfment), plus the interior's stored energy",
-        tags=("solve_table", "sweep_column", "path_column", "indentation_column", "aspiration_column"),
+        tags=(
+            "transit_column",
+            "solve_table",
+            "sweep_column",
+            "path_column",
+            "indentation_column",
+            "aspiration_column",
+        ),
     ),
     Quantity(
         "energy_contact_penalty_fJ",
@@ -228,7 +239,7 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "kPa",
         "max contact pressure",
         "largest normal contact pressure on the nucleus (normal force per deformed area)",
-        tags=("solve_table", "path_column"),
+        tags=("transit_column", "solve_table", "path_column"),
     ),
     Quantity(
         "max_penetration_nm",
@@ -455,8 +466,9 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "nN",
         "force",
         "the axial force that drives the curve: on the bead, shared by the filament ends (kinetics.csv); on "
-        "the indenter, the nucleus's push back (indentation.csv)",
-        tags=("kinetics_column", "indentation_column", "signed", "drive"),
+        "the indenter, the nucleus's push back (indentation.csv); that moves the nucleus into the channel "
+        "(transit.csv)",
+        tags=("kinetics_column", "indentation_column", "transit_column", "signed", "drive"),
     ),
     Quantity(
         "velocity_um_per_s",
@@ -483,6 +495,28 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "1/nm2",
         "minimal filament density",
         "smallest filament density that completes the engulfment within kinetics.observation_time_s",
+    ),
+    # --- transit (nucdeform transit)
+    Quantity(
+        "nucleus_position_um",
+        "um",
+        "nucleus position",
+        "the nucleus's centre (its volume-weighted mean axial position) from the channel's mouth",
+        tags=("transit_column", "axis", "signed"),
+    ),
+    Quantity(
+        "entry_force_nN",
+        "nN",
+        "entry force",
+        "the largest force that moves the nucleus into the channel: the barrier",
+        tags=("transit_table",),
+    ),
+    Quantity(
+        "entry_pressure_kPa",
+        "kPa",
+        "entry pressure",
+        "the entry force over the channel's cross-section, pi R_c^2: the pressure that would push it in",
+        tags=("transit_table",),
     ),
     # --- aspiration (nucdeform aspirate)
     Quantity(
@@ -557,7 +591,7 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "work vs energy",
         "largest relative difference along an assay's curve between the work of its load (the indenter's int F "
         "d(depth), the suction's int dP dV) and the stored energy: a check of the curve (dE = F dx)",
-        tags=("indentation_table", "aspiration_table", "signed"),
+        tags=("indentation_table", "aspiration_table", "transit_table", "signed"),
     ),
 )
 
@@ -589,6 +623,8 @@ INDENTATION_COLUMNS = tagged("indentation_column")
 INDENTATION_TABLE = tagged("indentation_table")
 ASPIRATION_COLUMNS = tagged("aspiration_column")
 ASPIRATION_TABLE = tagged("aspiration_table")
+TRANSIT_COLUMNS = tagged("transit_column")
+TRANSIT_TABLE = tagged("transit_table")
 SIGNED = frozenset(tagged("signed"))
 RATIOS = frozenset(tagged("ratio"))
 

@@ -149,6 +149,7 @@ def build_aspiration(parameters: Parameters) -> tuple[AssayModel, Suction]:
 
 def run_aspiration(parameters: Parameters, on_point: Callable[[CurvePoint], None] | None = None) -> AspirationCurve:
     """Suck the nucleus in up to ``pipette.max_pressure_kPa`` (see the module docstring)."""
+    parameters.check_assay("pipette")
     model, suction = build_aspiration(parameters)
     cavity = EnclosedVolume(model.nucleus, "inner")
     settings = parameters.pipette
@@ -161,7 +162,8 @@ def run_aspiration(parameters: Parameters, on_point: Callable[[CurvePoint], None
     def apply(pressure: float) -> None:
         suction.scale = pressure
 
-    def point_at(pressure: float, x: np.ndarray, iterations: int) -> CurvePoint:
+    def point_at(pressure: float, state) -> CurvePoint:
+        x = state.x
         u = model.nucleus_state(x)
         values = {
             "pressure_kPa": pressure,
@@ -172,7 +174,7 @@ def run_aspiration(parameters: Parameters, on_point: Callable[[CurvePoint], None
             "pipette_force_nN": model.tool_force_nN("pipette", x),
             "suction_force_nN": -float(suction.gradient(u)[0][0::2].sum()),
         }
-        return CurvePoint(pressure, values, iterations, x)
+        return CurvePoint(pressure, values, state.total_newton_iterations, x)
 
     def work(before: CurvePoint | None, after: CurvePoint) -> float:
         p0, v0 = (

@@ -141,31 +141,39 @@ def follow_curve(
     curve: AssayCurve,
     values: np.ndarray,
     apply: Callable[[float], None],
-    point_at: Callable[[float, np.ndarray, int], CurvePoint],
+    point_at: Callable[[float, object], CurvePoint],
     work: Callable[[CurvePoint | None, CurvePoint], float],
     what: Callable[[float], str],
     on_point: Callable[[CurvePoint], None] | None = None,
     seated: np.ndarray | None = None,
+    holds: Callable[[float, float], list] | None = None,
+    until: Callable[[CurvePoint], str | None] | None = None,
+    complete_at_end: bool = True,
 ) -> AssayCurve:
     """Drive ``curve.model`` through the load's ``values`` from 0 (``apply(v)`` sets it),
-    each converged state made a point by ``point_at(v, x, iterations)``; ``work(p0, p1)``
+    each converged solve made a point by ``point_at(v, state)``; ``work(p0, p1)``
     is the work the load did between two points (p0 None: from the unloaded state) and
     ``what(v)`` names the load's value in messages ("depth 0.4 um").
 
     ``seated``: a state in contact with the tools, from which the first value is solved
     whole (not continued from the unloaded state): where only a load holds the nucleus
     against a tool (the pipette's suction), the unloaded state touches it at a point and
-    is not held, and a continuation from it has no stiffness against the load's pull."""
+    is not held, and a continuation from it has no stiffness against the load's pull.
+    ``holds(v0, v1)``: the linear constraints of a step from v0 to v1 (a hold moved along
+    it, its multiplier the force that moves the nucleus). ``until(point)``: a message where
+    the curve has reached its end before the last value (the nucleus has passed);
+    ``complete_at_end`` False: reaching the last value without it is not the curve's end."""
     start = time.perf_counter()
     model, settings = curve.model, curve.parameters.solver
     x, reached, previous = None, 0.0, None
     for value in values:
         v0 = reached
+        constraints = () if holds is None else holds(v0, float(value))
         if seated is not None and previous is None:
-            problem = model.problem(lambda t, v1=float(value): apply(v1))
+            problem = model.problem(lambda t, v1=float(value): apply(v1), constraints)
             x = seated
         else:
-            problem = model.problem(lambda t, v0=v0, v1=float(value): apply(v0 + t * (v1 - v0)))
+            problem = model.problem(lambda t, v0=v0, v1=float(value): apply(v0 + t * (v1 - v0)), constraints)
         state = solve(problem, settings, x0=x, linear=model.linear)
         curve.newton_iterations += state.total_newton_iterations
         if not state.converged:
@@ -176,7 +184,8 @@ def follow_curve(
                                       details={"last_converged": v0, "towards": float(value)})  # fmt: skip
             curve.stop_reason = message
             break
-        point = point_at(float(value), state.x, state.total_newton_iterations)
+        curve.snaps.extend(state.snaps)  # the solver's own: a jump past a limit point within the step
+        point = point_at(float(value), state)
         done = work(previous, point)
         change = point.values["energy_total_fJ"] - (0.0 if previous is None else previous.values["energy_total_fJ"])
         if previous is not None and abs(change - done) > SNAP_ENERGY_SHARE * abs(done):
@@ -191,8 +200,12 @@ def follow_curve(
         curve.points.append(point)
         if on_point is not None:
             on_point(point)
+        reached_end = None if until is None else until(point)
+        if reached_end:
+            curve.completed, curve.stop_reason = True, reached_end
+            break
     else:
-        curve.completed = True
+        curve.completed = complete_at_end
         curve.stop_reason = f"reached {what(values[-1])} in {len(values)} steps"
     curve.wall_time_s = time.perf_counter() - start
     return curve

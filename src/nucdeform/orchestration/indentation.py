@@ -119,7 +119,8 @@ def build_indentation(parameters: Parameters) -> tuple[AssayModel, Callable[[flo
 
 
 def _point_at(model: AssayModel):
-    def point_at(depth: float, x: np.ndarray, iterations: int) -> CurvePoint:
+    def point_at(depth: float, state) -> CurvePoint:
+        x = state.x
         shape = model.shape(x)
         values = {
             "depth_um": depth,
@@ -131,7 +132,7 @@ def _point_at(model: AssayModel):
             "contact_radius_top_um": model.contact_radius_um("indenter", x),
             "contact_radius_bottom_um": model.contact_radius_um("substrate", x),
         }
-        return CurvePoint(depth, values, iterations, x)
+        return CurvePoint(depth, values, state.total_newton_iterations, x)
 
     return point_at
 
@@ -143,6 +144,7 @@ def _indenter_work(before: CurvePoint | None, after: CurvePoint) -> float:
 
 def run_indentation(parameters: Parameters, on_point: Callable[[CurvePoint], None] | None = None) -> IndentationCurve:
     """Press the nucleus to ``indenter.max_depth_um`` (see the module docstring)."""
+    parameters.check_assay("indenter")
     model, place = build_indentation(parameters)
     settings = parameters.indenter
     depths = np.linspace(0.0, settings.max_depth_um, settings.points + 1)[1:]

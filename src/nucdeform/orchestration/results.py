@@ -37,6 +37,7 @@ __all__ = [
     "SavedKinetics",
     "SavedIndentation",
     "SavedAspiration",
+    "SavedTransit",
     "FullEngulfmentResult",
     "SegregatedResult",
 ]
@@ -213,9 +214,10 @@ class SavedResult(Result):
         directory = Path(directory)
         data = read_result_folder(directory, None, "result folder", "nucdeform.load reads the folders of "
                                   "nucdeform solve, path and kinetics")  # fmt: skip
-        kind = {c.SCENARIO: c for c in (SavedResult, SavedPath, SavedKinetics, SavedIndentation, SavedAspiration)}[
-            data["scenario"]
-        ]
+        kind = {
+            c.SCENARIO: c
+            for c in (SavedResult, SavedPath, SavedKinetics, SavedIndentation, SavedAspiration, SavedTransit)
+        }[data["scenario"]]
         if cls is not SavedResult and kind is not cls:
             raise ResultFileError(
                 f"{directory} holds a {data['scenario']} result, not a {cls.SCENARIO} one "
@@ -525,3 +527,13 @@ class SavedAspiration(_SavedCurve):
     TABLE = "aspiration.csv"
     X = "pressure_kPa"
     YS = ("aspirated_length_um",)
+
+
+@dataclass
+class SavedTransit(_SavedCurve):
+    """A transit's folder read back: transit.csv, its summary and events."""
+
+    SCENARIO = "transit"
+    TABLE = "transit.csv"
+    X = "nucleus_position_um"
+    YS = ("force_nN",)

@@ -1,0 +1,75 @@
+"""Transit: the hold's force is the channel's reaction, the work it does is stored, the
+nucleus passes a wide channel and the entry force is reported with its pressure."""
+
+import math
+
+import numpy as np
+import pytest
+
+import nucdeform
+from nucdeform.cli import main
+from nucdeform.mechanics.tools import FilletedChannel
+from nucdeform.model.parameters import Parameters
+from nucdeform.orchestration.results import SavedTransit
+from nucdeform.orchestration.transit import resting_centre_z_um, run_transit
+from nucdeform.validation import ParameterError
+
+COARSE = {"mesh.size_um": 0.6, "mesh.pole_size_um": 0.1, "nucleus.interior": "solid", "channel.step_um": 0.5}
+
+
+def test_the_channel_keeps_a_point_out_of_its_wall_and_lets_it_into_the_bore():
+    channel = FilletedChannel(1.5, 0.5, 10.0)
+    points = np.array([[0.5, 3.0], [3.0, -0.2], [1.55, 3.0], [3.0, 0.2]])
+    gap = channel.project(points).gap
+    assert gap[0] == pytest.approx(1.0)  # inside the bore, 1 um from its wall
+    assert gap[1] == pytest.approx(0.2)  # below the face
+    assert gap[2] < 0 and gap[3] < 0  # in the wall: past the bore's radius, above the face
+
+
+def test_the_resting_nucleus_touches_the_entrance():
+    z = resting_centre_z_um(Parameters())
+    assert math.hypot(1.5 + 0.5, 0.5 - z) == pytest.approx(2.8 + 0.5, rel=1e-12)
+
+
+def test_the_holds_force_is_the_channels_reaction_and_its_work_is_stored():
+    curve = run_transit(Parameters().with_values(COARSE), max_positions=4)
+    assert len(curve.points) == 4 and not curve.passes and "first 4 positions" in curve.message
+    force = curve.column("force_nN")
+    for point in curve.points:  # nothing but the hold and the channel act on the nucleus
+        assert point.values["channel_force_nN"] == pytest.approx(point.values["force_nN"], rel=1e-4, abs=1e-6)
+    assert abs(curve.quantities.work_energy_error) < 0.02  # int F dz = the energy stored
+    entry = curve.quantities.entry_force_nN
+    assert entry == pytest.approx(force.max()) and entry > 0
+    assert curve.quantities.entry_pressure_kPa == pytest.approx(entry / (math.pi * 1.5**2))
+    assert np.all(np.diff(force) > 0)  # pushed into the entrance, harder and harder
+
+
+@pytest.mark.slow
+def test_a_cored_nucleus_passes_a_channel_elongated():
+    curve = run_transit(Parameters().with_values(COARSE))
+    assert curve.passes, curve.message
+    assert curve.points[-1].values["aspect_ratio"] > 1.2  # elongated in the bore
+    assert curve.quantities.entry_force_nN > curve.points[-1].values["force_nN"]  # past the barrier
+
+
+def test_the_transit_command_writes_its_curve_and_it_loads_back(tmp_path, capsys):
+    # a wide channel: the paper's empty shell slips in
+    out = tmp_path / "transit"
+    args = ["transit", "--out", str(out), "--set", "channel.radius_um=2.5", "--set", "channel.step_um=0.7",
+            "--set", "mesh.size_um=0.6", "--set", "mesh.pole_size_um=0.05"]  # fmt: skip
+    assert main(args) == 0
+    printed = capsys.readouterr().out
+    assert "entry force" in printed and "passes: yes" in printed
+    loaded = nucdeform.load(out)
+    assert isinstance(loaded, SavedTransit) and loaded.data["passes"] is True
+    assert list(loaded.to_dataframe().columns[:2]) == ["nucleus_position_um", "force_nN"]
+
+
+BAD = [("channel.radius_um", "2.8"), ("channel.length_um", "5"), ("channel.step_um", "1.0"),
+       ("channel.entrance_radius_um", "0")]  # fmt: skip
+
+
+@pytest.mark.parametrize("setting, value", BAD)
+def test_bad_channel_settings_are_refused_by_name(setting, value):
+    with pytest.raises(ParameterError, match=setting.replace(".", r"\.")):
+        Parameters().with_values({setting: value}).check_assay("channel")
