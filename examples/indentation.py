@@ -45,7 +45,8 @@ for label, interior in INTERIORS.items():
           f"{curve.wall_time_s:.0f} s")  # fmt: skip
     record["interiors"].append({"interior": label, "completed": curve.completed, "message": curve.message,
                                 "youngs_modulus_kPa": E_s, **curve.summary, "wall_time_s": curve.wall_time_s,
-                                "newton_iterations": curve.newton_iterations, "curve": curve.rows()})  # fmt: skip
+                                "newton_iterations": curve.newton_iterations, "snaps": len(curve.snaps),
+                                "curve": curve.rows()})  # fmt: skip
     ax.plot(curve.column("depth_um"), curve.column("force_nN"), "o-", ms=3, label=label)
 ax.set_xlabel("depth (um)")
 ax.set_ylabel("force on the probe (nN)")

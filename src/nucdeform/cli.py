@@ -404,6 +404,10 @@ def cmd_fit(args) -> int:
                 f"--{option.replace('_', '-')} = {value!r} is not allowed: a standard deviation must be a positive, "
                 "finite number (leave --aspect-ratio-sd out for the best fit without an interval)"
             )
+    if args.assay:
+        return _fit_assay(args, base)
+    if args.data and any(item.split("=", 1)[0] in JOINT_NAMES for item in args.data if "=" in item):
+        return _fit_joint(args, base)
     if args.data:
         observation = read_observations(*args.data)
     elif args.aspect_ratio is not None:
@@ -469,6 +473,60 @@ def _fit_poisson_range(args, base, observation) -> int:
     print(f"best: E_s = {best['youngs_modulus_kPa']:.1f} kPa at nu_s = {best['poisson_ratio']:.3f}; {fitted.message}")
     if args.out:
         fitted.save(args.out)
+    return 0
+
+
+JOINT_NAMES = ("indentation", "aspiration", "transit", "engulfment")
+
+
+def _fit_joint(args, base: Parameters) -> int:
+    """``fit --data NAME=FILE ...``: one E_s for several data sets, each one's own fit beside it."""
+    from .orchestration.assay_fit import fit_joint, read_assay_data
+    from .orchestration.fitting import read_observations
+
+    datasets = []
+    for item in args.data:
+        name, _, file = item.partition("=")
+        if name not in JOINT_NAMES or not file:
+            raise ParameterError(f"--data {item!r}: a joint fit takes --data NAME=FILE, NAME one of {JOINT_NAMES}")
+        datasets.append((name, read_observations(file) if name == "engulfment" else read_assay_data(file, name)))
+    print(f"joint fit: E_s over {args.min_kPa:g}-{args.max_kPa:g} kPa to {len(datasets)} data sets, and each one's "
+          "own fit", file=sys.stderr)  # fmt: skip
+    fitted = fit_joint(base, datasets, args.min_kPa, args.max_kPa)
+    interval = (
+        "no interval" if fitted.interval_kPa is None else "interval {:.4g}-{:.4g} kPa".format(*fitted.interval_kPa)
+    )
+    print(f"E_s = {fitted.youngs_modulus_kPa:.4g} kPa ({interval}), chi2 = {fitted.chi2:.4g}")
+    print(f"{'data':12s} {'points':>6s} {'chi2 at joint':>14s} {'own E_s (kPa)':>14s}")
+    for part in fitted.parts:
+        own = part["own_youngs_modulus_kPa"]
+        print(f"{part['data']:12s} {part['points']:6d} {part['chi2_at_joint']:14.4g} {own:14.4g}")
+    print(fitted.message)
+    if args.out:
+        fitted.save(args.out)
+        print(f"written: {Path(args.out) / 'fit.json'}, {Path(args.out) / 'fit.png'}")
+    return 0
+
+
+def _fit_assay(args, base: Parameters) -> int:
+    """``fit --assay NAME --data FILE.csv``: E_s fitted to one assay's measured curve."""
+    from .orchestration.assay_fit import fit_assay, read_assay_data
+
+    if not args.data or len(args.data) != 1:
+        raise ParameterError(f"fit --assay {args.assay} takes one --data FILE.csv: the measured curve")
+    data = read_assay_data(args.data[0], args.assay)
+    sd = "with its sds" if data.sd is not None else "without sds (least squares, no interval)"
+    print(f"fit: E_s over {args.min_kPa:g}-{args.max_kPa:g} kPa to a {args.assay} curve of {len(data.x)} points "
+          f"{sd}; each trial computes the curve", file=sys.stderr)  # fmt: skip
+    fitted = fit_assay(base, data, args.min_kPa, args.max_kPa)
+    interval = (
+        "no interval" if fitted.interval_kPa is None else "interval {:.4g}-{:.4g} kPa".format(*fitted.interval_kPa)
+    )
+    print(f"E_s = {fitted.youngs_modulus_kPa:.4g} kPa ({interval}), chi2 = {fitted.chi2:.4g} over {len(data.x)} points")
+    print(fitted.message)
+    if args.out:
+        fitted.save(args.out)
+        print(f"written: {Path(args.out) / 'fit.json'}, {Path(args.out) / 'fit.png'}")
     return 0
 
 
@@ -868,9 +926,16 @@ def _fit_parser(sub) -> None:
         metavar="FILE.csv",
         action="append",
         help="per-cell measurements: aspect_ratio and/or thickness_nm columns, e.g. nucdeform measure's "
-        "nuclei.csv and thickness.csv (repeatable)",
+        "nuclei.csv and thickness.csv (repeatable); with --assay, the measured curve; as NAME=FILE (NAME "
+        "indentation, aspiration, transit or engulfment), repeated, a joint fit of one E_s to all",
     )
     p.add_argument("--from-sweep", metavar="DIR", help="interpolate a finished sweep's table instead of solving")
+    p.add_argument(
+        "--assay",
+        choices=("indentation", "aspiration", "transit"),
+        help="fit E_s to an assay's measured curve, --data FILE.csv with the columns the assay writes "
+        "(optionally force_sd_nN / aspirated_length_sd_um); the assay's settings by --set",
+    )
     p.add_argument("--min-kPa", type=float, default=10.0, help="lowest E_s searched (default 10 kPa)")
     p.add_argument("--max-kPa", type=float, default=200.0, help="highest E_s searched (default 200 kPa)")
     p.add_argument("--out", metavar="DIR", help="write DIR/fit.json")

@@ -158,3 +158,5 @@ def test_an_assays_tool_does_not_refuse_a_cell_it_is_not_run_on():
             small.check_assay(section)
     with pytest.raises(ParameterError, match="indenter.max_depth_um"):
         run_indentation(small)  # refused before anything is meshed
+    with pytest.raises(ParameterError, match="method"):
+        Parameters().with_values({"method": "segregated"}).check_assay("indenter")

@@ -13,6 +13,7 @@ import pytest  # noqa: E402
 import nucdeform  # noqa: E402
 from nucdeform.model.parameters import Parameters  # noqa: E402
 from nucdeform.orchestration.aspiration import AspirationCurve, run_aspiration  # noqa: E402
+from nucdeform.orchestration.assay_fit import AssayFit  # noqa: E402
 from nucdeform.orchestration.fitting import FitResult, Observation, PoissonRangeFit  # noqa: E402
 from nucdeform.orchestration.indentation import IndentationCurve, run_indentation  # noqa: E402
 from nucdeform.orchestration.kinetics import KineticsResult, run_kinetics  # noqa: E402
@@ -26,9 +27,11 @@ from nucdeform.orchestration.results import (  # noqa: E402
     SavedKinetics,
     SavedPath,
     SavedResult,
+    SavedTransit,
     SegregatedResult,
 )
 from nucdeform.orchestration.sweeps import SweepSummary, run_sweep  # noqa: E402
+from nucdeform.orchestration.transit import TransitCurve  # noqa: E402
 from nucdeform.orchestration.verification import VerificationReport, run_verification  # noqa: E402
 from nucdeform.validation import ParameterError, ResultFileError  # noqa: E402
 from nucdeform.verification.suite import Check  # noqa: E402
@@ -36,7 +39,8 @@ from nucdeform.verification.suite import Check  # noqa: E402
 COARSE = {"mesh.size_um": 0.6}
 TYPES = (FullEngulfmentResult, SegregatedResult, SavedResult, SavedPath, SavedKinetics, EngulfmentPath,
          KineticsResult, FitResult, PoissonRangeFit, SweepSummary, NucleiMeasurement, LayerMeasurement,
-         VerificationReport, IndentationCurve, SavedIndentation, AspirationCurve, SavedAspiration)  # fmt: skip
+         VerificationReport, IndentationCurve, SavedIndentation, AspirationCurve, SavedAspiration, AssayFit,
+         TransitCurve, SavedTransit)  # fmt: skip
 
 
 @pytest.mark.parametrize("kind", TYPES, ids=[t.__name__ for t in TYPES])

@@ -242,3 +242,10 @@ def test_a_sweep_of_an_earlier_release_without_a_setting_added_since_is_the_same
     changed["base_parameters"]["solver"]["linear_solver"] = "superlu"
     with pytest.raises(SweepError, match="solver.linear_solver"):
         _claim_folder(tmp_path, changed, overwrite=False)
+
+
+@pytest.mark.parametrize("name", ["indenter.radius_um", "pipette.inner_radius_um", "channel.radius_um"])
+def test_a_grid_over_an_assays_tool_is_refused_not_run_as_copies(name):
+    # the sweep solves the engulfment: every point would be the same solve under another label
+    with pytest.raises(SweepError, match=name.replace(".", r"\.")):
+        sweep_points(Parameters(), [(name, [1.0, 1.2])])

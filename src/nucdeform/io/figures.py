@@ -450,6 +450,34 @@ def indentation_figure(rows: list[dict], hertz: dict, ax=None, title: str = ""):
     return _finish(fig, ax, title)
 
 
+def data_and_model_figure(data: dict, model: dict, x: str, y: str, label: str, ax=None, title: str = ""):
+    """Measured points (``data``: x, y and optionally sd) against a model's curve (``model``:
+    x, y), labelled from the quantities' registry."""
+    fig, ax = _axes(ax, (5.5, 4))
+    ax.errorbar(data["x"], data["y"], yerr=data.get("sd"), fmt="o", ms=3, label="data")
+    ax.plot(model["x"], model["y"], "-", label=label)
+    ax.set_xlabel(quantity_label(x))
+    ax.set_ylabel(quantity_label(y))
+    ax.legend(fontsize=7)
+    return _finish(fig, ax, title)
+
+
+def fits_figure(parts: list[dict], joint_kPa: float, joint_interval, ax=None, title: str = ""):
+    """Each data set's own fitted E_s (with its interval) against the joint fit's."""
+    fig, ax = _axes(ax, (5.5, 0.4 * len(parts) + 2))
+    for k, part in enumerate(parts):
+        own, interval = part["own_youngs_modulus_kPa"], part["own_interval_kPa"]
+        err = None if interval is None else [[own - interval[0]], [interval[1] - own]]
+        ax.errorbar([own], [k], xerr=err, fmt="o", color=f"C{k}")
+    ax.axvline(joint_kPa, color="k", lw=1, label=f"joint fit, {joint_kPa:.3g} kPa")
+    if joint_interval is not None:
+        ax.axvspan(*joint_interval, color="0.85", zorder=0)
+    ax.set_yticks(range(len(parts)), [p["data"] for p in parts])
+    ax.set_xlabel(quantity_label("youngs_modulus_kPa"))
+    ax.legend(fontsize=7)
+    return _finish(fig, ax, title)
+
+
 def verification_figure(checks, ax=None, title: str = ""):
     """Each verification check's error over its bound (below 1: within it), on a log
     scale, green within its bound and red outside."""

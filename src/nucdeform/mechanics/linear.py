@@ -60,19 +60,17 @@ class SaddleSolver:
         self.superlu_factorisations = 0  # of which by SuperLU (with LDL^T: where it could not)
         self._layout = None  # (the patterns of K and C, their _SaddleLayout)
         self._last = None  # (the upper triangle's indptr and indices, its QDLDL factorisation)
-        self._constraints = None  # (the constraint matrix's key, its columns, their pseudo-inverse)
+        self._constraints = None  # (the constraint matrix's key, its columns)
 
-    def constraint_columns(self, C: sp.spmatrix) -> tuple[np.ndarray, np.ndarray]:
-        """C^T dense and its pseudo-inverse, by which Newton finds the constraints'
-        multipliers (least squares: it serves dependent constraints too). Kept while C
-        is the same: a bonded core's hundreds of ties make one SVD cost as much as a
-        Newton iteration, and they do not change along a path."""
+    def constraint_columns(self, C: sp.spmatrix) -> tuple[np.ndarray]:
+        """(C^T dense,), by which Newton finds the constraints' multipliers (least squares).
+        Kept while C is the same: a bonded core has hundreds of ties, and they do not
+        change along a path."""
         C = sp.csr_matrix(C)
         key = (C.shape, C.indptr.tobytes(), C.indices.tobytes(), C.data.tobytes())
         if self._constraints is None or self._constraints[0] != key:
-            columns = C.T.toarray()
-            self._constraints = (key, columns, np.linalg.pinv(columns))
-        return self._constraints[1], self._constraints[2]
+            self._constraints = (key, C.T.toarray())
+        return (self._constraints[1],)
 
     def solve(self, K_ff: sp.spmatrix, rhs: np.ndarray, C: sp.spmatrix | None, c_rhs: np.ndarray | None):
         """(dx, lam) of [K C^T; C 0] [dx; lam] = [rhs; c_rhs] (K dx = rhs where C is None)."""

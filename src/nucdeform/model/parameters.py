@@ -923,6 +923,11 @@ class Parameters:
         cell outside them can still be engulfed or pressed by another tool."""
         if section not in ASSAY_SECTIONS:
             raise ValueError(f"{section!r} is not an assay's section: one of {ASSAY_SECTIONS}")
+        if self.method != "coupled":
+            raise ParameterError(
+                f"method = {self.method!r} is the engulfment's contact-ellipsoid approximation: the assays press "
+                "the nucleus with rigid tools in one coupled solve (method = 'coupled')"
+            )
         for name, limit in LIMITS.items():
             if name.split(".")[0] == section:
                 problem = limit.problem(name, self.get(name), self)

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from ..io.files import read_json
 from ..validation import ResultFileError
+from .assay_fit import AssayFit, JointFit
 from .fitting import FitResult, PoissonRangeFit
 from .measurement import LayerMeasurement, NucleiMeasurement
 from .results import SavedResult
@@ -59,6 +60,10 @@ def load(directory: str | Path):
         return SweepSummary.load(directory)
     if (directory / "fit.json").exists():
         record = read_json(directory / "fit.json", "fit record")
+        if isinstance(record, dict) and "assay" in record:
+            return AssayFit.load(directory)
+        if isinstance(record, dict) and record.get("joint"):
+            return JointFit.load(directory)
         over_nu = isinstance(record, dict) and "rows" in record
         return (PoissonRangeFit if over_nu else FitResult).load(directory)
     if (directory / "measurement.json").exists():

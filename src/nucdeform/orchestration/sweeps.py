@@ -71,7 +71,7 @@ from ..io.figures import curve_figure
 from ..io.files import check_output_folder, read_json, write_json
 from ..io.result_files import write_record
 from ..model.engulfment import continue_full_engulfment
-from ..model.parameters import ParameterError, Parameters
+from ..model.parameters import ASSAY_SECTIONS, ParameterError, Parameters
 from ..model.quantities import PATH_SUMMARY, SWEEP_COLUMNS, Quantities, finite_or_none
 from ..validation import ResultFileError
 from .engulfment import engulfment_result, run_full_engulfment, run_segregated
@@ -134,6 +134,11 @@ def sweep_points(base: Parameters, grids: Sequence[tuple[str, list[Any]]]) -> li
     names = [name for name, _ in grids]
     if len(set(names)) != len(names):
         raise SweepError(f"a parameter appears in more than one --grid: {names}")
+    for name in names:
+        if name.split(".")[0] in ASSAY_SECTIONS:
+            # every point would be the same engulfment: a silent copy, not a sweep
+            raise SweepError(f"--grid {name}: a sweep solves the engulfment, which does not read "
+                             f"[{name.split('.')[0]}] (the {name.split('.')[0]} of an assay's command)")  # fmt: skip
     points = [dict(zip(names, combo)) for combo in itertools.product(*(values for _, values in grids))]
     for point in points:
         try:
