@@ -50,7 +50,6 @@ def test_the_pipette_holds_the_nucleus_against_the_suction_and_the_work_is_store
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="new this session and not yet run green on a clean clone: see the closing note", strict=False)
 def test_past_a_limit_suction_the_nucleus_is_drawn_in():
     curve = run_aspiration(Parameters().with_values({**COARSE, "pipette.max_pressure_kPa": 8.0, "pipette.points": 4}))
     assert not curve.completed and curve.converged

@@ -114,7 +114,6 @@ def test_every_interior_stiffens_the_shell_under_a_flat_plate(interior):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="new this session and not yet run green on a clean clone: see the closing note", strict=False)
 def test_the_homogeneous_sphere_curve_converges_under_mesh_refinement():
     values = {**HOMOGENEOUS, "indenter.max_depth_um": 0.2, "indenter.points": 4}
     coarse = run_indentation(Parameters().with_values({**values, "mesh.size_um": 0.3, "mesh.pole_size_um": 0.02}))

@@ -45,7 +45,6 @@ def test_the_holds_force_is_the_channels_reaction_and_its_work_is_stored():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="new this session and not yet run green on a clean clone: see the closing note", strict=False)
 def test_a_cored_nucleus_passes_a_channel_elongated():
     curve = run_transit(Parameters().with_values(COARSE))
     assert curve.passes, curve.message
