@@ -2,9 +2,10 @@
 analysis of each curve would conclude; and the Hertz limit of a homogeneous sphere (the
 docs' "Indentation" page).
 
-    python examples/indentation.py [mesh_size_um] [output_folder]
+    python examples/indentation.py [mesh_size_um] [output_folder] [points]
 
-The default mesh (0.3 um) takes a few minutes on 2 cores; 0.6 um about one.
+The default mesh (0.3 um) and 25 points per curve take a few minutes on 2 cores; a
+coarser mesh and fewer points (the tests use 0.6 um and 8) well under one.
 """
 
 import json
@@ -24,6 +25,7 @@ from nucdeform.orchestration.indentation import run_indentation  # noqa: E402
 size_um = float(sys.argv[1]) if len(sys.argv) > 1 else 0.3
 out = Path(sys.argv[2] if len(sys.argv) > 2 else tempfile.mkdtemp(prefix="nucdeform-indentation-"))
 out.mkdir(parents=True, exist_ok=True)
+points = int(sys.argv[3]) if len(sys.argv) > 3 else 25
 mesh = {"mesh.size_um": size_um}
 INTERIORS = {
     "empty (the paper's)": {"nucleus.interior": "empty"},
@@ -34,7 +36,7 @@ INTERIORS = {
 record = {"mesh_size_um": size_um, "interiors": [], "hertz_limit": []}
 fig, ax = plt.subplots(figsize=(5.5, 4))
 for label, interior in INTERIORS.items():
-    parameters = Parameters().with_values({**mesh, **interior})
+    parameters = Parameters().with_values({**mesh, **interior, "indenter.points": points})
     curve = run_indentation(parameters)
     if not curve.converged:
         raise SystemExit(f"{label}: {curve.message}")
@@ -59,7 +61,7 @@ fig.savefig(out / "indentation_curves.png", dpi=150)
 # the homogeneous sphere (shell and core of one law) against Hertz, as the contact grows
 homogeneous = {**mesh, "nucleus.youngs_modulus_kPa": 1.0, "nucleus.interior": "solid",
                "nucleus.core_youngs_modulus_kPa": 1.0, "nucleus.core_poisson_ratio": 0.3,
-               "indenter.max_depth_um": 0.2, "indenter.points": 10}  # fmt: skip
+               "indenter.max_depth_um": 0.2, "indenter.points": min(points, 10)}  # fmt: skip
 parameters = Parameters().with_values(homogeneous)
 curve = run_indentation(parameters)
 radius = parameters.nucleus.outer_radius_um

@@ -113,10 +113,8 @@ def test_layer_width_shows_the_fwhm_bias_that_the_fit_removes(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="the example's three interiors take ~3 min alone and overran the 600 s subprocess limit "
-                   "in the slow run beside the joint fit: to be made quicker", strict=False)
 def test_indentation_tends_to_hertz_and_reads_a_shell_far_softer_than_its_material(tmp_path):
-    _run("indentation.py", "0.6", str(tmp_path))
+    _run("indentation.py", "0.6", str(tmp_path), "8")
     record = json.loads((tmp_path / "indentation.json").read_text())
     # the homogeneous sphere against Hertz's formula, written out here from its statement
     R, Rt, E_star = 2.8, 2.5, 1.0 / (1 - 0.3**2)

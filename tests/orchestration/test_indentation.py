@@ -103,6 +103,20 @@ INTERIORS = {"incompressible": {"nucleus.interior": "fluid"},
              "solid": {"nucleus.interior": "solid"}}  # fmt: skip
 
 
+def test_the_state_at_a_depth_does_not_depend_on_the_steps_that_reached_it():
+    # frictionless and elastic, with no snap on the way: one equilibrium at each depth. Two
+    # steps to 0.25 um once stored 3.5 times the energy of four (a fold at the inner pole that
+    # Newton reached from a tangent predictor thrown 0.7 um by a 0.01 um step of the probe)
+    ends = {}
+    for points in (2, 4):
+        settings = {**COARSE, "nucleus.interior": "fluid", "indenter.max_depth_um": 0.25, "indenter.points": points}
+        curve = run_indentation(Parameters().with_values(settings))
+        assert curve.completed and not curve.events
+        ends[points] = curve.points[-1].values
+    assert ends[2]["energy_total_fJ"] == pytest.approx(ends[4]["energy_total_fJ"], rel=1e-3)
+    assert ends[2]["force_nN"] == pytest.approx(ends[4]["force_nN"], rel=3e-3)
+
+
 @pytest.mark.parametrize("interior", INTERIORS.values(), ids=INTERIORS.keys())
 def test_every_interior_stiffens_the_shell_under_a_flat_plate(interior):
     common = {**COARSE, "indenter.shape": "flat", "indenter.max_depth_um": 0.3, "indenter.points": 3}

@@ -13,8 +13,8 @@ One load step (load factor t -> t + dt):
 
 1. *Predictor.* Prescribed values and loads move to t + dt; the free dofs
    follow the tangent: K_ff dx_f = -(g_f + K_fp dx_p). Where that folds an
-   element, the last state is used, with the prescribed values and the
-   constraints met by the smallest change.
+   element or starts higher on the energy at t + dt, the last state is used,
+   with the prescribed values and the constraints met by the smallest change.
 2. *Newton.* K_ff dx_f = -g_f, then a backtracking line search on E along
    dx: the first alpha in 1, 1/2, 1/4, ... with det F > 0 everywhere and
    E(x + alpha dx) <= E(x) + 1e-4 alpha g.dx (Armijo). A trial point with
@@ -338,6 +338,25 @@ def _predict(problem: Problem, x: np.ndarray, t_new: float, linear: SaddleSolver
     return x + dx
 
 
+def _starting_state(problem: Problem, x: np.ndarray, t_new: float, linear: SaddleSolver) -> np.ndarray:
+    """Newton's start at t_new: the tangent predictor, unless it folds an element or starts
+    higher on the energy at t_new than the last state moved to it by the zero-order
+    predictor. The tangent is the last state's: a tool moved on by the step presses nodes
+    that were free there and have no contact stiffness in it, and the extrapolation throws
+    them (measured: a pressed nucleus's nodes thrown 0.5-1.3 um by a 0.01 um step of the
+    probe, at 10^4 times the energy; Newton then settled in a folded, higher-energy state).
+    Both starts meet the step's prescribed values and constraints; the lower one is never
+    the worse start for a descent on that energy."""
+    asm = problem.assembly
+    tangent = _predict(problem, x, t_new, linear)
+    zero_order = _zero_order_predictor(problem, x, t_new)
+    if asm.admissible(tangent) and asm.energy(tangent) <= asm.energy(zero_order):
+        return tangent
+    if not asm.admissible(zero_order):
+        raise StepFailure(f"t = {t_new:.6g}: both predictors invert an element (det F <= 0)")
+    return zero_order
+
+
 def _zero_order_predictor(problem: Problem, x: np.ndarray, t_new: float) -> np.ndarray:
     """Prescribed values at t_new and the constraints met by the smallest change,
     dx = C^T (C C^T)^-1 (value - C x); the rest of the state unchanged."""
@@ -533,20 +552,14 @@ def follow_load_path(
     and corrected by :func:`newton`, cut on failure and grown on success, relaxed past a
     limit point where the cuts run out. Returns the state at t = 1, or None where the path
     ended before it (``record`` says why)."""
-    result, asm = record.result, problem.assembly
+    result = record.result
     linear = SaddleSolver(settings.linear_solver) if linear is None else linear
     t, dt = 0.0, min(1.0 / settings.initial_steps, settings.max_step_fraction)
     hard_in_a_row = 0
     while t < 1.0 - LOAD_FACTOR_END:
         t_new = min(1.0, t + dt)
         try:
-            trial = _predict(problem, x, t_new, linear)
-            if not asm.admissible(trial):
-                # the tangent's extrapolation folds an element (a soft mode near a
-                # limit point): start Newton from the last state instead
-                trial = _zero_order_predictor(problem, x, t_new)
-            if not asm.admissible(trial):
-                raise StepFailure(f"t = {t_new:.6g}: both predictors invert an element (det F <= 0)")
+            trial = _starting_state(problem, x, t_new, linear)
             step = newton(problem, trial, settings, t_new, relaxing=relaxing, linear=linear)
         except (StepFailure, RuntimeError) as failure:
             result.step_cuts += 1

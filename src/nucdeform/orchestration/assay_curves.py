@@ -7,7 +7,10 @@ converged state (adaptive sub-steps, Newton, the contacts augmented at its end).
 that finds no equilibrium ends the curve with an instability event (the points before
 it stand). A step across which the stored energy changes by more than
 ``SNAP_ENERGY_SHARE`` of the work the load did on it (the trapezoid of the drive over
-the step) left its branch: a snap, recorded as an event, and the curve goes on.
+the step) left its branch: a snap, recorded as an event, and the curve goes on. A
+step that stored more energy than the load did work (by that share) did not follow the
+loading path at all: it is solved again in ``RETRY_PIECES`` smaller steps, and where
+it still does, the curve ends there with an instability event (cause ``energy_gain``).
 """
 
 from __future__ import annotations
@@ -37,6 +40,9 @@ __all__ = ["CurvePoint", "AssayCurve", "follow_curve", "work_energy_errors", "SN
 # work before the change says the state left its branch (a snap); the trapezoid's own
 # error on a smooth curve is O(step^2), a few % at the first steps of a d^(3/2) curve
 SNAP_ENERGY_SHARE = 0.25
+# a step that stored more energy than the load supplied (beyond that share) is solved again
+# in this many pieces before the curve is ended there
+RETRY_PIECES = 4
 
 
 @dataclass
@@ -165,38 +171,75 @@ def follow_curve(
     ``complete_at_end`` False: reaching the last value without it is not the curve's end."""
     start = time.perf_counter()
     model, settings = curve.model, curve.parameters.solver
-    x, reached, previous = None, 0.0, None
-    for value in values:
-        v0 = reached
-        constraints = () if holds is None else holds(v0, float(value))
-        if seated is not None and previous is None:
-            problem = model.problem(lambda t, v1=float(value): apply(v1), constraints)
-            x = seated
+
+    def solve_step(v0: float, v1: float, x, whole: bool):
+        constraints = () if holds is None else holds(v0, v1)
+        if whole:
+            problem = model.problem(lambda t: apply(v1), constraints)
         else:
-            problem = model.problem(lambda t, v0=v0, v1=float(value): apply(v0 + t * (v1 - v0)), constraints)
+            problem = model.problem(lambda t: apply(v0 + t * (v1 - v0)), constraints)
         state = solve(problem, settings, x0=x, linear=model.linear)
         curve.newton_iterations += state.total_newton_iterations
-        if not state.converged:
+        return state
+
+    def solve_in_pieces(v0: float, v1: float, x):
+        ends = np.linspace(v0, v1, RETRY_PIECES + 1)
+        for piece0, piece1 in zip(ends[:-1], ends[1:]):
+            state = solve_step(float(piece0), float(piece1), x, whole=False)
+            if not state.converged:
+                return state
+            x = state.x
+        return state
+
+    def gain_of(point: CurvePoint, previous: CurvePoint) -> tuple[float, float]:
+        change = point.values["energy_total_fJ"] - previous.values["energy_total_fJ"]
+        return change, work(previous, point)
+
+    x, reached, previous = None, 0.0, None
+    for value in values:
+        v0, value = reached, float(value)
+        state = solve_step(v0, value, seated if previous is None and seated is not None else x,
+                           whole=previous is None and seated is not None)  # fmt: skip
+        point = point_at(value, state) if state.converged else None
+        if point is not None and previous is not None:
+            change, done = gain_of(point, previous)
+            if change - done > SNAP_ENERGY_SHARE * abs(done):
+                # more energy stored than the load supplied: no quasi-static path does that;
+                # Newton settled on a spurious (higher) branch. Smaller steps follow the path.
+                apply(v0)
+                state = solve_in_pieces(v0, value, x)
+                point = point_at(value, state) if state.converged else None
+                change, done = gain_of(point, previous) if point is not None else (0.0, 0.0)
+                if change - done > SNAP_ENERGY_SHARE * abs(done):
+                    message = (f"between {what(v0)} and {what(value)} the stored energy rose by {change:.4g} fJ "
+                               f"where the load did {done:.4g} fJ of work, also in {RETRY_PIECES} smaller steps: "
+                               "the state left the loading path for a higher-energy equilibrium (no physical "
+                               "path does that); the curve ends at the last point on the path")  # fmt: skip
+                    curve.instability = Event(EventKind.INSTABILITY, message, body="nucleus", cause="energy_gain",
+                                              details={"last_converged": v0, "towards": value})  # fmt: skip
+                    curve.stop_reason = message
+                    apply(v0)
+                    break
+        if point is None:
             apply(v0)
             message = (f"no equilibrium beyond {what(v0)} (towards {what(value)}): a limit point or a bifurcation "
                        f"of the loaded nucleus; the solver: {state.message}")  # fmt: skip
             curve.instability = Event(EventKind.INSTABILITY, message, body="nucleus", cause="no_equilibrium",
-                                      details={"last_converged": v0, "towards": float(value)})  # fmt: skip
+                                      details={"last_converged": v0, "towards": value})  # fmt: skip
             curve.stop_reason = message
             break
         curve.snaps.extend(state.snaps)  # the solver's own: a jump past a limit point within the step
-        point = point_at(float(value), state)
-        done = work(previous, point)
-        change = point.values["energy_total_fJ"] - (0.0 if previous is None else previous.values["energy_total_fJ"])
-        if previous is not None and abs(change - done) > SNAP_ENERGY_SHARE * abs(done):
-            curve.snaps.append(Event(
-                EventKind.SNAP,
-                f"snap between {what(v0)} and {what(value)}: the stored energy changed by {change:.4g} fJ where "
-                f"the load did {done:.4g} fJ of work",
-                body="nucleus", energy_change_fJ=change - done, cause="energy_imbalance",
-                details={"before": v0, "after": float(value)},
-            ))  # fmt: skip
-        x, reached, previous = state.x, float(value), point
+        if previous is not None:
+            change, done = gain_of(point, previous)
+            if done - change > SNAP_ENERGY_SHARE * abs(done):
+                curve.snaps.append(Event(
+                    EventKind.SNAP,
+                    f"snap between {what(v0)} and {what(value)}: the stored energy changed by {change:.4g} fJ where "
+                    f"the load did {done:.4g} fJ of work",
+                    body="nucleus", energy_change_fJ=change - done, cause="energy_imbalance",
+                    details={"before": v0, "after": value},
+                ))  # fmt: skip
+        x, reached, previous = state.x, value, point
         curve.points.append(point)
         if on_point is not None:
             on_point(point)
