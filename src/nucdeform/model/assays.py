@@ -21,6 +21,7 @@ action equals reaction by construction.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -34,7 +35,7 @@ from .analysis import shell_shape
 from .nucleus import NucleusBodies, nucleus_bodies
 from .parameters import Parameters
 
-__all__ = ["AssayModel", "build_assay", "contact_radius_um"]
+__all__ = ["AssayModel", "build_assay", "centre_touching_fillet_z_um", "contact_radius_um"]
 
 
 @dataclass
@@ -97,6 +98,14 @@ class AssayModel:
     def shape(self, x: np.ndarray) -> dict[str, float]:
         """The nucleus's semiaxes and c/a (:func:`~nucdeform.model.analysis.shell_shape`)."""
         return shell_shape(self.nucleus, self.nucleus_state(x))
+
+
+def centre_touching_fillet_z_um(radius_um: float, bore_radius_um: float, fillet_radius_um: float) -> float:
+    """The centre's height of a sphere of ``radius_um`` on the axis resting on a bore's
+    rounded mouth: the fillet's circle centred at (R_b + rho, rho) with radius rho, the
+    mouth plane at z = 0 (the pipette's lip, the channel's entrance)."""
+    rho = fillet_radius_um
+    return rho - math.sqrt((radius_um + rho) ** 2 - (bore_radius_um + rho) ** 2)
 
 
 def contact_radius_um(radius_um: np.ndarray, pressure_kPa: np.ndarray, pole: str) -> float:

@@ -53,7 +53,7 @@ import numpy as np
 from ..io.figures import curve_figure
 from ..mechanics.loads import EnclosedVolume, Suction
 from ..mechanics.tools import FilletedPipette
-from ..model.assays import AssayModel, build_assay
+from ..model.assays import AssayModel, build_assay, centre_touching_fillet_z_um
 from ..model.parameters import Parameters
 from ..model.quantities import ASPIRATION_COLUMNS
 from ..model.standard import theret_modulus_kPa
@@ -73,9 +73,9 @@ SEATING_SHARE = 0.05
 def resting_centre_z_um(parameters: Parameters) -> float:
     """The centre of the undeformed nucleus (radius R) touching the inner lip's fillet (its
     circle centred at (R_p + rho, rho), radius rho, with the mouth plane at z = 0)."""
-    R, pipette = parameters.nucleus.outer_radius_um, parameters.pipette
-    rho = pipette.lip_radius_um
-    return rho - math.sqrt((R + rho) ** 2 - (pipette.inner_radius_um + rho) ** 2)
+    pipette = parameters.pipette
+    return centre_touching_fillet_z_um(parameters.nucleus.outer_radius_um, pipette.inner_radius_um,
+                                       pipette.lip_radius_um)  # fmt: skip
 
 
 class AspirationCurve(AssayCurve):

@@ -50,6 +50,9 @@ ASSAYS = {
 }
 # the model's curve has at least this many points over the data's range
 MODEL_POINTS = 10
+# a fitted log E_s this close to an end of the search range is at its edge (Brent's xatol
+# is 1e-4): the minimum may lie beyond it, and no interval is given
+EDGE = 1e-3
 
 
 @dataclass
@@ -136,8 +139,40 @@ def model_curve(parameters: Parameters, data: AssayData):
     return x, y, curve
 
 
+class _FitResult:
+    """What the assays' fits share: the protocol's members (a fit that cannot be made
+    raises, so one that exists converged) and their folder, fit.json and fit.png."""
+
+    @property
+    def converged(self) -> bool:
+        return True  # a fit that cannot be made raises
+
+    @property
+    def events(self) -> tuple:
+        return ()
+
+    @property
+    def quantities(self) -> Quantities:
+        return Quantities({"youngs_modulus_kPa": self.youngs_modulus_kPa})
+
+    def save(self, directory: str | Path, figure: bool = True) -> Path:
+        """fit.json and fit.png, atomically; a loaded fit is copied unchanged."""
+        if self.directory is not None:
+            return copy_folder(self.directory, directory)
+        with staged_folder(directory) as staging:
+            write_record(staging / "fit.json", self.parameters, self.to_dict())
+            if figure:
+                save_figure(self.plot(), staging / "fit.png")
+        return Path(directory)
+
+    @staticmethod
+    def _read(directory: str | Path) -> tuple[Path, dict]:
+        directory = Path(directory)
+        return directory, read_json(directory / "fit.json", "fit record")
+
+
 @dataclass
-class AssayFit:
+class AssayFit(_FitResult):
     """E_s fitted to an assay's curve: the value, its interval (None without sds), chi2,
     the residuals at the data's points and the model's curve at the fit."""
 
@@ -152,18 +187,6 @@ class AssayFit:
     parameters: Parameters
     trials: list[dict] = field(default_factory=list)
     directory: Path | None = field(default=None, repr=False, compare=False)
-
-    @property
-    def converged(self) -> bool:
-        return True  # a fit that cannot be made raises
-
-    @property
-    def events(self) -> tuple:
-        return ()
-
-    @property
-    def quantities(self) -> Quantities:
-        return Quantities({"youngs_modulus_kPa": self.youngs_modulus_kPa})
 
     def to_dataframe(self):
         """The data with the model at the fit and the residuals."""
@@ -184,20 +207,9 @@ class AssayFit:
                 "residuals": self.residuals, "data": self.data, "model": self.model, "message": self.message,
                 "trials": self.trials}  # fmt: skip
 
-    def save(self, directory: str | Path, figure: bool = True) -> Path:
-        """fit.json and fit.png, atomically; a loaded fit is copied unchanged."""
-        if self.directory is not None:
-            return copy_folder(self.directory, directory)
-        with staged_folder(directory) as staging:
-            write_record(staging / "fit.json", self.parameters, self.to_dict())
-            if figure:
-                save_figure(self.plot(), staging / "fit.png")
-        return Path(directory)
-
     @classmethod
     def load(cls, directory: str | Path) -> "AssayFit":
-        directory = Path(directory)
-        data = read_json(directory / "fit.json", "fit record")
+        directory, data = cls._read(directory)
         with record_fields(directory / "fit.json"):
             interval = data["interval_kPa"]
             return cls(data["assay"], float(data["youngs_modulus_kPa"]), None if interval is None else tuple(interval),
@@ -217,30 +229,19 @@ def fit_assay(parameters: Parameters, data: AssayData, min_kPa: float = 10.0, ma
         x, y, curve = model_curve(parameters.with_values({"nucleus.youngs_modulus_kPa": modulus}), data)
         if x is None:
             trials.append({"youngs_modulus_kPa": modulus, "chi2": None, "message": curve.message})
-            return 1e300
-        model = CubicSpline(x, y)(data.x)
-        value = float(np.sum(((data.y - model) * weights) ** 2))
+            return math.inf
+        value = float(np.sum(((data.y - CubicSpline(x, y)(data.x)) * weights) ** 2))
         trials.append({"youngs_modulus_kPa": modulus, "chi2": value})
         return value
 
     low, high = math.log(min_kPa), math.log(max_kPa)
-    found = minimize_scalar(chi2, bounds=(low, high), method="bounded", options={"xatol": 1e-4})
-    best = float(found.x)
-    best_chi2 = chi2(best)
-    if best_chi2 >= 1e300:
+    best, best_chi2, interval = _minimise(chi2, low, high)
+    if not math.isfinite(best_chi2):
         raise ComputationError(f"no modulus in {min_kPa:g}-{max_kPa:g} kPa gives a {data.assay} curve over the "
                                f"data's range: {trials[-1]['message']}")  # fmt: skip
-    at_edge = min(best - low, high - best) < 1e-3
-    interval = None
-    if data.sd is not None and not at_edge:
-
-        def rise(log_modulus):
-            return chi2(log_modulus) - best_chi2 - 1.0
-
-        edges = []
-        for end in (low, high):
-            edges.append(math.exp(brentq(rise, best, end, xtol=1e-4)) if rise(end) > 0 else math.nan)
-        interval = tuple(sorted(edges))
+    at_edge = _at_edge(best, low, high)
+    if data.sd is None:
+        interval = None  # unweighted: chi2's unit rise means nothing
     x, y, curve = model_curve(parameters.with_values({"nucleus.youngs_modulus_kPa": math.exp(best)}), data)
     model_at_data = CubicSpline(x, y)(data.x)
     modulus = math.exp(best)
@@ -283,6 +284,11 @@ def _misfit(parameters: Parameters, name: str, data) -> Callable[[float], tuple[
     return curve
 
 
+def _at_edge(log_modulus: float, low: float, high: float) -> bool:
+    """The fit sits on an end of its search range (log E_s within EDGE of it)."""
+    return min(log_modulus - low, high - log_modulus) < EDGE
+
+
 def _minimise(misfit, low: float, high: float) -> tuple[float, float, tuple[float, float] | None]:
     """The log E_s of the least chi2 in [low, high], that chi2, and the interval (kPa) where
     it rises by 1 (None at an edge of the range)."""
@@ -290,9 +296,7 @@ def _minimise(misfit, low: float, high: float) -> tuple[float, float, tuple[floa
                             options={"xatol": 1e-4})  # fmt: skip
     best = float(found.x)
     least = misfit(best)
-    if not math.isfinite(least):
-        return best, least, None
-    if min(best - low, high - best) < 1e-3:
+    if not math.isfinite(least) or _at_edge(best, low, high):
         return best, least, None
     edges = []
     for end in (low, high):
@@ -302,7 +306,7 @@ def _minimise(misfit, low: float, high: float) -> tuple[float, float, tuple[floa
 
 
 @dataclass
-class JointFit:
+class JointFit(_FitResult):
     """One E_s fitted to several data sets at once (assays' curves, the engulfment's c/a),
     with each data set's misfit at it and each one's own best fit beside it: where the
     assays contradict each other, their own fits disagree and their misfits at the joint
@@ -315,18 +319,6 @@ class JointFit:
     message: str
     parameters: Parameters
     directory: Path | None = field(default=None, repr=False, compare=False)
-
-    @property
-    def converged(self) -> bool:
-        return True  # a fit that cannot be made raises
-
-    @property
-    def events(self) -> tuple:
-        return ()
-
-    @property
-    def quantities(self) -> Quantities:
-        return Quantities({"youngs_modulus_kPa": self.youngs_modulus_kPa})
 
     def to_dataframe(self):
         """One row per data set: its points, its chi2 at the joint fit, its own E_s."""
@@ -341,20 +333,9 @@ class JointFit:
                 "interval_kPa": None if self.interval_kPa is None else list(self.interval_kPa), "chi2": self.chi2,
                 "parts": self.parts, "message": self.message}  # fmt: skip
 
-    def save(self, directory: str | Path, figure: bool = True) -> Path:
-        """fit.json and fit.png, atomically; a loaded fit is copied unchanged."""
-        if self.directory is not None:
-            return copy_folder(self.directory, directory)
-        with staged_folder(directory) as staging:
-            write_record(staging / "fit.json", self.parameters, self.to_dict())
-            if figure:
-                save_figure(self.plot(), staging / "fit.png")
-        return Path(directory)
-
     @classmethod
     def load(cls, directory: str | Path) -> "JointFit":
-        directory = Path(directory)
-        data = read_json(directory / "fit.json", "fit record")
+        directory, data = cls._read(directory)
         with record_fields(directory / "fit.json"):
             interval = data["interval_kPa"]
             return cls(float(data["youngs_modulus_kPa"]), None if interval is None else tuple(interval),

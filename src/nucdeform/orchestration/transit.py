@@ -35,7 +35,7 @@ import numpy as np
 from ..io.figures import curve_figure
 from ..mechanics.problem import LinearConstraint
 from ..mechanics.tools import FilletedChannel
-from ..model.assays import AssayModel, build_assay
+from ..model.assays import AssayModel, build_assay, centre_touching_fillet_z_um
 from ..model.engulfment import HOLD, volume_mean_axial_displacement
 from ..model.parameters import Parameters
 from ..model.quantities import TRANSIT_COLUMNS
@@ -48,9 +48,9 @@ __all__ = ["TransitCurve", "build_transit", "run_transit", "resting_centre_z_um"
 def resting_centre_z_um(parameters: Parameters) -> float:
     """The centre of the undeformed nucleus touching the entrance's rounding (its circle
     centred at (R_c + rho, rho), radius rho, the mouth at z = 0)."""
-    R, channel = parameters.nucleus.outer_radius_um, parameters.channel
-    rho = channel.entrance_radius_um
-    return rho - math.sqrt((R + rho) ** 2 - (channel.radius_um + rho) ** 2)
+    channel = parameters.channel
+    return centre_touching_fillet_z_um(parameters.nucleus.outer_radius_um, channel.radius_um,
+                                       channel.entrance_radius_um)  # fmt: skip
 
 
 class TransitCurve(AssayCurve):
