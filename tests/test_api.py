@@ -103,3 +103,16 @@ def test_measure_nuclei_reads_segments_and_removes_the_psf(tmp_path):
     assert row["semiaxes_from"] == "light, PSF removed"
     (plain,) = nucdeform.measure_nuclei(file, smoothing_um=0.2)
     assert plain["semiaxes_from"] == "mask"
+
+
+def test_an_assay_is_named_and_runs_as_its_command_does():
+    with pytest.raises(ParameterError, match="'squeeze'.*indentation"):
+        nucdeform.assay("squeeze")
+    with pytest.raises(ParameterError, match="pipette.inner_radius_um"):  # validated before any mesh
+        nucdeform.assay("aspiration", pipette__inner_radius_um=-1.0)
+    settings = {"mesh.size_um": 0.6, "mesh.pole_size_um": 0.04, "indenter.points": 2, "indenter.max_depth_um": 0.2}
+    curve = nucdeform.assay("indentation", overrides=settings)
+    from nucdeform.orchestration.indentation import run_indentation
+
+    direct = run_indentation(Parameters().with_values(settings))
+    assert curve.completed and curve.column("force_nN") == pytest.approx(direct.column("force_nN"), rel=1e-12)

@@ -54,6 +54,7 @@ __version__ = "0.1.0"
 _LAZY = {
     "solve": "nucdeform.api",
     "engulfment_path": "nucdeform.api",
+    "assay": "nucdeform.api",
     "sweep": "nucdeform.api",
     "fit": "nucdeform.api",
     "measure_nuclei": "nucdeform.api",

@@ -21,6 +21,8 @@ from pathlib import Path
 from typing import Any
 
 from .model.parameters import Parameters
+from .orchestration.assay_curves import AssayCurve
+from .orchestration.assays import assay_named, check_curve_mesh
 from .orchestration.engulfment import check_mesh, run_method
 from .orchestration.fitting import FitResult, Observation, SweepTable, fit_observation
 from .orchestration.loading import load
@@ -30,7 +32,7 @@ from .orchestration.results import FullEngulfmentResult, SegregatedResult
 from .orchestration.sweeps import SweepSummary, run_sweep
 from .validation import ParameterError, ParameterTypeError
 
-__all__ = ["solve", "engulfment_path", "sweep", "fit", "FitResult", "measure_nuclei", "measure_images",
+__all__ = ["solve", "engulfment_path", "assay", "sweep", "fit", "FitResult", "measure_nuclei", "measure_images",
            "NucleiMeasurement", "parameters_with", "load"]  # fmt: skip
 
 
@@ -171,6 +173,51 @@ def engulfment_path(
     return run_engulfment_path(parameters_with(parameters, overrides, **keyword_overrides), on_point=on_point)
 
 
+def assay(
+    name: str,
+    parameters: Parameters | None = None,
+    *,
+    check_mesh_error: bool = False,
+    on_point: Callable[[Any], None] | None = None,
+    overrides: Mapping[str, Any] | None = None,
+    **keyword_overrides: Any,
+) -> AssayCurve:
+    """One assay's curve: ``"indentation"`` (``nucdeform indent``), ``"aspiration"``
+    (``nucdeform aspirate``) or ``"transit"`` (``nucdeform transit``).
+
+    Parameters
+    ----------
+    name : str
+        The assay.
+    parameters : Parameters, optional
+        The cell, with the assay's tool (``indenter.*``, ``pipette.*`` or ``channel.*``).
+    check_mesh_error : bool
+        Also run the curve on a mesh half the size: ``curve.discretisation_error``.
+    on_point : callable, optional
+        Called with each converged :class:`~nucdeform.orchestration.assay_curves.CurvePoint`.
+    overrides, **keyword_overrides
+        As for :func:`parameters_with`.
+
+    Returns
+    -------
+    AssayCurve
+        ``points`` (each point's ``values``: the CSV's columns), ``completed``, ``snaps``,
+        ``instability``, ``summary`` (``max_force_nN`` and ``hertz_modulus_kPa``;
+        ``theret_modulus_kPa``; ``entry_force_nN``...), ``save``, ``plot``.
+
+    Examples
+    --------
+    >>> curve = assay("indentation", mesh__size_um=0.6, indenter__points=5)  # doctest: +SKIP
+    >>> round(curve.summary["hertz_modulus_kPa"], 2)                       # doctest: +SKIP
+    0.17
+    """
+    runner = assay_named(name, "assay").run
+    curve = runner(parameters_with(parameters, overrides, **keyword_overrides), on_point=on_point)
+    if check_mesh_error and curve.converged:
+        check_curve_mesh(curve)
+    return curve
+
+
 def sweep(
     grids: Mapping[str, Sequence[Any]],
     directory: str | Path,
@@ -179,6 +226,7 @@ def sweep(
     workers: int | None = None,
     follow_path: bool = False,
     warm_start: bool = True,
+    assay: str | None = None,
     overrides: Mapping[str, Any] | None = None,
     **keyword_overrides: Any,
 ) -> SweepSummary:
@@ -198,6 +246,9 @@ def sweep(
         Also follow the engulfment path at each point (f_max and the filaments).
     warm_start : bool
         Continue each point from its neighbour in E_s (coupled method).
+    assay : str, optional
+        Run this assay's curve at each point instead of the engulfment (see :func:`assay`);
+        its tool's settings may be swept.
     overrides, **keyword_overrides
         As for :func:`parameters_with`.
 
@@ -217,7 +268,8 @@ def sweep(
     grid_list = [(name, list(values)) for name, values in grids.items()]
     for name, values in grid_list:
         base.with_values({name: values[0]})  # a bad name or value fails here, before any solve
-    return run_sweep(base, grid_list, directory, workers=workers, follow_path=follow_path, warm_start=warm_start)
+    return run_sweep(base, grid_list, directory, workers=workers, follow_path=follow_path, warm_start=warm_start,
+                     assay=assay)  # fmt: skip
 
 
 def fit(

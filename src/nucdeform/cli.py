@@ -273,7 +273,13 @@ def _run_assay(args, describe, run, table, what: str, progress_text) -> int:
     def progress(point):
         print(f"  {progress_text(point)}  ({time.perf_counter() - start:6.1f} s)", file=sys.stderr, flush=True)
 
-    return _finish_curve(run(params, on_point=progress), Path(args.out), table, what)
+    curve = run(params, on_point=progress)
+    if args.check_mesh and curve.converged:
+        from .orchestration.assays import check_curve_mesh
+
+        print("--check-mesh: the same curve on a mesh half the size", file=sys.stderr)
+        check_curve_mesh(curve, on_point=progress)
+    return _finish_curve(curve, Path(args.out), table, what)
 
 
 def cmd_indent(args) -> int:
@@ -330,7 +336,13 @@ def _finish_curve(curve, out: Path, table, what: str) -> int:
     if not curve.converged:
         print(f"NOT CONVERGED: no point of the curve converged ({curve.stop_reason})", file=sys.stderr)
         return 1
-    _print_table(curve.quantities, table, {})
+    check = curve.discretisation_error
+    _print_table(curve.quantities, table, {}, None if check is None else check.get("relative_change", {}))
+    if check is not None:
+        print(f"mesh error: relative change on a mesh half the size ({check['refined_mesh_size_um']:g} um, poles "
+              f"{check['refined_pole_size_um']:g} um, {check['refined_dofs']} dofs)"
+              + (f"; the response along the curve: {100 * check['curve_relative_change']:.2g}% of its largest"
+                 if "curve_relative_change" in check else f"; {check['message']}"))  # fmt: skip
     if not curve.completed:
         print("note: the curve stopped before its last point (see above)")
     print(f"solver: {len(curve.points)} {what}, {curve.newton_iterations} Newton iterations, {curve.wall_time_s:.1f} s")
@@ -350,12 +362,13 @@ def cmd_sweep(args) -> int:
     if not args.grid:
         raise ParameterError("nucdeform sweep needs at least one --grid name=start:stop:count or name=v1,v2,...")
     grids = [parse_grid(spec) for spec in args.grid]
-    total = len(sweep_points(base, grids))  # every point validated before anything runs
+    total = len(sweep_points(base, grids, args.assay))  # every point validated before anything runs
     check_workers(args.workers, "--workers")
     check_output_folder(args.out)
     where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{args.workers or os.cpu_count()} worker(s)"
     print(
-        f"sweep: {total} points on {where}, method {base.method}"
+        f"sweep: {total} points on {where}, "
+        + (f"the {args.assay} curve at each" if args.assay else f"method {base.method}")
         + (", with the engulfment path" if args.path else "")
         + f"; results in {args.out}",
         file=sys.stderr,
@@ -380,6 +393,7 @@ def cmd_sweep(args) -> int:
         on_point=progress,
         warm_start=args.warm_start,
         overwrite=args.overwrite,
+        assay=args.assay,
     )
     print(f"sweep: {summary.line()}; table {summary.table}")
     return 0 if summary.failed == 0 else 1
@@ -866,6 +880,12 @@ def _assay_parsers(sub) -> None:
         _add_parameter_options(p)
         default = f"nucdeform-{name}"
         p.add_argument("--out", default=default, metavar="DIR", help=f"output folder (default: {default})")
+        p.add_argument(
+            "--check-mesh",
+            action="store_true",
+            help="also run the curve on a mesh half the size (its poles too) and report each number's relative "
+            "change and the response's along the curve (result.json: discretisation_error)",
+        )
         p.set_defaults(func=globals()[command])
 
 
@@ -883,6 +903,11 @@ def _sweep_parser(sub) -> None:
     )
     p.add_argument("--method", choices=["coupled", "segregated"], help="override the method")
     p.add_argument("--path", action="store_true", help="also follow the engulfment path at each point")
+    p.add_argument(
+        "--assay",
+        choices=["indentation", "aspiration", "transit"],
+        help="run this assay's curve at each point instead of the engulfment (its tool's settings may be swept)",
+    )
     p.add_argument("--out", default="nucdeform-sweep", metavar="DIR", help="output folder (default: nucdeform-sweep)")
     p.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: all cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask distributed cluster, e.g. tcp://host:8786")

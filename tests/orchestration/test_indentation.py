@@ -174,3 +174,18 @@ def test_an_assays_tool_does_not_refuse_a_cell_it_is_not_run_on():
         run_indentation(small)  # refused before anything is meshed
     with pytest.raises(ParameterError, match="method"):
         Parameters().with_values({"method": "segregated"}).check_assay("indenter")
+
+
+def test_check_mesh_runs_the_curve_on_half_the_mesh_and_reports_the_change(tmp_path, capsys):
+    settings = {**COARSE, "indenter.max_depth_um": 0.3, "indenter.points": 3}
+    args = [f"--set={k}={v}" for k, v in settings.items()]
+    assert main(["indent", *args, "--check-mesh", "--out", str(tmp_path / "i")]) == 0
+    check = nucdeform.load(tmp_path / "i").data["discretisation_error"]
+    assert check["refined_mesh_size_um"] == 0.3 and check["refined_pole_size_um"] == 0.015
+    refined = run_indentation(Parameters().with_values({**settings, "mesh.size_um": 0.3, "mesh.pole_size_um": 0.015,
+                                                         "mesh.nucleus_wall_elements": 4}))  # fmt: skip
+    coarse = nucdeform.load(tmp_path / "i").quantities.max_force_nN
+    fine = refined.summary["max_force_nN"]
+    assert check["relative_change"]["max_force_nN"] == pytest.approx(abs(fine - coarse) / fine, rel=1e-6)
+    assert check["relative_change"]["max_force_nN"] < 0.05  # the force converges under refinement
+    assert "mesh error" in capsys.readouterr().out

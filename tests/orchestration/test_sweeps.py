@@ -249,3 +249,50 @@ def test_a_grid_over_an_assays_tool_is_refused_not_run_as_copies(name):
     # the sweep solves the engulfment: every point would be the same solve under another label
     with pytest.raises(SweepError, match=name.replace(".", r"\.")):
         sweep_points(Parameters(), [(name, [1.0, 1.2])])
+
+
+def test_an_engulfment_sweep_keeps_its_point_keys_beside_the_assays():
+    # the assays' key is its own; an engulfment sweep of an earlier release resumes unchanged
+    from nucdeform.orchestration.sweeps import point_key
+
+    base = Parameters()
+    assert point_key(base, False) == point_key(base, False, None)
+    assert len({point_key(base, False), point_key(base, False, "indentation"), point_key(base, False, "transit")}) == 3
+
+
+@pytest.mark.parametrize("name", ["pipette.inner_radius_um", "channel.radius_um"])
+def test_an_assay_sweep_refuses_another_assays_tool(name):
+    with pytest.raises(SweepError, match="another assay"):
+        sweep_points(Parameters(), [(name, [1.0, 1.2])], "indentation")
+
+
+def test_an_assay_sweep_refuses_a_depth_beyond_the_nucleus_before_anything_runs():
+    with pytest.raises(SweepError, match="indenter.max_depth_um"):
+        sweep_points(Parameters(), [("indenter.max_depth_um", [0.5, 50.0])], "indentation")
+
+
+def test_an_assay_sweep_runs_each_point_s_curve_as_a_direct_run_does_and_resumes(tmp_path):
+    from nucdeform.orchestration.indentation import run_indentation
+
+    base = Parameters().with_values({"mesh.size_um": 0.6, "mesh.pole_size_um": 0.04, "indenter.points": 3,
+                                     "indenter.max_depth_um": 0.3})  # fmt: skip
+    grids = [("indenter.shape", ["sphere", "flat"])]
+    with pytest.raises(SweepError, match="--path"):
+        run_sweep(base, grids, tmp_path / "path", workers=1, follow_path=True, assay="indentation")
+    summary = run_sweep(base, grids, tmp_path / "s", workers=1, assay="indentation")
+    assert summary.converged and summary.done == 2
+    rows = {row["indenter.shape"]: row for row in summary.rows}
+    for shape, row in rows.items():
+        direct = run_indentation(base.with_values({"indenter.shape": shape}))
+        assert row["max_force_nN"] == pytest.approx(direct.summary["max_force_nN"], rel=1e-9)
+        assert row["hertz_modulus_kPa"] == pytest.approx(direct.summary["hertz_modulus_kPa"], rel=1e-9)
+    # a plate presses a wider cap than a 2.5 um probe to the same depth: the larger force
+    assert rows["flat"]["max_force_nN"] > rows["sphere"]["max_force_nN"]
+    with open(tmp_path / "s" / "sweep.csv") as handle:
+        assert "max_force_nN" in next(csv.reader(handle))
+    again = run_sweep(base, grids, tmp_path / "s", workers=1, assay="indentation")
+    assert again.skipped == 2 and again.done == 0
+    one = [("nucleus.youngs_modulus_kPa", [60.0])]
+    run_sweep(base, one, tmp_path / "one", workers=1, assay="indentation")
+    with pytest.raises(SweepError, match="the assay"):  # another assay's sweep in its folder
+        run_sweep(base, one, tmp_path / "one", workers=1, assay="transit")

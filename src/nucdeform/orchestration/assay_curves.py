@@ -73,11 +73,15 @@ class AssayCurve:
     instability: Event | None = None
     wall_time_s: float = 0.0
     newton_iterations: int = 0
+    # set by :func:`~nucdeform.orchestration.assays.check_curve_mesh` (--check-mesh)
+    discretisation_error: dict | None = None
 
     SCENARIO: ClassVar[str] = ""
     TABLE: ClassVar[str] = ""
     COLUMNS: ClassVar[tuple[str, ...]] = ()
     FIGURE: ClassVar[str] = ""
+    # a sweep point's status where the curve stopped short with no instability
+    INCOMPLETE_STATUS: ClassVar[str] = "failed"
 
     @property
     def converged(self) -> bool:
@@ -87,6 +91,14 @@ class AssayCurve:
     @property
     def message(self) -> str:
         return self.stop_reason
+
+    @property
+    def status(self) -> str:
+        """ "converged" where the curve reached its end, else its instability's kind, else
+        ``INCOMPLETE_STATUS`` (a sweep point's status)."""
+        if self.completed:
+            return "converged"
+        return self.instability.kind.value if self.instability is not None else self.INCOMPLETE_STATUS
 
     @property
     def events(self) -> tuple[Event, ...]:
@@ -126,6 +138,7 @@ class AssayCurve:
                 "dofs": self.model.assembly.ndof,
             },
             **self.summary,
+            **({} if self.discretisation_error is None else {"discretisation_error": self.discretisation_error}),
             "curve": self.rows(),
         }
 

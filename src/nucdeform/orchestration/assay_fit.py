@@ -33,21 +33,15 @@ from ..io.result_files import write_record
 from ..model.parameters import Parameters
 from ..model.quantities import Quantities
 from ..validation import ComputationError, InputFileError
-from .aspiration import run_aspiration
+from .assays import ASSAYS_BY_NAME
 from .fitting import chi2 as observation_chi2
 from .fitting import direct_model
-from .indentation import run_indentation
 from .protocol import copy_folder, data_frame, record_fields
-from .transit import run_transit
 
 __all__ = ["ASSAYS", "JOINT_DATA", "AssayData", "AssayFit", "JointFit", "read_assay_data", "fit_assay", "fit_joint"]
 
-# each assay: its curve's x and y columns, the sd column, and how to set the curve's range
-ASSAYS = {
-    "indentation": ("depth_um", "force_nN", "force_sd_nN"),
-    "aspiration": ("pressure_kPa", "aspirated_length_um", "aspirated_length_sd_um"),
-    "transit": ("nucleus_position_um", "force_nN", "force_sd_nN"),
-}
+# each assay: its curve's x and y columns and the sd column of measured data
+ASSAYS = {name: (assay.x, assay.y, assay.sd) for name, assay in ASSAYS_BY_NAME.items()}
 # the model's curve has at least this many points over the data's range
 MODEL_POINTS = 10
 # a fitted log E_s this close to an end of the search range is at its edge (Brent's xatol
@@ -124,8 +118,7 @@ def _curve_range(parameters: Parameters, data: AssayData) -> Parameters:
 def model_curve(parameters: Parameters, data: AssayData):
     """The assay's curve at ``parameters`` over the data's range: (x, y, the curve), or
     (None, None, curve) where it does not reach the data's last x."""
-    run = {"indentation": run_indentation, "aspiration": run_aspiration, "transit": run_transit}[data.assay]
-    curve = run(_curve_range(parameters, data))
+    curve = ASSAYS_BY_NAME[data.assay].run(_curve_range(parameters, data))
     x_name, y_name, _ = ASSAYS[data.assay]
     if not curve.points:
         return None, None, curve

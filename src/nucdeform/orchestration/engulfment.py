@@ -42,7 +42,8 @@ def run_method(parameters: Parameters, on_step=None, on_point=None) -> Result:
 
 # quantities whose value is a force balance (~0) or a tolerance, not a discretised field:
 # a relative change of them says nothing about the mesh
-_NOT_DISCRETISED = ("nucleus_holding_force_nN", "base_reaction_nN", "max_penetration_nm", "energy_contact_penalty_fJ")
+_NOT_DISCRETISED = ("nucleus_holding_force_nN", "base_reaction_nN", "max_penetration_nm", "energy_contact_penalty_fJ",
+                    "work_energy_error")  # fmt: skip
 
 
 def refined_parameters(parameters: Parameters) -> Parameters:

@@ -74,6 +74,7 @@ from ..model.engulfment import continue_full_engulfment
 from ..model.parameters import ASSAY_SECTIONS, ParameterError, Parameters
 from ..model.quantities import PATH_SUMMARY, SWEEP_COLUMNS, Quantities, finite_or_none
 from ..validation import ResultFileError
+from .assays import assay_named
 from .engulfment import engulfment_result, run_full_engulfment, run_segregated
 from .path import run_engulfment_path
 from .protocol import copy_folder, data_frame, record_fields
@@ -128,39 +129,49 @@ def parse_grid(spec: str) -> tuple[str, list[Any]]:
     return name, items
 
 
-def sweep_points(base: Parameters, grids: Sequence[tuple[str, list[Any]]]) -> list[dict[str, Any]]:
+def sweep_points(base: Parameters, grids: Sequence[tuple[str, list[Any]]],
+                 assay: str | None = None) -> list[dict[str, Any]]:  # fmt: skip
     """The cartesian product of the grids, each point validated (a bad value is an
-    error here, before anything runs)."""
+    error here, before anything runs) for the engulfment or, given, the ``assay``."""
     names = [name for name, _ in grids]
     if len(set(names)) != len(names):
         raise SweepError(f"a parameter appears in more than one --grid: {names}")
+    section = None if assay is None else assay_named(assay).section
     for name in names:
-        if name.split(".")[0] in ASSAY_SECTIONS:
-            # every point would be the same engulfment: a silent copy, not a sweep
-            raise SweepError(f"--grid {name}: a sweep solves the engulfment, which does not read "
-                             f"[{name.split('.')[0]}] (the {name.split('.')[0]} of an assay's command)")  # fmt: skip
+        read = name.split(".")[0]
+        if read in ASSAY_SECTIONS and read != section:
+            # every point would be the same curve: a silent copy, not a sweep
+            runs = "the engulfment" if assay is None else f"the {assay}"
+            raise SweepError(f"--grid {name}: this sweep solves {runs}, which does not read [{read}] (the "
+                             f"{read} of another assay; --assay NAME sweeps an assay)")  # fmt: skip
     points = [dict(zip(names, combo)) for combo in itertools.product(*(values for _, values in grids))]
     for point in points:
         try:
-            base.with_values(point).check_method()
+            parameters = base.with_values(point)
+            parameters.check_method() if section is None else parameters.check_assay(section)
         except (ParameterError, TypeError) as error:
             raise SweepError(f"grid point {point}: {error}") from None
     return points
 
 
-def point_key(parameters: Parameters, follow_path: bool) -> str:
-    """A hash of everything that defines a point's result."""
+def point_key(parameters: Parameters, follow_path: bool, assay: str | None = None) -> str:
+    """A hash of everything that defines a point's result (an engulfment's key unchanged
+    by the assays' coming, so that its sweeps resume)."""
     text = parameters.to_toml() + f"\nfollow_path = {bool(follow_path)}\n"
+    if assay is not None:
+        text += f"assay = {assay}\n"
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 # --------------------------------------------------------------------------- one point
-def run_point(parameters_dict: dict, grid_values: dict, directory: str, key: str, follow_path: bool) -> dict:
-    """Solve one point and write it atomically to ``directory/<key>``; returns its record.
+def run_point(parameters_dict: dict, grid_values: dict, directory: str, key: str, follow_path: bool,
+              assay: str | None = None) -> dict:  # fmt: skip
+    """Solve one point (the engulfment, or the ``assay``'s curve) and write it atomically
+    to ``directory/<key>``; returns its record.
 
     Top level (picklable), so that process pools and Dask workers can run it.
     """
-    return _solve_point(parameters_dict, grid_values, directory, key, follow_path)[0]
+    return _solve_point(parameters_dict, grid_values, directory, key, follow_path, assay=assay)[0]
 
 
 def run_chain(jobs: list[tuple[dict, dict, str, str]]) -> list[dict]:
@@ -178,7 +189,46 @@ def run_chain(jobs: list[tuple[dict, dict, str, str]]) -> list[dict]:
     return records
 
 
-def _solve_point(parameters_dict, grid_values, directory, key, follow_path, warm=None):
+def _engulfment_point(params: Parameters, warm, follow_path: bool, partial: Path) -> tuple[str, str, dict, Any]:
+    """The engulfment at one point (continued from ``warm``, a neighbour's model and state,
+    where given), saved, with its path where asked: status, reason, quantities, and the
+    state a chain continues from."""
+    if params.method == "segregated":
+        result = run_segregated(params)
+    elif warm is not None:
+        result = _continued(params, *warm)
+    else:
+        result = run_full_engulfment(params)
+    converged, state = result.converged, None
+    if converged:
+        result.save(partial, fields=True, figure=False)
+        if params.method == "coupled":
+            state = (result.model, result.solve.x)
+    quantities = dict(result.quantities) if converged else {}
+    # an instability, or a nucleus grown longer than the tube, is the model's answer for
+    # that cell, not a failure of the solve: its kind is the point's status
+    stop = None if converged else result.instability
+    status = "converged" if converged else (stop.kind.value if stop is not None else "failed")
+    if converged and follow_path:
+        path = run_engulfment_path(params)
+        path.save(partial / "path", fields=False)
+        quantities.update({k: path.summary.get(k) for k in PATH_SUMMARY})
+        quantities["path_completed"] = path.completed
+        quantities["path_stop_reason"] = path.stop_reason
+    return status, "" if converged else result.message, quantities, state
+
+
+def _assay_point(params: Parameters, assay: str, partial: Path) -> tuple[str, str, dict]:
+    """An assay's curve at one point, saved: its status
+    (:attr:`~nucdeform.orchestration.assay_curves.AssayCurve.status`), the reason it
+    stopped short and its summary."""
+    curve = assay_named(assay).run(params)
+    if curve.converged:
+        curve.save(partial, figure=False)
+    return curve.status, "" if curve.completed else curve.message, dict(curve.quantities)
+
+
+def _solve_point(parameters_dict, grid_values, directory, key, follow_path, warm=None, assay=None):
     points = Path(directory)
     final = points / key
     partial = points / f".{key}.partial-{os.getpid()}"
@@ -192,31 +242,14 @@ def _solve_point(parameters_dict, grid_values, directory, key, follow_path, warm
         "parameters": parameters_dict,
         "warm_started": warm is not None,
     }
+    if assay is not None:
+        record["assay"] = assay
     state = None
     try:
-        if params.method == "segregated":
-            result = run_segregated(params)
-        elif warm is not None:
-            result = _continued(params, *warm)
+        if assay is not None:
+            status, reason, quantities = _assay_point(params, assay, partial)
         else:
-            result = run_full_engulfment(params)
-        converged, message = result.converged, result.message
-        if converged:
-            result.save(partial, fields=True, figure=False)
-            if params.method == "coupled":
-                state = (result.model, result.solve.x)
-        quantities = dict(result.quantities) if converged else {}
-        # an instability, or a nucleus grown longer than the tube, is the model's answer for
-        # that cell, not a failure of the solve: its kind is the point's status
-        stop = None if converged else result.instability
-        status = "converged" if converged else (stop.kind.value if stop is not None else "failed")
-        reason = "" if converged else message
-        if converged and follow_path:
-            path = run_engulfment_path(params)
-            path.save(partial / "path", fields=False)
-            quantities.update({k: path.summary.get(k) for k in PATH_SUMMARY})
-            quantities["path_completed"] = path.completed
-            quantities["path_stop_reason"] = path.stop_reason
+            status, reason, quantities, state = _engulfment_point(params, warm, follow_path, partial)
     except Exception as error:  # a point that raises is recorded as failed, with its reason
         status, reason, quantities, state = "failed", f"{type(error).__name__}: {error}", {}, None
         record["traceback"] = traceback.format_exc()
@@ -276,6 +309,8 @@ class SweepSummary:
     directory: Path | None = None
     parameters: Parameters | None = None
     grid_names: tuple[str, ...] = ()
+    # the assay each point ran (None: the engulfment)
+    assay: str | None = None
 
     @property
     def converged(self) -> bool:
@@ -301,9 +336,11 @@ class SweepSummary:
         return data_frame(self.rows)
 
     def plot(self, ax=None):
-        """c/a against the first grid's parameter, over the converged points."""
+        """c/a (an assay's headline number) against the first grid's parameter, over the
+        converged points."""
         converged = [row for row in self.rows if row["status"] == "converged"]
-        return curve_figure(converged, self.grid_names[0], ("aspect_ratio",), ax=ax, title=self.line())
+        y = "aspect_ratio" if self.assay is None else assay_named(self.assay).headline
+        return curve_figure(converged, self.grid_names[0], (y,), ax=ax, title=self.line())
 
     def save(self, directory: str | Path) -> Path:
         """The sweep's folder (sweep.json, sweep.csv, its points) copied, atomically."""
@@ -320,6 +357,7 @@ class SweepSummary:
             grid_names = tuple(grid["name"] for grid in held["grids"])
             keys = list(held["keys"])
             parameters = Parameters.from_dict(held["base_parameters"])
+            assay = held.get("assay")
         rows = collect_rows(directory, grid_names, keys)
         stopped: dict[str, int] = {}
         for row in rows:
@@ -328,7 +366,7 @@ class SweepSummary:
         failed = sum(row["status"] == "failed" for row in rows)
         table = directory / "sweep.csv"
         return cls(len(keys), 0, len(rows), failed, 0.0, table if table.exists() else None, rows, stopped,
-                   directory, parameters, grid_names)  # fmt: skip
+                   directory, parameters, grid_names, assay)  # fmt: skip
 
     def line(self) -> str:
         stopped = "".join(f", {n} {status}" for status, n in sorted(self.stopped.items()))
@@ -349,7 +387,10 @@ def collect_rows(directory: Path, grid_names: Sequence[str], keys: Sequence[str]
         row.update(
             {"key": key, "status": record["status"], "reason": record["reason"], "wall_time_s": record["wall_time_s"]}
         )
-        row.update({k: record["quantities"].get(k) for k in SWEEP_COLUMNS})
+        if "assay" in record:  # an assay's summary (its numbers are all the point reports)
+            row.update(record["quantities"])
+        else:
+            row.update({k: record["quantities"].get(k) for k in SWEEP_COLUMNS})
         for k in PATH_SUMMARY + ("path_completed", "path_stop_reason"):
             if k in record["quantities"]:
                 row[k] = record["quantities"][k]
@@ -389,15 +430,20 @@ def run_sweep(
     executor: Executor | None = None,
     warm_start: bool = False,
     overwrite: bool = False,
+    assay: str | None = None,
 ) -> SweepSummary:
-    """Run (or resume) a sweep; see the module docstring. A folder that holds another sweep
-    (other grids, base parameters or path setting) is refused, naming the difference,
-    unless ``overwrite``: then that sweep's points and tables are removed first."""
+    """Run (or resume) a sweep; see the module docstring. ``assay``: each point runs that
+    assay's curve (``indentation``, ``aspiration``, ``transit``) instead of the engulfment.
+    A folder that holds another sweep (other grids, base parameters, path setting or
+    assay) is refused, naming the difference, unless ``overwrite``: then that sweep's
+    points and tables are removed first."""
+    if assay is not None and follow_path:
+        raise SweepError("--path follows the engulfment path; an assay's sweep runs its curve at each point")
     start = time.perf_counter()
     directory = Path(directory)
     points_dir = directory / "points"
-    jobs = [(point, base.with_values(point)) for point in sweep_points(base, grids)]
-    jobs = [(point, params, point_key(params, follow_path)) for point, params in jobs]
+    jobs = [(point, base.with_values(point)) for point in sweep_points(base, grids, assay)]
+    jobs = [(point, params, point_key(params, follow_path, assay)) for point, params in jobs]
     keys = [key for _, _, key in jobs]
     if len(set(keys)) != len(keys):
         raise SweepError("two grid points have the same full parameters (a grid repeats a value)")
@@ -408,13 +454,16 @@ def run_sweep(
         "follow_path": follow_path,
         "keys": keys,
     }
+    if assay is not None:
+        description["assay"] = assay
     check_output_folder(directory)
     _claim_folder(directory, description, overwrite)
     points_dir.mkdir(parents=True, exist_ok=True)
     for stale in points_dir.glob(".*.partial-*"):  # left by a killed run: redone below
         shutil.rmtree(stale, ignore_errors=True)
     grid_names = tuple(name for name, _ in grids)
-    summary = SweepSummary(total=len(jobs), directory=directory, parameters=base, grid_names=grid_names)
+    summary = SweepSummary(total=len(jobs), directory=directory, parameters=base, grid_names=grid_names,
+                           assay=assay)  # fmt: skip
     todo = _points_to_run(jobs, _finished(points_dir), points_dir, retry_failed, summary)
     write_record(directory / "sweep.json", base, description)
 
@@ -427,9 +476,10 @@ def run_sweep(
         if on_point is not None:
             on_point(record, summary.done, len(todo))
 
-    chained = warm_start and base.method == "coupled" and not follow_path
+    chained = warm_start and base.method == "coupled" and not follow_path and assay is None
     tasks = _chained_tasks(todo, points_dir) if chained else [
-        (run_point, (params.to_json_dict(), point, str(points_dir), key, follow_path)) for point, params, key in todo
+        (run_point, (params.to_json_dict(), point, str(points_dir), key, follow_path, assay))
+        for point, params, key in todo
     ]  # fmt: skip
     if tasks:
         _execute(tasks, account, workers, scheduler, executor)
@@ -515,7 +565,7 @@ def _claim_folder(directory: Path, description: dict, overwrite: bool) -> None:
                 return Parameters.from_dict(held.get(key) or {}) == Parameters.from_dict(description[key])
             except ParameterError:
                 return False
-        return held.get(key) == json.loads(json.dumps(description[key]))
+        return held.get(key) == json.loads(json.dumps(description.get(key)))
 
     differences = [
         what
@@ -523,6 +573,7 @@ def _claim_folder(directory: Path, description: dict, overwrite: bool) -> None:
             ("the grids", "grids"),
             ("the base parameters", "base_parameters"),
             ("the engulfment path (--path)", "follow_path"),
+            ("the assay (--assay)", "assay"),
         )  # fmt: skip
         if not same(key)
     ]

@@ -60,6 +60,7 @@ class TransitCurve(AssayCurve):
     TABLE = "transit.csv"
     COLUMNS = TRANSIT_COLUMNS
     FIGURE = "transit.png"
+    INCOMPLETE_STATUS = "does_not_pass"  # pushed the channel's length without entering whole
 
     @property
     def passes(self) -> bool:
