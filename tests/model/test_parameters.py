@@ -175,3 +175,10 @@ def test_each_output_s_columns_are_the_quantities_tagged_for_it():
     assert SIGNED == {name for name, q in QUANTITIES.items() if "signed" in q.tags}
     with pytest.raises(ValueError, match="unknown tags"):
         Quantity("x_um", "um", "x", "a position", tags=("sweep_colum",))
+
+
+def test_a_penetration_tolerance_below_the_penalty_s_rounding_is_refused_by_name():
+    # the rounded ramp loads a point up to a gap of +smoothing: such a tolerance is never met
+    with pytest.raises(ParameterError, match=r"contact\.penetration_tolerance_nm = 0\.001.*contact\.smoothing_um"):
+        Parameters().with_values({"contact.penetration_tolerance_nm": 0.001})
+    Parameters().with_values({"contact.penetration_tolerance_nm": 0.001, "contact.smoothing_um": 1e-6})

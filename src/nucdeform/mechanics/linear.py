@@ -14,12 +14,13 @@ from __future__ import annotations
 
 import numpy as np
 import qdldl
+import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .settings import LINEAR_SOLVERS as FACTORISATIONS
 
-__all__ = ["SaddleSolver", "FACTORISATIONS", "ORDERING"]
+__all__ = ["SaddleSolver", "ConstraintProjector", "FACTORISATIONS", "ORDERING"]
 # SuperLU's column ordering: minimum degree on the structure of A^T + A, the ordering for a
 # structurally symmetric matrix (the tangent, and its saddle with the constraints); on
 # the paper's case it has less fill and factorises faster than the default COLAMD
@@ -62,15 +63,15 @@ class SaddleSolver:
         self._last = None  # (the upper triangle's indptr and indices, its QDLDL factorisation)
         self._constraints = None  # (the constraint matrix's key, its columns)
 
-    def constraint_columns(self, C: sp.spmatrix) -> tuple[np.ndarray]:
-        """(C^T dense,), by which Newton finds the constraints' multipliers (least squares).
-        Kept while C is the same: a bonded core has hundreds of ties, and they do not
-        change along a path."""
+    def constraint_projector(self, C: sp.spmatrix) -> "ConstraintProjector":
+        """The least-squares multipliers of C's rows (:class:`ConstraintProjector`), kept
+        while C is the same: a bonded core has hundreds of ties, and they do not change
+        along a path."""
         C = sp.csr_matrix(C)
         key = (C.shape, C.indptr.tobytes(), C.indices.tobytes(), C.data.tobytes())
         if self._constraints is None or self._constraints[0] != key:
-            self._constraints = (key, C.T.toarray())
-        return (self._constraints[1],)
+            self._constraints = (key, ConstraintProjector(C))
+        return self._constraints[1]
 
     def solve(self, K_ff: sp.spmatrix, rhs: np.ndarray, C: sp.spmatrix | None, c_rhs: np.ndarray | None):
         """(dx, lam) of [K C^T; C 0] [dx; lam] = [rhs; c_rhs] (K dx = rhs where C is None)."""
@@ -204,3 +205,33 @@ def _saddle_matrix(K: sp.spmatrix, C: sp.spmatrix) -> sp.csc_matrix:
     data[top:], indices[top:] = Cr.data, Cr.indices
     indptr = np.concatenate([K.indptr + Cc.indptr, top + Cr.indptr[1:]])
     return sp.csc_matrix((data, indices, indptr), shape=(n + m, n + m))
+
+
+class ConstraintProjector:
+    """The multipliers lam that best balance a residual g by the constraints' forces,
+    argmin ||g - C^T lam||, from the normal equations (C C^T) lam = C g: C is sparse (a
+    core's ties have two entries each, a hold one row), so C C^T is small and sparse and
+    its Cholesky factor is kept. Where the constraints are dependent (C C^T singular) the
+    least squares of the dense C^T take its place (the minimum-norm multipliers; the same
+    projection). The normal equations square C's condition number, which for these rows
+    (+-1 ties on distinct dofs, a hold's positive weights) is of order one."""
+
+    def __init__(self, C: sp.csr_matrix):
+        self.C = C
+        self.CT = C.T.tocsr()
+        self._dense = None
+        try:
+            self._factor = sla.cho_factor((C @ self.CT).toarray())
+        except np.linalg.LinAlgError:
+            self._factor = None
+            self._dense = self.CT.toarray()
+
+    def multipliers(self, g: np.ndarray) -> np.ndarray:
+        if self._factor is not None:
+            return sla.cho_solve(self._factor, self.C @ g)
+        return np.linalg.lstsq(self._dense, g, rcond=None)[0]
+
+    def project(self, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(g - C^T lam, lam): the residual the constraints cannot balance, and lam."""
+        lam = self.multipliers(g)
+        return g - self.CT @ lam, lam

@@ -230,14 +230,8 @@ def newton(
     linear = SaddleSolver(settings.linear_solver) if linear is None else linear
     asm, free = problem.assembly, problem.free_dofs
     C = problem.constraint_matrix() if problem.constraints else None
-    # the constraints' columns, dense (a few, or a bonded core's hundreds, on ~10^4 free
-    # dofs), kept by the linear solver while the constraints are the same: the multipliers
-    # by an SVD least squares each iteration, which also serves dependent constraints. (Their
-    # pseudo-inverse, kept instead, halved a cored solve's time, but its round-off, unlike
-    # lstsq's, led the incompressible nucleus at mesh 0.6 um, E_s = 40.76 kPa, to another
-    # converged state: c/a 1.972 against 1.997. That non-uniqueness is to be understood
-    # before the speed-up goes in.)
-    columns = linear.constraint_columns(C)[0] if C is not None else None
+    # the constraints' multipliers by least squares each iteration (ConstraintProjector)
+    projector = linear.constraint_projector(C) if C is not None else None
     residuals: list[float] = []
     energy = asm.energy(x)
     multipliers = np.zeros(len(problem.constraints))
@@ -248,8 +242,7 @@ def newton(
         g_free = g[free]
         if C is not None:
             # multipliers by least squares: the constrained residual is g_f - C^T lam
-            multipliers = np.linalg.lstsq(columns, g_free, rcond=None)[0]
-            g_free = g_free - columns @ multipliers
+            g_free, multipliers = projector.project(g_free)
         norm = float(np.linalg.norm(g_free))
         residuals.append(norm)
         scale = float(np.linalg.norm(internal))
@@ -287,7 +280,7 @@ def newton(
             if asm.admissible(trial):
                 g_trial = asm.gradient(trial)[free]
                 if C is not None:
-                    g_trial = g_trial - columns @ np.linalg.lstsq(columns, g_trial, rcond=None)[0]
+                    g_trial = projector.project(g_trial)[0]
                 if np.linalg.norm(g_trial) < norm:
                     accepted, e_trial = True, asm.energy(trial)
         if not accepted:

@@ -31,11 +31,13 @@ from ..mechanics.contact import AugmentedLagrangianContact, SegmentContact, join
 from ..mechanics.interior import IncompressibleFluid, bonded_core
 from ..mechanics.linear import SaddleSolver
 from ..mechanics.problem import Assembly, LinearConstraint, Problem
+from ..mechanics.tools import RigidPlane, RigidSphere
 from .analysis import shell_shape
 from .nucleus import NucleusBodies, nucleus_bodies
 from .parameters import Parameters
 
-__all__ = ["AssayModel", "build_assay", "centre_touching_fillet_z_um", "contact_radius_um"]
+__all__ = ["AssayModel", "build_assay", "build_indentation", "TOOL_REACH_RADII", "centre_touching_fillet_z_um",
+           "contact_radius_um"]  # fmt: skip
 
 
 @dataclass
@@ -169,3 +171,32 @@ def build_assay(
         augmentations.append(fluid.augmentation(assembly, settings.max_augmentations))
     return AssayModel(parameters, bodies, dict(tools), contacts, assembly, fixed_dofs, bonds, augmentations,
                       tool_poles=dict(poles), loads=loads)  # fmt: skip
+
+
+# the substrate and a flat indenter reach this many nuclear radii from the axis: wider than
+# any nucleus pressed flat to the depths allowed (indenter.max_depth_um <= R_o)
+TOOL_REACH_RADII = 4.0
+
+
+def build_indentation(parameters: Parameters) -> tuple[AssayModel, Callable[[float], None]]:
+    """The nucleus between the substrate and the indenter, and ``place(depth)``, which moves
+    the indenter to that depth (um) from first touch."""
+    radius = parameters.nucleus.outer_radius_um
+    indenter = parameters.indenter
+    reach = TOOL_REACH_RADII * radius
+    substrate = RigidPlane(0.0, reach, "above")
+    top = 2.0 * radius
+    if indenter.shape == "sphere":
+        tool = RigidSphere(indenter.radius_um, top + indenter.radius_um, "outside")
+
+        def place(depth: float) -> None:
+            tool.move_to(top + indenter.radius_um - depth)
+    else:
+        tool = RigidPlane(top, reach, "below")
+
+        def place(depth: float) -> None:
+            tool.move_to(top - depth)
+
+    tools = {"indenter": tool, "substrate": substrate}
+    model = build_assay(parameters, tools, {"indenter": "top", "substrate": "bottom"}, radius)
+    return model, place

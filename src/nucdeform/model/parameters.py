@@ -274,6 +274,15 @@ class ContactSettings:
         set_field(self, "passes", passes)
         for name in ("penalty_kPa_per_um", "penetration_tolerance_nm", "smoothing_um", "growth_clearance_um"):
             set_field(self, name, positive(p + name, getattr(self, name)))
+        if self.penetration_tolerance_nm < 1e3 * self.smoothing_um:
+            # the rounded ramp loads a point up to a gap of +smoothing: a tighter tolerance is
+            # never met, and the augmentation stiffens the penalty without end (measured: to
+            # 1.3e10 kPa/um, where the contact force it reported was twice the true one)
+            raise ParameterError(
+                f"contact.penetration_tolerance_nm = {self.penetration_tolerance_nm!r} is not allowed: it must not be "
+                f"below contact.smoothing_um = {self.smoothing_um!r} um ({1e3 * self.smoothing_um:g} nm), the width of "
+                "the penalty's rounding, within which a loaded point is held"
+            )
         set_field(self, "max_augmentations", count(p + "max_augmentations", self.max_augmentations, 0))
 
 

@@ -33,8 +33,7 @@ from typing import Callable
 import numpy as np
 
 from ..io.figures import indentation_figure
-from ..mechanics.tools import RigidPlane, RigidSphere
-from ..model.assays import AssayModel, build_assay
+from ..model.assays import TOOL_REACH_RADII, AssayModel, build_indentation
 from ..model.parameters import Parameters
 from ..model.quantities import INDENTATION_COLUMNS
 from ..model.standard import hertz_force_nN, hertz_modulus_kPa
@@ -42,10 +41,6 @@ from .assay_curves import AssayCurve, CurvePoint, follow_curve, work_energy_erro
 from .results import SavedIndentation
 
 __all__ = ["IndentationCurve", "build_indentation", "run_indentation", "TOOL_REACH_RADII"]
-
-# the substrate and a flat indenter reach this many nuclear radii from the axis: wider than
-# any nucleus pressed flat to the depths allowed (indenter.max_depth_um <= R_o)
-TOOL_REACH_RADII = 4.0
 
 
 class IndentationCurve(AssayCurve):
@@ -92,30 +87,6 @@ class IndentationCurve(AssayCurve):
     def load(directory: str | Path) -> SavedIndentation:
         """An indentation folder read back (:class:`~nucdeform.orchestration.results.SavedIndentation`)."""
         return SavedIndentation.load(directory)
-
-
-def build_indentation(parameters: Parameters) -> tuple[AssayModel, Callable[[float], None]]:
-    """The nucleus between the substrate and the indenter, and ``place(depth)``, which moves
-    the indenter to that depth (um) from first touch."""
-    radius = parameters.nucleus.outer_radius_um
-    indenter = parameters.indenter
-    reach = TOOL_REACH_RADII * radius
-    substrate = RigidPlane(0.0, reach, "above")
-    top = 2.0 * radius
-    if indenter.shape == "sphere":
-        tool = RigidSphere(indenter.radius_um, top + indenter.radius_um, "outside")
-
-        def place(depth: float) -> None:
-            tool.move_to(top + indenter.radius_um - depth)
-    else:
-        tool = RigidPlane(top, reach, "below")
-
-        def place(depth: float) -> None:
-            tool.move_to(top - depth)
-
-    tools = {"indenter": tool, "substrate": substrate}
-    model = build_assay(parameters, tools, {"indenter": "top", "substrate": "bottom"}, radius)
-    return model, place
 
 
 def _point_at(model: AssayModel):
