@@ -420,6 +420,8 @@ def cmd_fit(args) -> int:
             )
     if args.assay:
         return _fit_assay(args, base)
+    if args.fit:
+        raise ParameterError(f"--fit {args.fit}: a setting other than E_s is fitted to an assay's curve (--assay NAME)")
     if args.data and any(item.split("=", 1)[0] in JOINT_NAMES for item in args.data if "=" in item):
         return _fit_joint(args, base)
     if args.data:
@@ -524,19 +526,23 @@ def _fit_joint(args, base: Parameters) -> int:
 
 def _fit_assay(args, base: Parameters) -> int:
     """``fit --assay NAME --data FILE.csv``: E_s fitted to one assay's measured curve."""
-    from .orchestration.assay_fit import fit_assay, read_assay_data
+    from .model.quantities import QUANTITIES
+    from .orchestration.assay_fit import DEFAULT_FIT, FITTABLE, check_fittable, fit_assay, read_assay_data
 
     if not args.data or len(args.data) != 1:
         raise ParameterError(f"fit --assay {args.assay} takes one --data FILE.csv: the measured curve")
+    parameter = args.fit or DEFAULT_FIT
+    check_fittable(base, parameter)
     data = read_assay_data(args.data[0], args.assay)
     sd = "with its sds" if data.sd is not None else "without sds (least squares, no interval)"
-    print(f"fit: E_s over {args.min_kPa:g}-{args.max_kPa:g} kPa to a {args.assay} curve of {len(data.x)} points "
-          f"{sd}; each trial computes the curve", file=sys.stderr)  # fmt: skip
-    fitted = fit_assay(base, data, args.min_kPa, args.max_kPa)
-    interval = (
-        "no interval" if fitted.interval_kPa is None else "interval {:.4g}-{:.4g} kPa".format(*fitted.interval_kPa)
-    )
-    print(f"E_s = {fitted.youngs_modulus_kPa:.4g} kPa ({interval}), chi2 = {fitted.chi2:.4g} over {len(data.x)} points")
+    where = "over its range" if parameter == "nucleus.poisson_ratio" else f"over {args.min_kPa:g}-{args.max_kPa:g} kPa"
+    print(f"fit: {parameter} {where} to a {args.assay} curve of {len(data.x)} points {sd}; each trial computes "
+          "the curve", file=sys.stderr)  # fmt: skip
+    fitted = fit_assay(base, data, args.min_kPa, args.max_kPa, parameter)
+    interval = "no interval" if fitted.interval is None else "interval {:.4g}-{:.4g}".format(*fitted.interval)
+    quantity = QUANTITIES[FITTABLE[parameter][0]]
+    print(f"{parameter} = {fitted.value:.4g} {quantity.unit} ({interval}), chi2 = {fitted.chi2:.4g} over "
+          f"{len(data.x)} points")  # fmt: skip
     print(fitted.message)
     if args.out:
         fitted.save(args.out)
@@ -960,6 +966,13 @@ def _fit_parser(sub) -> None:
         choices=("indentation", "aspiration", "transit"),
         help="fit E_s to an assay's measured curve, --data FILE.csv with the columns the assay writes "
         "(optionally force_sd_nN / aspirated_length_sd_um); the assay's settings by --set",
+    )
+    p.add_argument(
+        "--fit",
+        metavar="NAME",
+        help="with --assay: the setting fitted instead of E_s: nucleus.core_youngs_modulus_kPa (a solid interior), "
+        "nucleus.interior_bulk_modulus_kPa (a compressible fluid; over --min-kPa/--max-kPa) or nucleus.poisson_ratio "
+        "(over 0-0.49)",
     )
     p.add_argument("--min-kPa", type=float, default=10.0, help="lowest E_s searched (default 10 kPa)")
     p.add_argument("--max-kPa", type=float, default=200.0, help="highest E_s searched (default 200 kPa)")

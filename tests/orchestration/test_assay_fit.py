@@ -3,14 +3,15 @@ to it from another; bad data are named."""
 
 import csv
 
+import numpy as np
 import pytest
 
 import nucdeform
 from nucdeform.cli import main
 from nucdeform.model.parameters import Parameters
-from nucdeform.orchestration.assay_fit import AssayFit, fit_assay, read_assay_data
+from nucdeform.orchestration.assay_fit import AssayData, AssayFit, fit_assay, read_assay_data
 from nucdeform.orchestration.indentation import run_indentation
-from nucdeform.validation import InputFileError
+from nucdeform.validation import InputFileError, ParameterError
 
 COARSE = {"mesh.size_um": 0.6, "mesh.pole_size_um": 0.05, "indenter.shape": "flat"}
 
@@ -69,6 +70,14 @@ def test_the_fit_command_refuses_an_assay_without_one_data_file(capsys):
     assert "one --data" in capsys.readouterr().err
 
 
+def test_the_fit_command_refuses_another_setting_without_an_assay_or_one_the_cell_does_not_read(tmp_path, capsys):
+    assert main(["fit", "--fit", "nucleus.poisson_ratio", "--aspect-ratio", "2"]) == 2
+    assert "--assay" in capsys.readouterr().err
+    data = _write(tmp_path / "c.csv", ["depth_um", "force_nN"], [[0.1, 0.01], [0.2, 0.03]])
+    assert main(["fit", "--assay", "indentation", "--data", str(data), "--fit", "nucleus.core_youngs_modulus_kPa"]) == 2
+    assert "interior=solid" in capsys.readouterr().err
+
+
 @pytest.mark.slow
 def test_a_joint_fit_shows_where_two_assays_contradict_each_other(tmp_path):
     # the same cell pressed by a plate (its curve made at 30 kPa) and aspirated (made at
@@ -104,3 +113,42 @@ def test_a_joint_fit_takes_named_data_with_their_sds(tmp_path):
     with pytest.raises(InputFileError, match="two or more"):
         fit_joint(Parameters(), [("indentation", data)])
     assert main(["fit", "--data", "indentation=", "--data", "aspiration=x.csv"]) == 2
+
+
+@pytest.mark.parametrize(
+    "interior, parameter, message",
+    [({}, "nucleus.core_youngs_modulus_kPa", "interior=solid"),
+     ({"nucleus.interior": "fluid"}, "nucleus.interior_bulk_modulus_kPa", "finite"),
+     ({}, "nucleus.thickness_um", "fits one of")],
+)  # fmt: skip
+def test_a_setting_the_cell_does_not_read_is_not_fitted(tmp_path, interior, parameter, message):
+    data = AssayData("indentation", np.array([0.1, 0.2]), np.array([0.01, 0.03]), None)
+    with pytest.raises(ParameterError, match=message):
+        fit_assay(Parameters().with_values({**COARSE, **interior}), data, parameter=parameter)
+
+
+def test_the_shell_s_poisson_ratio_is_fitted_back_from_a_curve_made_at_it(tmp_path):
+    curve = run_indentation(Parameters().with_values({**COARSE, "nucleus.poisson_ratio": 0.4,
+                                                      "indenter.max_depth_um": 0.3, "indenter.points": 3}))  # fmt: skip
+    path = _write(tmp_path / "nu.csv", ["depth_um", "force_nN"], [[p.load, p.values["force_nN"]] for p in curve.points])
+    fitted = fit_assay(Parameters().with_values(COARSE), read_assay_data(path, "indentation"),
+                       parameter="nucleus.poisson_ratio")  # fmt: skip
+    assert fitted.value == pytest.approx(0.4, abs=2e-3)
+    assert fitted.youngs_modulus_kPa == 60.0 and fitted.interval_kPa is None  # E_s held at the cell's
+    assert dict(fitted.quantities) == {"poisson_ratio": fitted.value}
+
+
+@pytest.mark.slow
+def test_a_core_s_modulus_is_fitted_back_from_a_curve_made_at_it(tmp_path):
+    cored = {**COARSE, "nucleus.interior": "solid", "indenter.max_depth_um": 0.3, "indenter.points": 3}
+    curve = run_indentation(Parameters().with_values({**cored, "nucleus.core_youngs_modulus_kPa": 0.5}))
+    rows = [[p.load, p.values["force_nN"], 0.02 * p.values["force_nN"]] for p in curve.points]
+    path = _write(tmp_path / "core.csv", ["depth_um", "force_nN", "force_sd_nN"], rows)
+    fitted = fit_assay(Parameters().with_values({**cored, "nucleus.core_youngs_modulus_kPa": 2.0}),
+                       read_assay_data(path, "indentation"), 0.1, 5.0, "nucleus.core_youngs_modulus_kPa")  # fmt: skip
+    assert fitted.value == pytest.approx(0.5, rel=5e-3)
+    low, high = fitted.interval
+    assert low < 0.5 < high
+    fitted.save(tmp_path / "fit")
+    loaded = nucdeform.load(tmp_path / "fit")
+    assert loaded.parameter == "nucleus.core_youngs_modulus_kPa" and loaded.value == pytest.approx(fitted.value)

@@ -431,6 +431,24 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "E_s (fitted)",
         "the shell's Young's modulus that fits the observation best (nucdeform fit)",
     ),
+    Quantity(
+        "core_youngs_modulus_kPa",
+        "kPa",
+        "E_core (fitted)",
+        "a solid interior's Young's modulus that fits an assay's curve best (nucdeform fit --fit)",
+    ),
+    Quantity(
+        "interior_bulk_modulus_kPa",
+        "kPa",
+        "K (fitted)",
+        "a fluid interior's bulk modulus that fits an assay's curve best (nucdeform fit --fit)",
+    ),
+    Quantity(
+        "poisson_ratio",
+        "",
+        "nu_s (fitted)",
+        "the shell's Poisson ratio that fits an assay's curve best (nucdeform fit --fit)",
+    ),
     Quantity("filament_count", "", "filaments", "f_max over the force of one filament", tags=("path_table",)),
     Quantity(
         "area_per_filament_nm2",

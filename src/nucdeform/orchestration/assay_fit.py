@@ -32,13 +32,14 @@ from ..io.files import read_json, staged_folder
 from ..io.result_files import write_record
 from ..model.parameters import Parameters
 from ..model.quantities import Quantities
-from ..validation import ComputationError, InputFileError
+from ..validation import ComputationError, InputFileError, ParameterError
 from .assays import ASSAYS_BY_NAME
 from .fitting import chi2 as observation_chi2
 from .fitting import direct_model
 from .protocol import copy_folder, data_frame, record_fields
 
-__all__ = ["ASSAYS", "JOINT_DATA", "AssayData", "AssayFit", "JointFit", "read_assay_data", "fit_assay", "fit_joint"]
+__all__ = ["ASSAYS", "FITTABLE", "JOINT_DATA", "AssayData", "AssayFit", "JointFit", "read_assay_data", "fit_assay",
+           "fit_joint", "check_fittable"]  # fmt: skip
 
 # each assay: its curve's x and y columns and the sd column of measured data
 ASSAYS = {name: (assay.x, assay.y, assay.sd) for name, assay in ASSAYS_BY_NAME.items()}
@@ -164,14 +165,48 @@ class _FitResult:
         return directory, read_json(directory / "fit.json", "fit record")
 
 
+# the settings a fit of an assay's curve may take (``--fit NAME``): the quantity its value
+# is reported as, and how it is searched (log: over [min_kPa, max_kPa]; linear: over its range)
+FITTABLE = {
+    "nucleus.youngs_modulus_kPa": ("youngs_modulus_kPa", "log"),
+    "nucleus.core_youngs_modulus_kPa": ("core_youngs_modulus_kPa", "log"),
+    "nucleus.interior_bulk_modulus_kPa": ("interior_bulk_modulus_kPa", "log"),
+    "nucleus.poisson_ratio": ("poisson_ratio", "linear"),
+}
+# nu_s is searched over this range: the compressible range short of the incompressible limit
+# that the shell's neo-Hookean law approaches only with a stiffening bulk modulus
+POISSON_SEARCH = (0.0, 0.49)
+DEFAULT_FIT = "nucleus.youngs_modulus_kPa"
+
+
+def check_fittable(parameters: Parameters, parameter: str) -> None:
+    """Refuse, by name, a setting an assay's fit cannot take, or one the cell does not read
+    (a core's modulus without a solid interior, a fluid's bulk modulus without a
+    compressible fluid)."""
+    if parameter not in FITTABLE:
+        raise ParameterError(f"--fit {parameter!r}: an assay's curve fits one of {tuple(FITTABLE)}")
+    interior = parameters.nucleus.interior
+    if parameter == "nucleus.core_youngs_modulus_kPa" and interior != "solid":
+        raise ParameterError(f"--fit {parameter}: the nucleus's interior is {interior!r}; a core's modulus is fitted "
+                             "with --set nucleus.interior=solid")  # fmt: skip
+    if parameter == "nucleus.interior_bulk_modulus_kPa" and (
+        interior != "fluid" or math.isinf(parameters.nucleus.interior_bulk_modulus_kPa)
+    ):
+        raise ParameterError(f"--fit {parameter}: a fluid's bulk modulus is fitted with --set nucleus.interior=fluid "
+                             "and a finite nucleus.interior_bulk_modulus_kPa (its starting value)")  # fmt: skip
+
+
 @dataclass
 class AssayFit(_FitResult):
-    """E_s fitted to an assay's curve: the value, its interval (None without sds), chi2,
-    the residuals at the data's points and the model's curve at the fit."""
+    """A setting (``parameter``, by default E_s) fitted to an assay's curve: its value, its
+    interval (None without sds), chi2, the residuals at the data's points and the model's
+    curve at the fit. The cell's other settings are ``parameters``' (E_s among them when
+    another is fitted)."""
 
     assay: str
-    youngs_modulus_kPa: float
-    interval_kPa: tuple[float, float] | None
+    parameter: str
+    value: float
+    interval: tuple[float, float] | None
     chi2: float
     residuals: list[float]
     data: dict
@@ -180,6 +215,20 @@ class AssayFit(_FitResult):
     parameters: Parameters
     trials: list[dict] = field(default_factory=list)
     directory: Path | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def youngs_modulus_kPa(self) -> float:
+        """E_s: the fitted one, or the cell's where another setting was fitted."""
+        return self.value if self.parameter == DEFAULT_FIT else self.parameters.nucleus.youngs_modulus_kPa
+
+    @property
+    def interval_kPa(self) -> tuple[float, float] | None:
+        """E_s's interval (None where E_s was not fitted, or without sds)."""
+        return self.interval if self.parameter == DEFAULT_FIT else None
+
+    @property
+    def quantities(self) -> Quantities:
+        return Quantities({FITTABLE[self.parameter][0]: self.value})
 
     def to_dataframe(self):
         """The data with the model at the fit and the residuals."""
@@ -191,11 +240,13 @@ class AssayFit(_FitResult):
     def plot(self, ax=None):
         """The data (with their sds) against the model's curve at the fit."""
         x_name, y_name, _ = ASSAYS[self.assay]
-        label = f"model, E_s = {self.youngs_modulus_kPa:.3g} kPa"
+        label = f"model, {self.parameter} = {self.value:.3g}"
         return data_and_model_figure(self.data, self.model, x_name, y_name, label, ax=ax, title=self.message[:80])
 
     def to_dict(self) -> dict:
-        return {"assay": self.assay, "youngs_modulus_kPa": self.youngs_modulus_kPa,
+        interval = None if self.interval is None else list(self.interval)
+        return {"assay": self.assay, "parameter": self.parameter, "value": self.value, "interval": interval,
+                "youngs_modulus_kPa": self.youngs_modulus_kPa,
                 "interval_kPa": None if self.interval_kPa is None else list(self.interval_kPa), "chi2": self.chi2,
                 "residuals": self.residuals, "data": self.data, "model": self.model, "message": self.message,
                 "trials": self.trials}  # fmt: skip
@@ -204,46 +255,55 @@ class AssayFit(_FitResult):
     def load(cls, directory: str | Path) -> "AssayFit":
         directory, data = cls._read(directory)
         with record_fields(directory / "fit.json"):
-            interval = data["interval_kPa"]
-            return cls(data["assay"], float(data["youngs_modulus_kPa"]), None if interval is None else tuple(interval),
+            # a fit.json of E_s alone (before --fit) has no parameter, value or interval
+            parameter = data.get("parameter", DEFAULT_FIT)
+            value = data.get("value", data["youngs_modulus_kPa"])
+            interval = data.get("interval", data["interval_kPa"])
+            return cls(data["assay"], parameter, float(value), None if interval is None else tuple(interval),
                        float(data["chi2"]), list(data["residuals"]), data["data"], data["model"], data["message"],
                        Parameters.from_dict(data["parameters"]), list(data.get("trials", [])), directory)  # fmt: skip
 
 
-def fit_assay(parameters: Parameters, data: AssayData, min_kPa: float = 10.0, max_kPa: float = 200.0) -> AssayFit:
-    """Fit E_s (``nucleus.youngs_modulus_kPa``) to the measured curve (module docstring)."""
+def fit_assay(parameters: Parameters, data: AssayData, min_kPa: float = 10.0, max_kPa: float = 200.0,
+              parameter: str = DEFAULT_FIT) -> AssayFit:  # fmt: skip
+    """Fit ``parameter`` (E_s by default; :data:`FITTABLE`) to the measured curve (module
+    docstring): a modulus over log [min_kPa, max_kPa], nu_s over :data:`POISSON_SEARCH`."""
+    check_fittable(parameters, parameter)
     if not 0 < min_kPa < max_kPa:
         raise InputFileError(f"the search range {min_kPa!r}-{max_kPa!r} kPa must be 0 < min < max")
     weights = np.ones_like(data.y) if data.sd is None else 1.0 / data.sd
     trials: list[dict] = []
+    logarithmic = FITTABLE[parameter][1] == "log"
+    value_of = math.exp if logarithmic else float
 
-    def chi2(log_modulus: float) -> float:
-        modulus = math.exp(log_modulus)
-        x, y, curve = model_curve(parameters.with_values({"nucleus.youngs_modulus_kPa": modulus}), data)
+    def chi2(searched: float) -> float:
+        value = value_of(searched)
+        x, y, curve = model_curve(parameters.with_values({parameter: value}), data)
         if x is None:
-            trials.append({"youngs_modulus_kPa": modulus, "chi2": None, "message": curve.message})
+            trials.append({"value": value, "chi2": None, "message": curve.message})
             return math.inf
-        value = float(np.sum(((data.y - CubicSpline(x, y)(data.x)) * weights) ** 2))
-        trials.append({"youngs_modulus_kPa": modulus, "chi2": value})
-        return value
+        misfit = float(np.sum(((data.y - CubicSpline(x, y)(data.x)) * weights) ** 2))
+        trials.append({"value": value, "chi2": misfit})
+        return misfit
 
-    low, high = math.log(min_kPa), math.log(max_kPa)
-    best, best_chi2, interval = _minimise(chi2, low, high)
+    low, high = (math.log(min_kPa), math.log(max_kPa)) if logarithmic else POISSON_SEARCH
+    best, best_chi2, interval = _minimise(chi2, low, high, value_of)
+    where = f"{min_kPa:g}-{max_kPa:g} kPa" if logarithmic else f"{low:g}-{high:g}"
     if not math.isfinite(best_chi2):
-        raise ComputationError(f"no modulus in {min_kPa:g}-{max_kPa:g} kPa gives a {data.assay} curve over the "
-                               f"data's range: {trials[-1]['message']}")  # fmt: skip
+        raise ComputationError(f"no {parameter} in {where} gives a {data.assay} curve over the data's range: "
+                               f"{trials[-1]['message']}")  # fmt: skip
     at_edge = _at_edge(best, low, high)
     if data.sd is None:
         interval = None  # unweighted: chi2's unit rise means nothing
-    x, y, curve = model_curve(parameters.with_values({"nucleus.youngs_modulus_kPa": math.exp(best)}), data)
+    value = value_of(best)
+    x, y, curve = model_curve(parameters.with_values({parameter: value}), data)
     model_at_data = CubicSpline(x, y)(data.x)
-    modulus = math.exp(best)
-    message = (f"E_s = {modulus:.4g} kPa fitted to {len(data.x)} points of a {data.assay} curve"
-               + (", at the edge of the search range: widen it" if at_edge else ""))  # fmt: skip
+    message = (f"{parameter} = {value:.4g} fitted to {len(data.x)} points of a {data.assay} curve"
+               + (f", at the edge of the search range {where}: widen it" if at_edge else ""))  # fmt: skip
     record = {"x": data.x.tolist(), "y": data.y.tolist(), "model": model_at_data.tolist(), "source": data.source}
     if data.sd is not None:
         record["sd"] = data.sd.tolist()
-    return AssayFit(data.assay, modulus, interval, best_chi2, (data.y - model_at_data).tolist(), record,
+    return AssayFit(data.assay, parameter, value, interval, best_chi2, (data.y - model_at_data).tolist(), record,
                     {"x": x.tolist(), "y": y.tolist()}, message, parameters, trials)  # fmt: skip
 
 
@@ -277,14 +337,19 @@ def _misfit(parameters: Parameters, name: str, data) -> Callable[[float], tuple[
     return curve
 
 
-def _at_edge(log_modulus: float, low: float, high: float) -> bool:
-    """The fit sits on an end of its search range (log E_s within EDGE of it)."""
-    return min(log_modulus - low, high - log_modulus) < EDGE
+def _at_edge(searched: float, low: float, high: float) -> bool:
+    """The fit sits on an end of its search range (log E_s, or nu_s, within EDGE of it)."""
+    return min(searched - low, high - searched) < EDGE
 
 
-def _minimise(misfit, low: float, high: float) -> tuple[float, float, tuple[float, float] | None]:
-    """The log E_s of the least chi2 in [low, high], that chi2, and the interval (kPa) where
-    it rises by 1 (None at an edge of the range)."""
+Interval = tuple[float, float] | None
+
+
+def _minimise(
+    misfit, low: float, high: float, value_of: Callable[[float], float] = math.exp
+) -> tuple[float, float, Interval]:
+    """The searched variable (log E_s) of the least chi2 in [low, high], that chi2, and the
+    interval (``value_of`` it: kPa) where it rises by 1 (None at an edge of the range)."""
     found = minimize_scalar(lambda v: min(misfit(v), 1e300), bounds=(low, high), method="bounded",
                             options={"xatol": 1e-4})  # fmt: skip
     best = float(found.x)
@@ -294,7 +359,7 @@ def _minimise(misfit, low: float, high: float) -> tuple[float, float, tuple[floa
     edges = []
     for end in (low, high):
         rise = lambda v: min(misfit(v), 1e300) - least - 1.0  # noqa: E731
-        edges.append(math.exp(brentq(rise, best, end, xtol=1e-4)) if rise(end) > 0 else math.nan)
+        edges.append(value_of(brentq(rise, best, end, xtol=1e-4)) if rise(end) > 0 else math.nan)
     return best, least, tuple(sorted(edges))
 
 
