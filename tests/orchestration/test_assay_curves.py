@@ -77,3 +77,17 @@ def test_a_curve_that_keeps_gaining_energy_ends_there_said(monkeypatch):
     assert not curve.completed and [p.load for p in curve.points] == [0.05, 0.1]
     assert curve.instability.cause == "energy_gain" and "higher-energy equilibrium" in curve.message
     assert spring.load == pytest.approx(0.1)  # the load back where the curve ends
+
+
+def test_round_off_in_the_energy_is_neither_a_snap_nor_a_jump(monkeypatch):
+    # a nucleus sliding free (no force, no work) stores the same energy to round-off
+    spring = _Spring(spurious_above=1.0, extra_fJ=0.0)
+    monkeypatch.setattr(assay_curves, "solve", spring.solve)
+    noise = iter([0.0, 1e-14, -1e-14, 2e-14])
+
+    def point_at(v, state):
+        return CurvePoint(v, {"energy_total_fJ": 5.0 + next(noise), "force_nN": 0.0}, 1, state.x)
+
+    curve = follow_curve(_Curve(Parameters(), spring), np.array([0.1, 0.2, 0.3, 0.4]), lambda v: None, point_at,
+                         lambda before, after: 0.0, lambda v: f"load {v:g}")  # fmt: skip
+    assert curve.completed and not curve.events

@@ -43,6 +43,9 @@ SNAP_ENERGY_SHARE = 0.25
 # a step that stored more energy than the load supplied (beyond that share) is solved again
 # in this many pieces before the curve is ended there
 RETRY_PIECES = 4
+# mismatches between the stored energy and the work below this share of the stored energy
+# are round-off, not a snap or a jump (a nucleus sliding free inside a channel: both ~1e-14 fJ)
+ENERGY_RESOLUTION = 1e-6
 
 
 @dataclass
@@ -204,9 +207,13 @@ def follow_curve(
             x = state.x
         return state
 
-    def gain_of(point: CurvePoint, previous: CurvePoint) -> tuple[float, float]:
-        change = point.values["energy_total_fJ"] - previous.values["energy_total_fJ"]
-        return change, work(previous, point)
+    def gain_of(point: CurvePoint, previous: CurvePoint) -> tuple[float, float, float]:
+        """The stored energy's change, the load's work and the share of the work beyond which
+        they differ (with the energy's resolution)."""
+        before, after = previous.values["energy_total_fJ"], point.values["energy_total_fJ"]
+        done = work(previous, point)
+        allowed = SNAP_ENERGY_SHARE * abs(done) + ENERGY_RESOLUTION * max(abs(before), abs(after))
+        return after - before, done, allowed
 
     x, reached, previous = None, 0.0, None
     for value in values:
@@ -215,15 +222,15 @@ def follow_curve(
                            whole=previous is None and seated is not None)  # fmt: skip
         point = point_at(value, state) if state.converged else None
         if point is not None and previous is not None:
-            change, done = gain_of(point, previous)
-            if change - done > SNAP_ENERGY_SHARE * abs(done):
+            change, done, allowed = gain_of(point, previous)
+            if change - done > allowed:
                 # more energy stored than the load supplied: no quasi-static path does that;
                 # Newton settled on a spurious (higher) branch. Smaller steps follow the path.
                 apply(v0)
                 state = solve_in_pieces(v0, value, x)
                 point = point_at(value, state) if state.converged else None
-                change, done = gain_of(point, previous) if point is not None else (0.0, 0.0)
-                if change - done > SNAP_ENERGY_SHARE * abs(done):
+                change, done, allowed = gain_of(point, previous) if point is not None else (0.0, 0.0, 0.0)
+                if change - done > allowed:
                     message = (f"between {what(v0)} and {what(value)} the stored energy rose by {change:.4g} fJ "
                                f"where the load did {done:.4g} fJ of work, also in {RETRY_PIECES} smaller steps: "
                                "the state left the loading path for a higher-energy equilibrium (no physical "
@@ -243,8 +250,8 @@ def follow_curve(
             break
         curve.snaps.extend(state.snaps)  # the solver's own: a jump past a limit point within the step
         if previous is not None:
-            change, done = gain_of(point, previous)
-            if done - change > SNAP_ENERGY_SHARE * abs(done):
+            change, done, allowed = gain_of(point, previous)
+            if done - change > allowed:
                 curve.snaps.append(Event(
                     EventKind.SNAP,
                     f"snap between {what(v0)} and {what(value)}: the stored energy changed by {change:.4g} fJ where "

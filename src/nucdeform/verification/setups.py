@@ -1,6 +1,7 @@
 """Finite-element set-ups the verification compares with the radial references
 (:mod:`nucdeform.verification.radial`): a sphere under uniform pressure with each
-interior, and a thick cylinder in plane strain.
+interior, and a thick cylinder in plane strain; and a homogeneous sphere indented
+between rigid tools, compared with Hertz.
 
 The sphere is the nucleus's own mesh (a half annulus with its poles on the axis),
 u_r = 0 on the axis and u_z = 0 on the equator (which the symmetric solution
@@ -29,11 +30,12 @@ from ..mechanics.materials import NeoHookean
 from ..mechanics.problem import Assembly, Problem
 from ..mechanics.settings import SolverSettings
 from ..mechanics.solver import SolveResult, solve
-from ..model.parameters import INTERIORS, Actin, MeshSettings, Nucleus
+from ..model.assays import build_indentation
+from ..model.parameters import INTERIORS, Actin, MeshSettings, Nucleus, Parameters
 from ..validation import ParameterError, choice, number, positive, positive_or_infinite
 from ..validation import poisson_ratio as valid_poisson_ratio
 
-__all__ = ["PressurisedSphere", "pressurised_sphere", "pressurised_cylinder"]
+__all__ = ["PressurisedSphere", "pressurised_sphere", "pressurised_cylinder", "IndentedSphere", "indented_sphere"]
 
 # tighter than the engulfment's defaults (the references are exact to ~1e-10), above the
 # round-off of an incompressible interior's stiff penalty (~1e-11 nN)
@@ -233,3 +235,49 @@ def _with_steps(settings: SolverSettings, steps: int | None) -> SolverSettings:
     if steps is None or steps == settings.initial_steps:
         return settings
     return SolverSettings(**{**settings.__dict__, "initial_steps": steps})
+
+
+@dataclass
+class IndentedSphere:
+    """The outcome of :func:`indented_sphere` at each depth (um, from first touch): the
+    force on the indenter and on the substrate (nN, +z), the stored energy (fJ) and the
+    radius of the indenter's contact (um)."""
+
+    depths_um: list[float]
+    indenter_force_nN: list[float]
+    substrate_force_nN: list[float]
+    energy_fJ: list[float]
+    contact_radius_um: list[float]
+
+
+def indented_sphere(depths_um, shape: str = "sphere", radius_um: float = 2.8, youngs_modulus_kPa: float = 1.0,
+                    poisson_ratio: float = 0.3, probe_radius_um: float = 2.5, mesh_size_um: float = 0.3,
+                    pole_size_um: float = 0.02, penetration_tolerance_nm: float = 0.01) -> IndentedSphere:  # fmt: skip
+    """A homogeneous sphere (the nucleus's shell and a bonded core of the same law) on a
+    rigid plane, pressed by a rigid sphere (``shape`` "sphere") or plate ("flat") through
+    ``depths_um`` in turn, each continued from the last: the indentation's own model
+    (:func:`nucdeform.model.assays.build_indentation`). The contact tolerance is a share
+    of the small depths Hertz holds at (0.01 nm, the penalty's rounding, of ~10 nm; the
+    default 0.1 nm is 1 % of them)."""
+    parameters = Parameters().with_values({
+        "nucleus.outer_radius_um": radius_um, "nucleus.youngs_modulus_kPa": youngs_modulus_kPa,
+        "nucleus.poisson_ratio": poisson_ratio, "nucleus.interior": "solid",
+        "nucleus.core_youngs_modulus_kPa": youngs_modulus_kPa, "nucleus.core_poisson_ratio": poisson_ratio,
+        "indenter.shape": shape, "indenter.radius_um": probe_radius_um, "mesh.size_um": mesh_size_um,
+        "mesh.pole_size_um": pole_size_um, "contact.penetration_tolerance_nm": penetration_tolerance_nm,
+    })  # fmt: skip
+    model, place = build_indentation(parameters)
+    out = IndentedSphere([], [], [], [], [])
+    x, reached = None, 0.0
+    for depth in depths_um:
+        problem = model.problem(lambda t, d0=reached, d1=float(depth): place(d0 + t * (d1 - d0)))
+        state = solve(problem, parameters.solver, x0=x, linear=model.linear)
+        if not state.converged:
+            raise RuntimeError(f"the indented sphere did not converge at depth {depth:g} um: {state.message}")
+        x, reached = state.x, float(depth)
+        out.depths_um.append(reached)
+        out.indenter_force_nN.append(model.tool_force_nN("indenter", x))
+        out.substrate_force_nN.append(model.tool_force_nN("substrate", x))
+        out.energy_fJ.append(model.stored_energy(x))
+        out.contact_radius_um.append(model.contact_radius_um("indenter", x))
+    return out

@@ -3,7 +3,7 @@
 Every case solves a set-up by nucdeform's finite elements
 (:mod:`nucdeform.verification.setups`) and compares it with an independent
 solution: the radial boundary-value problem (:mod:`nucdeform.verification.radial`),
-Lamé's linear solution, finite differences, or the limit it must recover. An
+Lamé's linear solution, finite differences, Hertz's contact, or the limit it must recover. An
 error is relative (to the reference's value) unless its name says otherwise.
 """
 
@@ -16,8 +16,9 @@ from typing import Callable, Iterator
 import numpy as np
 
 from ..mechanics.interior import CompressibleFluid, IncompressibleFluid
+from ..model.standard import hertz_force_nN
 from .radial import cored_sphere, fluid_filled_sphere, radial_solution
-from .setups import pressurised_cylinder, pressurised_sphere
+from .setups import indented_sphere, pressurised_cylinder, pressurised_sphere
 
 __all__ = ["Check", "CASES", "run", "lame_sphere_displacement", "lame_cylinder_displacement"]
 
@@ -233,6 +234,37 @@ def empty_limits() -> Iterator[Check]:
             yield Check(f"thin sphere, {name}, vs the empty shell", f"{face} radius", _relative(value, reference), 1e-6)
 
 
+# the Hertz check's sphere and the depths that give a contact radius a/R ~ 0.045 (a^2 = R* d
+# per contact: the probe's R* = R R_t / (R + R_t) takes most of the depth; a plate's two
+# contacts take half each), where Hertz holds within 2 % (its (a/R)^2 departure)
+HERTZ_SPHERE = dict(radius_um=2.8, youngs_modulus_kPa=1.0, poisson_ratio=0.3, probe_radius_um=2.5)
+HERTZ_DEPTHS_UM = {"sphere": 0.02, "flat": 0.0113}
+# dE/d(depth) by central differences over +-10 % of the depth: the difference's own error
+# for E ~ d^(5/2) is 0.125 h^2 ~ 1e-3, and the contact tolerance's scatter of the approach
+# (~0.01 nm) is ~1 % of the step where +-2 % (0.2 nm) made it 4 % (measured)
+ENERGY_STEP = 0.1
+
+
+def hertz_contact() -> Iterator[Check]:
+    """A homogeneous sphere (E = 1 kPa, nu = 0.3, R = 2.8 um) pressed by a 2.5 um probe
+    and by a plate to a/R ~ 0.045: Hertz's force (its two contacts in series) within 2 %,
+    the substrate's reaction equal and opposite, and dE/d(depth) = F within 1 %."""
+    for shape, depth in HERTZ_DEPTHS_UM.items():
+        depths = [depth * (1 - ENERGY_STEP), depth, depth * (1 + ENERGY_STEP)]
+        pressed = indented_sphere(depths, shape, **HERTZ_SPHERE)
+        force = pressed.indenter_force_nN[1]
+        probe = None if shape == "flat" else HERTZ_SPHERE["probe_radius_um"]
+        hertz = float(hertz_force_nN(depth, HERTZ_SPHERE["youngs_modulus_kPa"], HERTZ_SPHERE["poisson_ratio"],
+                                     HERTZ_SPHERE["radius_um"], probe))  # fmt: skip
+        ratio = pressed.contact_radius_um[1] / HERTZ_SPHERE["radius_um"]
+        case = f"homogeneous sphere, {'2.5 um probe' if probe else 'plate'}, a/R = {ratio:.3f}"
+        yield Check(case, "force against Hertz", _relative(force, hertz), 0.02)
+        yield Check(case, "substrate reaction against the indenter's force",
+                    abs(pressed.substrate_force_nN[1] + force) / force, 1e-6)  # fmt: skip
+        slope = (pressed.energy_fJ[2] - pressed.energy_fJ[0]) / (depths[2] - depths[0])
+        yield Check(case, "dE/d(depth) against the force", _relative(slope, force), 0.01)
+
+
 CASES: dict[str, Callable[[], Iterator[Check]]] = {
     "shell_inflation": shell_inflation,
     "cylinder_inflation": cylinder_inflation,
@@ -242,6 +274,7 @@ CASES: dict[str, Callable[[], Iterator[Check]]] = {
     "solid_core": solid_core,
     "volume_derivatives": volume_derivatives,
     "empty_limits": empty_limits,
+    "hertz_contact": hertz_contact,
 }
 
 
