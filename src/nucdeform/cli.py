@@ -32,7 +32,7 @@ from pathlib import Path
 
 from .io.files import check_output_folder, invoked_as, staged_folder
 from .model import reference
-from .model.parameters import ParameterError, Parameters, load_parameters
+from .model.parameters import ASSAY_SECTION, ParameterError, Parameters, load_parameters
 from .model.quantities import FULL_ENGULFMENT_TABLE, PATH_TABLE, SEGREGATED_TABLE, Quantities
 from .validation import ComputationError, NucdeformError
 
@@ -492,7 +492,7 @@ def _fit_poisson_range(args, base, observation) -> int:
     return 0
 
 
-JOINT_NAMES = ("indentation", "aspiration", "transit", "engulfment")
+JOINT_NAMES = (*ASSAY_SECTION, "engulfment")
 
 
 def _fit_joint(args, base: Parameters) -> int:
@@ -535,7 +535,8 @@ def _fit_assay(args, base: Parameters) -> int:
     check_fittable(base, parameter)
     data = read_assay_data(args.data[0], args.assay)
     sd = "with its sds" if data.sd is not None else "without sds (least squares, no interval)"
-    where = "over its range" if parameter == "nucleus.poisson_ratio" else f"over {args.min_kPa:g}-{args.max_kPa:g} kPa"
+    logarithmic = FITTABLE[parameter][1] == "log"
+    where = f"over {args.min_kPa:g}-{args.max_kPa:g} kPa" if logarithmic else "over its range"
     print(f"fit: {parameter} {where} to a {args.assay} curve of {len(data.x)} points {sd}; each trial computes "
           "the curve", file=sys.stderr)  # fmt: skip
     fitted = fit_assay(base, data, args.min_kPa, args.max_kPa, parameter)
@@ -911,7 +912,7 @@ def _sweep_parser(sub) -> None:
     p.add_argument("--path", action="store_true", help="also follow the engulfment path at each point")
     p.add_argument(
         "--assay",
-        choices=["indentation", "aspiration", "transit"],
+        choices=tuple(ASSAY_SECTION),
         help="run this assay's curve at each point instead of the engulfment (its tool's settings may be swept)",
     )
     p.add_argument("--out", default="nucdeform-sweep", metavar="DIR", help="output folder (default: nucdeform-sweep)")
@@ -963,7 +964,7 @@ def _fit_parser(sub) -> None:
     p.add_argument("--from-sweep", metavar="DIR", help="interpolate a finished sweep's table instead of solving")
     p.add_argument(
         "--assay",
-        choices=("indentation", "aspiration", "transit"),
+        choices=tuple(ASSAY_SECTION),
         help="fit E_s to an assay's measured curve, --data FILE.csv with the columns the assay writes "
         "(optionally force_sd_nN / aspirated_length_sd_um); the assay's settings by --set",
     )

@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from ..model.parameters import Parameters
+from ..model.parameters import ASSAY_SECTION, Parameters
 from ..model.quantities import quantity_problem
 from ..validation import ParameterError, ResultFileError
 from .fields import versions
@@ -41,7 +41,7 @@ def write_result_files(directory: str | Path, parameters: Parameters, data: dict
 
 
 # the assays' curves, each a list of points under "curve"
-ASSAY_SCENARIOS = ("indentation", "aspiration", "transit")
+ASSAY_SCENARIOS = tuple(ASSAY_SECTION)
 SCENARIOS = ("full_engulfment", "engulfment_path", "kinetics") + ASSAY_SCENARIOS
 
 

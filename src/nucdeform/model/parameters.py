@@ -863,8 +863,10 @@ _SECTIONS = (
     "channel",
 )
 _TOP_LEVEL = ("method",)
-# the assays' tools: their ranges relative to the cell are checked when the assay runs
-ASSAY_SECTIONS = ("indenter", "pipette", "channel")
+# the assays by name and the section of the tool each reads: their ranges relative to the
+# cell are checked when the assay runs
+ASSAY_SECTION = {"indentation": "indenter", "aspiration": "pipette", "transit": "channel"}
+ASSAY_SECTIONS = tuple(ASSAY_SECTION.values())
 
 
 @dataclass(frozen=True)

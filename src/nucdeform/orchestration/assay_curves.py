@@ -19,7 +19,7 @@ import csv
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, ClassVar
+from typing import Callable, ClassVar, NamedTuple
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -46,6 +46,26 @@ RETRY_PIECES = 4
 # mismatches between the stored energy and the work below this share of the stored energy
 # are round-off, not a snap or a jump (a nucleus sliding free inside a channel: both ~1e-14 fJ)
 ENERGY_RESOLUTION = 1e-6
+
+
+class _Balance(NamedTuple):
+    """A step's stored-energy change and the load's work on it (fJ), and the difference
+    between them beyond which the step left its path (:data:`SNAP_ENERGY_SHARE` of the work
+    and the energy's resolution)."""
+
+    change: float
+    work: float
+    allowed: float
+
+    @property
+    def gained(self) -> bool:
+        """More stored than supplied: off the loading path."""
+        return self.change - self.work > self.allowed
+
+    @property
+    def released(self) -> bool:
+        """Less stored than supplied: a snap released energy."""
+        return self.work - self.change > self.allowed
 
 
 @dataclass
@@ -207,58 +227,55 @@ def follow_curve(
             x = state.x
         return state
 
-    def gain_of(point: CurvePoint, previous: CurvePoint) -> tuple[float, float, float]:
-        """The stored energy's change, the load's work and the share of the work beyond which
-        they differ (with the energy's resolution)."""
+    def balance_of(point: CurvePoint | None, previous: CurvePoint | None) -> "_Balance | None":
+        if point is None or previous is None:
+            return None
         before, after = previous.values["energy_total_fJ"], point.values["energy_total_fJ"]
         done = work(previous, point)
         allowed = SNAP_ENERGY_SHARE * abs(done) + ENERGY_RESOLUTION * max(abs(before), abs(after))
-        return after - before, done, allowed
+        return _Balance(after - before, done, allowed)
+
+    def end(cause: str, message: str, v0: float, value: float) -> None:
+        apply(v0)
+        curve.instability = Event(EventKind.INSTABILITY, message, body="nucleus", cause=cause,
+                                  details={"last_converged": v0, "towards": value})  # fmt: skip
+        curve.stop_reason = message
 
     x, reached, previous = None, 0.0, None
     for value in values:
         v0, value = reached, float(value)
-        state = solve_step(v0, value, seated if previous is None and seated is not None else x,
-                           whole=previous is None and seated is not None)  # fmt: skip
+        first_seated = previous is None and seated is not None
+        state = solve_step(v0, value, seated if first_seated else x, whole=first_seated)
         point = point_at(value, state) if state.converged else None
-        if point is not None and previous is not None:
-            change, done, allowed = gain_of(point, previous)
-            if change - done > allowed:
-                # more energy stored than the load supplied: no quasi-static path does that;
-                # Newton settled on a spurious (higher) branch. Smaller steps follow the path.
-                apply(v0)
-                state = solve_in_pieces(v0, value, x)
-                point = point_at(value, state) if state.converged else None
-                change, done, allowed = gain_of(point, previous) if point is not None else (0.0, 0.0, 0.0)
-                if change - done > allowed:
-                    message = (f"between {what(v0)} and {what(value)} the stored energy rose by {change:.4g} fJ "
-                               f"where the load did {done:.4g} fJ of work, also in {RETRY_PIECES} smaller steps: "
-                               "the state left the loading path for a higher-energy equilibrium (no physical "
-                               "path does that); the curve ends at the last point on the path")  # fmt: skip
-                    curve.instability = Event(EventKind.INSTABILITY, message, body="nucleus", cause="energy_gain",
-                                              details={"last_converged": v0, "towards": value})  # fmt: skip
-                    curve.stop_reason = message
-                    apply(v0)
-                    break
-        if point is None:
+        balance = balance_of(point, previous)
+        if balance is not None and balance.gained:
+            # more energy stored than the load supplied: no quasi-static path does that;
+            # Newton settled on a spurious (higher) branch. Smaller steps follow the path.
             apply(v0)
+            state = solve_in_pieces(v0, value, x)
+            point = point_at(value, state) if state.converged else None
+            balance = balance_of(point, previous)
+            if balance is not None and balance.gained:
+                message = (f"between {what(v0)} and {what(value)} the stored energy rose by {balance.change:.4g} fJ "
+                           f"where the load did {balance.work:.4g} fJ of work, also in {RETRY_PIECES} smaller steps: "
+                           "the state left the loading path for a higher-energy equilibrium (no physical path does "
+                           "that); the curve ends at the last point on the path")  # fmt: skip
+                end("energy_gain", message, v0, value)
+                break
+        if point is None:
             message = (f"no equilibrium beyond {what(v0)} (towards {what(value)}): a limit point or a bifurcation "
                        f"of the loaded nucleus; the solver: {state.message}")  # fmt: skip
-            curve.instability = Event(EventKind.INSTABILITY, message, body="nucleus", cause="no_equilibrium",
-                                      details={"last_converged": v0, "towards": value})  # fmt: skip
-            curve.stop_reason = message
+            end("no_equilibrium", message, v0, value)
             break
         curve.snaps.extend(state.snaps)  # the solver's own: a jump past a limit point within the step
-        if previous is not None:
-            change, done, allowed = gain_of(point, previous)
-            if done - change > allowed:
-                curve.snaps.append(Event(
-                    EventKind.SNAP,
-                    f"snap between {what(v0)} and {what(value)}: the stored energy changed by {change:.4g} fJ where "
-                    f"the load did {done:.4g} fJ of work",
-                    body="nucleus", energy_change_fJ=change - done, cause="energy_imbalance",
-                    details={"before": v0, "after": value},
-                ))  # fmt: skip
+        if balance is not None and balance.released:
+            curve.snaps.append(Event(
+                EventKind.SNAP,
+                f"snap between {what(v0)} and {what(value)}: the stored energy changed by {balance.change:.4g} fJ "
+                f"where the load did {balance.work:.4g} fJ of work",
+                body="nucleus", energy_change_fJ=balance.change - balance.work, cause="energy_imbalance",
+                details={"before": v0, "after": value},
+            ))  # fmt: skip
         x, reached, previous = state.x, value, point
         curve.points.append(point)
         if on_point is not None:

@@ -9,7 +9,7 @@ from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
-from ..model.parameters import Parameters
+from ..model.parameters import ASSAY_SECTION, Parameters
 from ..validation import ParameterError
 from .aspiration import run_aspiration
 from .assay_curves import AssayCurve
@@ -30,11 +30,20 @@ class Assay(NamedTuple):
 
 
 ASSAYS_BY_NAME = {
-    "indentation": Assay("indenter", run_indentation, "depth_um", "force_nN", "force_sd_nN", "max_force_nN"),
+    "indentation": Assay(
+        ASSAY_SECTION["indentation"], run_indentation, "depth_um", "force_nN", "force_sd_nN", "max_force_nN"
+    ),
     "aspiration": Assay(
-        "pipette", run_aspiration, "pressure_kPa", "aspirated_length_um", "aspirated_length_sd_um", "theret_modulus_kPa"
+        ASSAY_SECTION["aspiration"],
+        run_aspiration,
+        "pressure_kPa",
+        "aspirated_length_um",
+        "aspirated_length_sd_um",
+        "theret_modulus_kPa",
     ),  # fmt: skip
-    "transit": Assay("channel", run_transit, "nucleus_position_um", "force_nN", "force_sd_nN", "entry_force_nN"),
+    "transit": Assay(
+        ASSAY_SECTION["transit"], run_transit, "nucleus_position_um", "force_nN", "force_sd_nN", "entry_force_nN"
+    ),
 }
 
 

@@ -148,7 +148,10 @@ def sweep_points(base: Parameters, grids: Sequence[tuple[str, list[Any]]],
     for point in points:
         try:
             parameters = base.with_values(point)
-            parameters.check_method() if section is None else parameters.check_assay(section)
+            if section is None:
+                parameters.check_method()
+            else:
+                parameters.check_assay(section)
         except (ParameterError, TypeError) as error:
             raise SweepError(f"grid point {point}: {error}") from None
     return points
