@@ -17,9 +17,11 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 from nucdeform.model.parameters import Parameters  # noqa: E402
 from nucdeform.orchestration.aspiration import run_aspiration  # noqa: E402
+from nucdeform.verification.halfspace import halfspace_aspiration, theret_wall_function  # noqa: E402
 
 size_um = float(sys.argv[1]) if len(sys.argv) > 1 else 0.3
 out = Path(sys.argv[2] if len(sys.argv) > 2 else tempfile.mkdtemp(prefix="nucdeform-aspiration-"))
@@ -56,27 +58,39 @@ ax.legend(fontsize=7)
 fig.tight_layout()
 fig.savefig(out / "aspiration_curves.png", dpi=150)
 
-# a homogeneous, nearly incompressible sphere (R = 2.8 um) against ever narrower pipettes:
-# the initial slope d(L/R_p)/d(dP/E) against Theret's 3 Phi / (2 pi), Phi = 2.1, corrected for
-# nu: the half-space's compliance is proportional to 1 - nu^2 (3 Phi / (2 pi) at nu = 1/2)
+# a homogeneous, nearly incompressible sphere (R = 2.8 um) against ever narrower pipettes (wall
+# R_p / 2, lip R_p / 10), against the linear half-space sucked into the same pipette with the
+# sphere's gap r^2 / 2R (a boundary integral, no finite elements: nucdeform.verification.halfspace)
+# and against Theret's law, whose Phi that reference also gives for a sharp wall. The shell is
+# 3 R_p thick with 6 elements through it, so that the tongue's field (a few R_p deep) is
+# resolved at every R / R_p; pole elements R_p / 25
 nu = 0.49
+sharp_phi = theret_wall_function(0.5)
 theret = 3 * 2.1 / (2 * math.pi) * (1 - nu**2) / 0.75
-print(f"{'R/R_p':>6s} {'dP/E':>8s} {'L/R_p':>8s} {'slope':>8s} {'Theret':>8s} {'ratio':>7s}")
+record["sharp_wall_function"] = sharp_phi
+print(f"Phi of a sharp wall R_p / 2 on the half-space: {sharp_phi:.4f} (Theret et al.: 2.0-2.1)")
+print(f"{'R/R_p':>6s} {'dP/E':>6s} {'L/R_p FE':>9s} {'half-space':>10s} {'FE / ref':>8s} {'slope/Theret':>12s}")
+pressures = [0.01, 0.02, 0.03, 0.04, 0.05]
 for ratio in (5, 10, 20, 40):
     bore = 2.8 / ratio
     values = {**mesh, "nucleus.youngs_modulus_kPa": 1.0, "nucleus.poisson_ratio": nu, "nucleus.interior": "solid",
               "nucleus.core_youngs_modulus_kPa": 1.0, "nucleus.core_poisson_ratio": nu,
+              "nucleus.inner_radius_um": 2.8 - 3 * bore, "mesh.nucleus_wall_elements": 6,
               "pipette.inner_radius_um": bore, "pipette.wall_um": 0.5 * bore, "pipette.lip_radius_um": 0.1 * bore,
-              "mesh.pole_size_um": bore / 25, "pipette.max_pressure_kPa": 0.01, "pipette.points": 2}  # fmt: skip
+              "mesh.pole_size_um": bore / 25, "pipette.max_pressure_kPa": pressures[-1],
+              "pipette.points": len(pressures)}  # fmt: skip
     curve = run_aspiration(Parameters().with_values(values))
     if not curve.completed:
         raise SystemExit(f"R/R_p = {ratio}: {curve.message}")
-    first = curve.points[0]
-    length = (first.values["aspirated_length_um"] - curve.resting_length_um) / bore
-    slope = length / first.load
-    print(f"{ratio:6d} {first.load:8.4f} {length:8.4f} {slope:8.4f} {theret:8.4f} {slope / theret:7.3f}")
-    record["theret_limit"].append({"radius_over_bore": ratio, "pressure_over_modulus": first.load,
-                                   "length_over_bore": length, "slope": slope, "theret_slope": theret,
+    length = (curve.column("aspirated_length_um") - curve.resting_length_um) / bore
+    reference = halfspace_aspiration(curve.column("pressure_kPa"), 0.5, 0.1, ratio, nu).length_over_bore
+    slope = np.diff(np.concatenate([[0.0], length])) / np.diff(np.concatenate([[0.0], curve.column("pressure_kPa")]))
+    for p, fe, ref, s in zip(curve.column("pressure_kPa"), length, reference, slope):
+        print(f"{ratio:6d} {p:6.3f} {fe:9.5f} {ref:10.5f} {fe / ref:8.4f} {s / theret:12.3f}")
+    record["theret_limit"].append({"radius_over_bore": ratio,
+                                   "pressure_over_modulus": list(curve.column("pressure_kPa")),
+                                   "length_over_bore": list(length), "halfspace_length_over_bore": list(reference),
+                                   "step_slope_over_theret": list(slope / theret), "theret_slope": theret,
                                    "dofs": curve.model.assembly.ndof, "wall_time_s": curve.wall_time_s})  # fmt: skip
 (out / "aspiration.json").write_text(json.dumps(record, indent=1) + "\n")
 print(f"written: {out / 'aspiration.json'}, {out / 'aspiration_curves.png'}")

@@ -41,12 +41,28 @@ def test_the_pipette_holds_the_nucleus_against_the_suction_and_the_work_is_store
         # dP pi R_p^2 (the nucleus fills the bore at the mouth)
         pull = point.values["suction_force_nN"]
         assert point.values["pipette_force_nN"] == pytest.approx(pull, rel=1e-5)
-        assert pull == pytest.approx(point.load * math.pi * 1.0**2, rel=0.01)
+        assert pull == pytest.approx(point.load * math.pi * 1.0**2, rel=1e-4)
     length = curve.column("aspirated_length_um")
     assert np.all(np.diff(length) > 0) and length[0] > curve.resting_length_um
     assert np.all(curve.column("nucleus_volume_ratio") < 1)  # the empty shell's cavity shrinks
     assert abs(curve.quantities.work_energy_error) < 0.02  # int dP dV_in = the energy stored
     assert 0 < curve.quantities.theret_modulus_kPa < parameters.nucleus.youngs_modulus_kPa
+
+
+def test_a_nucleus_pressed_flat_on_a_narrow_pipettes_face_is_pulled_by_dp_pi_rp2():
+    # 40 times wider than the bore, the nucleus lies nearly flat on the pipette's face, the
+    # tongue's rim within a lip radius of the mouth plane: a suction stepped across that
+    # plane sucked the rim only in part (the pull was 0.52-0.62 dP pi R_p^2 here)
+    bore = 2.8 / 40
+    parameters = Parameters().with_values({"mesh.size_um": 0.6, "mesh.pole_size_um": bore / 10,
+                                           "pipette.inner_radius_um": bore, "pipette.wall_um": bore / 2,
+                                           "pipette.lip_radius_um": bore / 10, "pipette.max_pressure_kPa": 0.4,
+                                           "pipette.points": 2})  # fmt: skip
+    curve = run_aspiration(parameters)
+    assert curve.completed, curve.message
+    for point in curve.points:
+        assert point.values["suction_force_nN"] == pytest.approx(point.load * math.pi * bore**2, rel=1e-3)
+        assert point.values["pipette_force_nN"] == pytest.approx(point.values["suction_force_nN"], rel=1e-5)
 
 
 @pytest.mark.slow

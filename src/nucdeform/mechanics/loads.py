@@ -165,20 +165,31 @@ class Suction:
         V_in = s int pi m(r)^2 H(z) G(r) dz,
 
     m(r) = min(r, R_p) (the cross-section within the bore), H the step across the mouth
-    plane, and G a step down across ``wall_limit_um`` (mid-wall: parts of the body beside
-    the pipette, outside it, carry no suction), each rounded (C2) over ``edge_width_um`` so
-    that the load's derivatives are continuous as the surface slides through the edges.
-    The edges' integrals use ``points_per_edge`` Gauss points; the residual and tangent are
-    the exact derivatives of that sum (a symmetric tangent)."""
+    plane, rounded (C2) over ``mouth_width_um`` (default ``edge_width_um``), and G a step
+    down across ``wall_limit_um`` (None: no such cut). The radial edges are rounded over
+    ``edge_width_um``, so that the load's derivatives are continuous as the surface slides
+    through them. The edges' integrals use ``points_per_edge`` Gauss points; the residual
+    and tangent are the exact derivatives of that sum (a symmetric tangent).
+
+    Varied, V_in gives a pressure dP H(z) (m^2 G)'(r) / (2 r) normal to the surface: the
+    load acts only where m^2 G changes with r. With G = 1 that is the surface inside the
+    bore's cylinder and nothing beside it, wherever the body bulges; where the surface
+    crosses H's band outside the cylinder, it carries nothing. So the net axial pull is
+    exactly dP pi R_p^2 when the whole surface inside the cylinder lies beyond H's band,
+    which is then free to be wide (resolved by the Gauss points of coarse elements) and far
+    from the mouth: see :func:`~nucdeform.orchestration.aspiration.build_aspiration`."""
 
     def __init__(self, body: ElasticBody, boundary: str, pressure_kPa: float, mouth_z_um: float, bore_radius_um: float,
-                 wall_limit_um: float, edge_width_um: float, points_per_edge: int = 8):  # fmt: skip
+                 wall_limit_um: float | None, edge_width_um: float, points_per_edge: int = 8,
+                 mouth_width_um: float | None = None):  # fmt: skip
         self.body = body
         self.bodies = (body,)
         self.boundary = body.mesh.boundaries[boundary]
         self.pressure_kPa, self.scale = float(pressure_kPa), 1.0
         self.mouth_z_um, self.bore_radius_um = float(mouth_z_um), float(bore_radius_um)
-        self.wall_limit_um, self.edge_width_um = float(wall_limit_um), float(edge_width_um)
+        self.wall_limit_um = None if wall_limit_um is None else float(wall_limit_um)
+        self.edge_width_um = float(edge_width_um)
+        self.mouth_width_um = self.edge_width_um if mouth_width_um is None else float(mouth_width_um)
         self.orientation = 1.0 if enclosed_volume(body.mesh.points_rz, self.boundary) >= 0 else -1.0
         xi, self.weights = np.polynomial.legendre.leggauss(int(points_per_edge))
         self.N, self.dN = quadratic_edge_functions(xi)
@@ -196,17 +207,21 @@ class Suction:
         z = np.einsum("ea,aq->eq", x[..., 1], self.N)
         dz = np.einsum("ea,aq->eq", x[..., 1], self.dN)
         width = self.edge_width_um
-        H, H1, H2 = smoothstep((z - self.mouth_z_um) / width + 0.5)
+        band = self.mouth_width_um
+        H, H1, H2 = smoothstep((z - self.mouth_z_um) / band + 0.5)
         u_bore = (r - self.bore_radius_um) / width + 0.5
         beyond, beyond1, _ = smoothstep(u_bore)
         m = r - width * _smooth_ramp(u_bore)
         m1, m2 = 1.0 - beyond, -beyond1 / width
-        step, step1, step2 = smoothstep((r - self.wall_limit_um) / width + 0.5)
-        G, G1, G2 = 1.0 - step, -step1 / width, -step2 / width**2
+        if self.wall_limit_um is None:
+            G, G1, G2 = 1.0, 0.0, 0.0
+        else:
+            step, step1, step2 = smoothstep((r - self.wall_limit_um) / width + 0.5)
+            G, G1, G2 = 1.0 - step, -step1 / width, -step2 / width**2
         q = m**2 * G
         q1 = 2 * m * m1 * G + m**2 * G1
         q2 = 2 * (m1**2 + m * m2) * G + 4 * m * m1 * G1 + m**2 * G2
-        return dz, H, H1 / width, H2 / width**2, q, q1, q2
+        return dz, H, H1 / band, H2 / band**2, q, q1, q2
 
     def volume(self, u: np.ndarray) -> float:
         """V_in (um^3): the body's volume inside the bore beyond the mouth plane."""

@@ -15,20 +15,23 @@ The load
 --------
 The suction dP (``pipette.max_pressure_kPa`` in ``pipette.points`` steps,
 :func:`~nucdeform.orchestration.assay_curves.follow_curve`) acts on the part of the
-nucleus's outer surface inside the bore: the cylinder r < R_p beyond the mouth plane
-z = 0 (:class:`~nucdeform.mechanics.loads.Suction`).
+nucleus's outer surface inside the bore's cylinder r < R_p: the tongue, from its tip down
+to where it meets the lip (:class:`~nucdeform.mechanics.loads.Suction`).
 
 - It is a follower load, normal to the deformed surface, and conservative: its potential
-  is -dP V_in, V_in the volume of the nucleus inside that fixed region, whose variation
-  is exactly the suction on the nucleus's surface inside it. The part that carries the
-  suction is decided by the deformed positions at every Newton iteration, as the surface
-  slides into the bore.
-- Its net axial force is dP pi R_p^2 (the nucleus fills the bore where it meets the mouth
-  plane, sealed against the lip): the force Theret's analysis assumes. The surface on
-  the inner lip's fillet, outside the bore's radius, carries none (at most rho wide).
-- Its edges (the mouth plane, the bore's radius) are rounded C2 over rho / 2, so that the
-  load's derivatives are continuous as the surface crosses them; beyond the middle of the
-  wall (r > R_p + w / 2) nothing is sucked (a nucleus bulging up beside the pipette).
+  is -dP V_in, V_in the nucleus's volume inside the cylinder r < R_p above a plane a
+  nuclear radius below the mouth (``SUCTION_FLOOR_RADII``). The nucleus is wider than the
+  bore there, so the only surface inside the cylinder above it is the tongue, and V_in's
+  variation is exactly the suction on the tongue. The part that carries the suction is
+  decided by the deformed positions at every Newton iteration, as the surface slides in.
+- Its net axial force is exactly dP pi R_p^2 (the nucleus fills the bore where it meets
+  the lip): the force Theret's analysis assumes. The surface on the lip, outside the
+  bore's radius, carries none; the bore's radius is rounded (C2) over rho / 2 so that the
+  load's derivatives are continuous as the surface crosses it.
+- The plane is far below the mouth, not in it: a tongue pressed flat on the pipette's
+  face has its rim within a lip radius of the mouth plane, and a step across that plane
+  would have sucked its rim only in part (for a sphere 40 times wider than the bore, half
+  the pull was lost so).
 - Outside the pipette the pressure is the reference (no load).
 
 Outputs
@@ -64,8 +67,14 @@ __all__ = ["AspirationCurve", "build_aspiration", "run_aspiration", "resting_cen
 
 # the pipette's length in nuclear radii: longer than any tongue before the nucleus is drawn in
 PIPETTE_LENGTH_RADII = 4.0
-# the suction's edge, across the plane where the bore begins, as a share of the lip radius
+# the suction's edges (across the bore's radius and its plane), as a share of the lip radius
 SUCTION_EDGE_SHARE = 0.5
+# the suction's plane, in nuclear radii below the mouth: the nucleus is wider than the bore
+# there, so the surface inside the bore's cylinder beyond it is the tongue alone, however
+# close to the mouth plane the tongue's rim lies (a nucleus pressed flat on the pipette's face)
+SUCTION_FLOOR_RADII = 1.0
+# ... and its band's width, in nuclear radii: wide, so that coarse elements resolve it
+SUCTION_FLOOR_WIDTH_RADII = 0.5
 # the first suction is solved from the nucleus moved this share of a pole element into the lip
 SEATING_SHARE = 0.05
 
@@ -137,7 +146,8 @@ def build_aspiration(parameters: Parameters) -> tuple[AssayModel, Suction]:
 
     def suction_on(shell):
         bore = pipette.inner_radius_um
-        term = Suction(shell, "outer", 1.0, 0.0, bore, bore + 0.5 * pipette.wall_um, SUCTION_EDGE_SHARE * rho)
+        term = Suction(shell, "outer", 1.0, -SUCTION_FLOOR_RADII * R, bore, None, SUCTION_EDGE_SHARE * rho,
+                       mouth_width_um=SUCTION_FLOOR_WIDTH_RADII * R)  # fmt: skip
         term.scale = 0.0
         suction.append(term)
         return term
