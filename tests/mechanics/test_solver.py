@@ -173,3 +173,17 @@ def test_the_reference_numerics_give_the_same_equilibrium_to_the_solver_s_tolera
     for key in ("aspect_ratio", "actin_thickness_at_contact_nm", "indirect_force_nN", "energy_total_fJ"):
         assert reference.quantities[key] == pytest.approx(fast.quantities[key], rel=1e-7), key
     assert reference.parameters.solver.state_cache is False
+
+
+def test_a_stiff_bodys_residual_at_its_round_off_is_converged():
+    # E = 10^7 kPa: the nodal forces cannot be summed finer than ~1e-8 nN, above the absolute
+    # tolerance (1e-9 nN); Newton stalled there until its iterations ran out. The answer is
+    # Lame's to the strain's own precision (u / R ~ 5e-7)
+    from nucdeform import verification
+    from nucdeform.verification.suite import lame_sphere_displacement
+
+    sphere = verification.pressurised_sphere(2.7, 2.8, 1e7, 0.3, inner_pressure_kPa=0.5, size_um=0.3,
+                                             wall_elements=2)  # fmt: skip
+    assert sphere.converged, sphere.message
+    exact = 2.8 + lame_sphere_displacement(2.8, 2.7, 2.8, 1e7, 0.3, 0.5)
+    assert sphere.outer_radius_um - 2.8 == pytest.approx(exact - 2.8, rel=1e-2)

@@ -73,3 +73,33 @@ BAD = [("channel.radius_um", "2.8"), ("channel.length_um", "5"), ("channel.step_
 def test_bad_channel_settings_are_refused_by_name(setting, value):
     with pytest.raises(ParameterError, match=setting.replace(".", r"\.")):
         Parameters().with_values({setting: value}).check_assay("channel")
+
+
+@pytest.mark.slow
+def test_the_engulfment_path_through_a_stiff_tube_tends_to_the_transit():
+    # the push-in path through an actin tube of the channel's bore and entrance (1.5 um,
+    # rounded 0.5 um), 170 times stiffer than the shell and wide enough (2.8 um wall) that
+    # the nucleus bulging outside meets only its end face, as it meets the channel's wall:
+    # both held by their volume-weighted mean position, a fluid interior (a hollow shell's
+    # leading cap inverts at the mouth). The entry barrier and the curve up to it agree
+    # within the contacts' ripple at 0.3 um; the tube's deformable contact is segment-to-
+    # segment, the channel's is against its analytic surface
+    from scipy.interpolate import CubicSpline
+
+    from nucdeform.orchestration.path import run_engulfment_path
+
+    common = {"mesh.size_um": 0.3, "mesh.pole_size_um": 0.1, "nucleus.interior": "fluid"}
+    channel_settings = {"channel.radius_um": 1.5, "channel.entrance_radius_um": 0.5, "channel.step_um": 0.2}
+    transit = run_transit(Parameters().with_values({**common, **channel_settings}))
+    path = run_engulfment_path(Parameters().with_values({
+        **common, "actin.inner_radius_um": 1.5, "actin.thickness_um": 2.8, "actin.free_edge_radius_um": 0.5,
+        "actin.youngs_modulus_kPa": 1e4, "path.direction": "push_in", "path.hold": "mean_position",
+        "contact.formulation": "segment_to_segment", "path.step_um": 0.4, "path.on_instability": "stop"}))  # fmt: skip
+    assert path.converged and transit.points, (path.message, transit.message)
+    channel = CubicSpline(transit.column("nucleus_position_um"), transit.column("force_nN"))
+    z = np.array([p.z_nuc_um for p in path.points])
+    force = np.array([p.direct_force_nN for p in path.points])
+    assert force.max() == pytest.approx(transit.quantities.entry_force_nN, rel=0.05)  # 39.4 against 38.4 nN
+    entry = (z > transit.column("nucleus_position_um")[0]) & (z <= z[np.argmax(force)] + 1.0)
+    assert entry.sum() >= 5
+    np.testing.assert_allclose(force[entry], channel(z[entry]), rtol=0.07, atol=0.3)

@@ -84,6 +84,11 @@ MIN_LINE_STEP = 1e-8
 # energies agree to round-off at this share of their size (double precision, after the sums
 # over ~10^4 quadrature points): a trial point that rises by less is not rejected for it
 ENERGY_ROUND_OFF = 1e-12
+# the residual's own round-off: nodal forces summed from stresses of size ~ E (F = I + grad u
+# holds the identity, however small u) over elements of ~1 um carry errors ~ eps |K| 1 um, ~ sqrt(n)
+# of them; within this multiple of that floor a residual that no step lowers is converged
+# (a tube of 10^4 kPa stalled at 1.1e-9 nN against the absolute tolerance, 1e-9 nN)
+RESIDUAL_ROUND_OFF_MULTIPLE = 10.0
 # the Levenberg-Marquardt shift scales diag(K) + this (kPa um): keeps a zero diagonal entry
 # (a dof the tangent does not see) from leaving the shifted matrix singular
 SHIFT_FLOOR = 1e-12
@@ -185,6 +190,13 @@ class _Newton:
 SHIFTS = [10.0**k for k in range(-6, 3)]
 
 
+def _residual_round_off(K: sp.spmatrix, n: int) -> float:
+    """The residual (nN) below which a stalled Newton iteration is converged to round-off
+    (RESIDUAL_ROUND_OFF_MULTIPLE): ``K`` the tangent (nN/um), ``n`` its free dofs."""
+    stiffness = float(abs(K).sum(axis=1).max())
+    return RESIDUAL_ROUND_OFF_MULTIPLE * np.finfo(float).eps * stiffness * 1.0 * np.sqrt(n)
+
+
 def _descent_direction(K, g_free, C, t, iteration, linear: SaddleSolver, last_shift=0.0):
     """Newton direction; where the tangent is not positive definite along it
     (buckling-prone states of the thin shell), a Levenberg-Marquardt shift
@@ -251,6 +263,10 @@ def newton(
         if iteration == max_iterations:
             break
         K = asm.hessian(x, free)
+        if norm <= _residual_round_off(K, len(g_free)):
+            # a stiff body's forces cannot be summed finer than this: no step lowers the residual
+            log.debug("t = %.6g, iteration %d: residual %.3e nN at its round-off: converged", t, iteration, norm)
+            return _Newton(x, iteration, residuals, multipliers, indefinite)
         try:
             dx_free, slope, shift = _descent_direction(K, g_free, C, t, iteration, linear, last_shift)
         except StepFailure as failure:

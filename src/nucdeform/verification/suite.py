@@ -17,6 +17,7 @@ import numpy as np
 
 from ..mechanics.interior import CompressibleFluid, IncompressibleFluid
 from ..model.standard import hertz_force_nN
+from .halfspace import ring_displacement, theret_wall_function
 from .radial import cored_sphere, fluid_filled_sphere, radial_solution
 from .setups import indented_sphere, pressurised_cylinder, pressurised_sphere
 
@@ -265,6 +266,26 @@ def hertz_contact() -> Iterator[Check]:
         yield Check(case, "dE/d(depth) against the force", _relative(slope, force), 0.01)
 
 
+# Theret et al. (1988) tabulate Phi = 2.0-2.1 for usual walls: 2.1 is what most analyses use
+THERET_WALL_FUNCTION = 2.1
+
+
+def halfspace_aspiration() -> Iterator[Check]:
+    """The aspiration's independent reference (:mod:`~nucdeform.verification.halfspace`):
+    its ring kernel against a loaded disc's exact displacements (Boussinesq), an infinitely
+    thick wall against Sneddon's penny-shaped crack (Phi = 2 exactly), and a sharp wall of
+    R_p / 2 against Theret's Phi."""
+    case = "half-space aspiration (boundary integral)"
+    yield Check(case, "a loaded disc's centre, 2 (1 - nu^2) p a / E", _relative(ring_displacement(0.0, 0.0, 1.0),
+                                                                             math.pi / 2), 1e-10)  # fmt: skip
+    yield Check(case, "a loaded disc's rim, 4 (1 - nu^2) p a / (pi E)", _relative(ring_displacement(1.0, 0.0, 1.0),
+                                                                               1.0), 1e-8)  # fmt: skip
+    yield Check(case, "a wall 12 R_p thick: Sneddon's Phi = 2", _relative(theret_wall_function(12.0, panels=120), 2.0),
+                0.01)  # fmt: skip
+    yield Check(case, "a sharp wall R_p / 2: Theret's Phi = 2.1",
+                _relative(theret_wall_function(0.5, panels=120), THERET_WALL_FUNCTION), 0.03)  # fmt: skip
+
+
 CASES: dict[str, Callable[[], Iterator[Check]]] = {
     "shell_inflation": shell_inflation,
     "cylinder_inflation": cylinder_inflation,
@@ -275,6 +296,7 @@ CASES: dict[str, Callable[[], Iterator[Check]]] = {
     "volume_derivatives": volume_derivatives,
     "empty_limits": empty_limits,
     "hertz_contact": hertz_contact,
+    "halfspace_aspiration": halfspace_aspiration,
 }
 
 
