@@ -333,6 +333,7 @@ def measure_nuclei(
     channel: int | None = None,
     pixel_size_um: float | None = None,
     z_step_um: float | None = None,
+    axes: str | None = None,
     psf_sigma_um: Sequence[float] | None = None,
     **segmentation: Any,
 ) -> list[dict]:
@@ -351,6 +352,9 @@ def measure_nuclei(
         The channel, needed when the file has several.
     pixel_size_um, z_step_um : float, optional
         The voxel size where the file's metadata lack it.
+    axes : str, optional
+        The file's axes where it does not name them (``ZYX``, ``TYX``...); a 3-D
+        array with ``z_step_um`` is a z-stack.
     psf_sigma_um : sequence of float, optional
         The PSF's Gaussian sigmas (um): (y, x) or (z, y, x), e.g. from
         :func:`nucdeform.imaging.psf_sigmas_um` (see
@@ -371,6 +375,6 @@ def measure_nuclei(
     """
     from . import imaging  # the imaging extra, not needed by the mechanics
 
-    image = imaging.read_image(path, channel=channel, pixel_size_um=pixel_size_um, z_step_um=z_step_um)
+    image = imaging.read_image(path, channel=channel, pixel_size_um=pixel_size_um, z_step_um=z_step_um, axes=axes)
     labels, _ = imaging.segment_nuclei(image, **segmentation)
     return imaging.measure_nuclei(image, labels, psf_sigma_um)

@@ -722,6 +722,7 @@ def cmd_measure_nuclei(args) -> int:
         channel=args.channel,
         pixel_size_um=args.pixel_size_um,
         z_step_um=args.z_step_um,
+        axes=args.axes,
         frame_interval_s=args.frame_interval_s,
         smoothing_um=args.smoothing_um,
         threshold=args.threshold,
@@ -773,7 +774,8 @@ def cmd_measure_thickness(args) -> int:
     _imaging()  # the extra installed, or a clear error
     check_output_folder(args.out)
     measured = measure_layer(args.image, [_line(text) for text in (args.line or [])], lines_file=args.lines,
-                             channel=args.channel, pixel_size_um=args.pixel_size_um, width_px=args.width_px,
+                             channel=args.channel, pixel_size_um=args.pixel_size_um, axes=args.axes,
+                             width_px=args.width_px,
                              background=args.background, wavelength_nm=args.wavelength_nm, numerical_aperture=args.na,
                              pinhole_au=args.pinhole_au, excitation_wavelength_nm=args.excitation_wavelength_nm,
                              z_index=args.z_index, psf_sigma_um=args.psf_sigma_um)  # fmt: skip
@@ -1007,6 +1009,8 @@ def _measure_parser(sub) -> None:
 def _image_options(q) -> None:
     q.add_argument("--channel", type=int, help="channel index (0-based), needed when the file has several")
     q.add_argument("--pixel-size-um", type=float, help="pixel size (um; default: from the file's metadata)")
+    q.add_argument("--axes", help="the file's axes where it does not name them: ZYX, TYX, TZYX, CZYX... "
+                   "(default: the file's; a 3-D array with --z-step-um is a z-stack)")  # fmt: skip
     q.add_argument("--out", default="nucdeform-measure", metavar="DIR", help="output folder")
 
 

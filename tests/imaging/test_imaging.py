@@ -15,6 +15,7 @@ from nucdeform.imaging import (
     line_profile,
     measure_nuclei,
     measure_thickness,
+    read_frames,
     read_image,
     segment_nuclei,
 )
@@ -412,3 +413,44 @@ def test_an_image_without_a_nucleus_is_said_and_a_run_that_finds_none_exits_non_
     assert main(["measure", "nuclei", str(empty), str(cells), "--out", str(tmp_path / "b")]) == 0
     err = capsys.readouterr().err
     assert "empty.tif: no nucleus found" in err and len(list(csv.DictReader(open(tmp_path / "b" / "nuclei.csv")))) == 1
+
+
+def _plain_stack(tmp_path, aspect_ratio=2.0):
+    """A z-stack of an ellipsoid (0.3 um steps, 0.1 um pixels) saved as a plain array, as numpy,
+    Cellpose or StarDist save theirs: no axes, no voxel size (tifffile reads QYX)."""
+    data = _ellipsoid_stack((30, 60, 120), (4.5, 3.0, 6.0), (aspect_ratio * 1.5, 1.5, 1.5), (0.3, 0.1, 0.1), 0.0)
+    file = tmp_path / "plain.tif"
+    tifffile.imwrite(file, data)
+    assert tifffile.TiffFile(file).series[0].axes == "QYX"
+    return file, data
+
+
+def test_a_plain_3d_tiff_with_a_z_step_is_a_z_stack_and_its_plain_labels_follow(tmp_path, capsys):
+    file, data = _plain_stack(tmp_path)
+    image = read_image(file, pixel_size_um=0.1, z_step_um=0.3)
+    assert image.is_3d and image.metadata["axes"] == "ZYX" and image.data.shape == data.shape
+    (row,) = measure_nuclei(image, segment_nuclei(image)[0])
+    assert row["aspect_ratio"] == pytest.approx(2.0, rel=0.02)
+    # a 3D label file saved the same way (Cellpose, StarDist) is read with the image's axes
+    labels = tmp_path / "labels.tif"
+    tifffile.imwrite(labels, segment_nuclei(image)[0].astype(np.uint16))
+    out = tmp_path / "measured"
+    assert main(["measure", "nuclei", str(file), "--pixel-size-um", "0.1", "--z-step-um", "0.3",
+                 "--labels", str(labels), "--out", str(out)]) == 0  # fmt: skip
+    with open(out / "nuclei.csv", newline="") as handle:
+        (measured,) = list(csv.DictReader(handle))
+    assert float(measured["aspect_ratio"]) == pytest.approx(row["aspect_ratio"], rel=1e-5)  # the CSV: 6 digits
+
+
+def test_a_plain_file_without_a_z_step_asks_for_its_axes_and_axes_read_it_as_given(tmp_path, capsys):
+    file, data = _plain_stack(tmp_path)
+    with pytest.raises(ImageError, match="does not name its axes.*--axes"):
+        read_image(file, pixel_size_um=0.1)
+    # the same array named a time-lapse: one plane per frame
+    frames, _ = read_frames(file, pixel_size_um=0.1, frame_interval_s=5.0, axes="tyx")
+    assert len(frames) == data.shape[0] and not frames[0].is_3d and frames[0].metadata["axes"] == "YX"
+    for bad in ("ZXY", "ZZYX", "YX", "QYX"):
+        with pytest.raises(ImageError, match=f"axes = '{bad}' is not allowed"):
+            read_image(file, pixel_size_um=0.1, z_step_um=0.3, axes=bad)
+    assert main(["measure", "nuclei", str(file), "--pixel-size-um", "0.1", "--out", str(tmp_path / "o")]) == 2
+    assert "--axes" in capsys.readouterr().err

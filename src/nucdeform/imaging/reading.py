@@ -2,9 +2,13 @@
 
 Reading (:func:`read_image`)
 ----------------------------
-TIFF and OME-TIFF through ``tifffile``. The image's axes come from the
-file's first series (``YX``, ``CYX``, ``ZYX``, ``ZCYX``...; a time axis must
-be of length one for :func:`read_image`). The voxel size comes, in this order, from the command
+TIFF and OME-TIFF through ``tifffile``. The image's axes come from ``axes``
+(``--axes``: ZYX, TYX, TZYX, CZYX...) where given, else from the file's first
+series (``YX``, ``CYX``, ``ZYX``, ``ZCYX``...; a time axis must be of length
+one for :func:`read_image`). A file that does not name its axes (a numpy array
+saved by tifffile, Cellpose or StarDist: tifffile reads ``QYX``) is a z-stack
+when it has three axes and a z step is given, and otherwise needs ``axes``. A
+label file is read with the image's axes. The voxel size comes, in this order, from the command
 line (``pixel_size_um``, ``z_step_um``), the OME-XML (``PhysicalSizeX/Y/Z``),
 the ImageJ description (``spacing``, with ``unit`` micron/um/nm) with the
 TIFF resolution tags; without any of them the read fails and says which
@@ -16,6 +20,7 @@ nuclei are linked across frames by :mod:`nucdeform.imaging.tracking`.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import re
@@ -138,6 +143,36 @@ def _read_tiff(path: Path) -> _TiffContents:
         raise ImageError(f"cannot read {path} as a TIFF image: {error}") from None
 
 
+# the axes a user may name (S: a pixel's samples, RGB), each once, ending in the plane's YX
+AXIS_LETTERS = "TZCSYX"
+
+
+def _resolved_axes(path: Path, tiff: _TiffContents, axes: str | None, z_step_um: float | None) -> _TiffContents:
+    """The file's contents with their axes: ``axes`` where given (checked against the
+    data), else the file's own; a file that does not name them (tifffile's ``Q``) is a
+    z-stack with three axes and a z step given, and otherwise refused, saying what to give."""
+    shape = tiff.data.shape
+    if axes is not None:
+        named = str(axes).strip().upper()
+        if (len(named) != len(shape) or not named.endswith("YX") or len(set(named)) != len(named)
+                or any(a not in AXIS_LETTERS for a in named)):  # fmt: skip
+            raise ImageError(
+                f"axes = {axes!r} is not allowed for {path} (shape {shape}): it must name each of its "
+                f"{len(shape)} axes once, from {AXIS_LETTERS}, ending in YX (e.g. "
+                f"{'ZYX or TYX' if len(shape) == 3 else 'TZYX or CZYX' if len(shape) == 4 else 'YX'})"
+            )
+        return dataclasses.replace(tiff, axes=named)
+    if "Q" not in tiff.axes:
+        return tiff
+    if len(shape) == 3 and z_step_um is not None:
+        log.info("%s: axes not in the file (%s): read as a z-stack (ZYX), the z step given", path, tiff.axes)
+        return dataclasses.replace(tiff, axes="ZYX")
+    raise ImageError(
+        f"{path}: the file does not name its axes (tifffile reads {tiff.axes}, shape {shape}): give them with "
+        "--axes (ZYX a z-stack, TYX a time-lapse, TZYX, CZYX...); a 3-D array with --z-step-um is read as a z-stack"
+    )
+
+
 def _one_plane_or_stack(
     path: Path, data: np.ndarray, axes: str, channel: int | None, frame: int | None = None
 ) -> tuple[np.ndarray, str]:
@@ -247,16 +282,17 @@ def read_image(
     pixel_size_um: float | None = None,
     z_step_um: float | None = None,
     need_z_step: bool = True,
+    axes: str | None = None,
 ) -> Image:
     """One channel of a TIFF / OME-TIFF with its voxel size (see the module docstring).
 
     ``need_z_step``: a z-stack without a z step is an error (not for
-    measurements within one plane)."""
+    measurements within one plane). ``axes``: the file's axes, where it does not name them."""
     path = Path(path)
     if not path.exists():
         raise ImageError(f"image {path} does not exist")
     _check_voxel_options(pixel_size_um, z_step_um)
-    tiff = _read_tiff(path)
+    tiff = _resolved_axes(path, _read_tiff(path), axes, z_step_um)
     data, axes = _one_plane_or_stack(path, tiff.data, tiff.axes, channel)
     pixel, source_xy, z_step, source_z = _voxel_size(path, tiff, axes == "ZYX", pixel_size_um, z_step_um, need_z_step)
     metadata = {"axes": axes, "pixel_size_source": source_xy, "z_step_source": source_z}
@@ -294,18 +330,19 @@ def read_frames(
     pixel_size_um: float | None = None,
     z_step_um: float | None = None,
     frame_interval_s: float | None = None,
+    axes: str | None = None,
 ) -> tuple[list[Image], float | None]:
     """Every frame of a time-lapse (OME-TIFF or ImageJ hyperstack with a T axis; a file
     without one is a single frame), each an :class:`Image`, and the time between frames (s):
     ``frame_interval_s``, else the file's (OME ``TimeIncrement``, ImageJ ``finterval``),
-    else None."""
+    else None. ``axes``: the file's axes, where it does not name them."""
     path = Path(path)
     if not path.exists():
         raise ImageError(f"image {path} does not exist")
     if frame_interval_s is not None and not (math.isfinite(frame_interval_s) and frame_interval_s > 0):
         raise ImageError(f"frame_interval_s = {frame_interval_s!r} must be a positive number of seconds")
     _check_voxel_options(pixel_size_um, z_step_um)
-    tiff = _read_tiff(path)
+    tiff = _resolved_axes(path, _read_tiff(path), axes, z_step_um)
     count = tiff.data.shape[tiff.axes.index("T")] if "T" in tiff.axes else 1
     interval, source = (
         (frame_interval_s, "command line") if frame_interval_s is not None else _frame_interval_s(path, tiff)
@@ -331,6 +368,13 @@ def read_labels(path: str | Path, frames: list[Image]) -> list[np.ndarray]:
     if not path.exists():
         raise ImageError(f"label image {path} does not exist")
     tiff = _read_tiff(path)
+    if "Q" in tiff.axes:  # axes not in the file: the image's, one label image per frame
+        plane = frames[0].metadata.get("axes", "ZYX" if frames[0].is_3d else "YX")
+        axes = plane if len(frames) == 1 else "T" + plane
+        if tiff.data.ndim != len(axes):
+            raise ImageError(f"{path}: labels of shape {tiff.data.shape} (axes not in the file) for an image read "
+                             f"as {len(frames)} frame(s) of {plane} {frames[0].data.shape}")  # fmt: skip
+        tiff = dataclasses.replace(tiff, axes=axes)
     if not np.issubdtype(tiff.data.dtype, np.integer):
         raise ImageError(f"{path}: a label image holds integers (one per nucleus), not {tiff.data.dtype}")
     out = []

@@ -184,6 +184,7 @@ def measure_images(
     channel: int | None = None,
     pixel_size_um: float | None = None,
     z_step_um: float | None = None,
+    axes: str | None = None,
     frame_interval_s: float | None = None,
     smoothing_um: float = 0.1,
     threshold: str | float = "otsu",
@@ -194,7 +195,8 @@ def measure_images(
 ) -> NucleiMeasurement:
     """Measure the nuclei of every (file, group) of ``files``.
 
-    ``labels``: a label image per file, replacing the segmentation. A time-lapse's
+    ``axes``: the files' axes where they do not name them (ZYX, TYX...; a label file is
+    read with its image's). ``labels``: a label image per file, replacing the segmentation. A time-lapse's
     nuclei are linked into tracks (``max_displacement_um`` between frames); a single
     image's nucleus is its own track. A file that cannot be measured is recorded with
     its error and the others go on; an :class:`~nucdeform.imaging.ImageError` where none
@@ -207,9 +209,9 @@ def measure_images(
             f"--labels given {len(labels)} time(s) for {len(files)} image(s): one label image per image"
         )
     settings = {"labels": list(labels or []), "channel": channel, "pixel_size_um": pixel_size_um,
-                "z_step_um": z_step_um, "frame_interval_s": frame_interval_s, "smoothing_um": smoothing_um,
-                "threshold": threshold, "min_size_um": min_size_um, "keep_border": keep_border,
-                "max_displacement_um": max_displacement_um,
+                "z_step_um": z_step_um, "axes": axes, "frame_interval_s": frame_interval_s,
+                "smoothing_um": smoothing_um, "threshold": threshold, "min_size_um": min_size_um,
+                "keep_border": keep_border, "max_displacement_um": max_displacement_um,
                 "psf_sigma_um": None if psf_sigma_um is None else list(psf_sigma_um)}  # fmt: skip
     outcomes, columns = [], None
     for number, (name, group) in enumerate(files):
@@ -236,7 +238,7 @@ def _measure_file(outcome: ImageOutcome, label_file: str | None, settings: dict[
 
     s = settings
     frames, interval = imaging.read_frames(outcome.file, s["channel"], s["pixel_size_um"], s["z_step_um"],
-                                           s["frame_interval_s"])  # fmt: skip
+                                           s["frame_interval_s"], s["axes"])  # fmt: skip
     given = imaging.read_labels(label_file, frames) if label_file else None
     if len(frames) > 1 and interval is None:
         raise imaging.ImageError(
@@ -363,6 +365,7 @@ def measure_layer(
     lines_file: str | None = None,
     channel: int | None = None,
     pixel_size_um: float | None = None,
+    axes: str | None = None,
     width_px: float = 1.0,
     background: float | None = None,
     wavelength_nm: float | None = None,
@@ -378,7 +381,7 @@ def measure_layer(
     (:func:`nucdeform.imaging.measure_thickness`)."""
     from .. import imaging
 
-    image = imaging.read_image(image_file, channel, pixel_size_um, need_z_step=False)
+    image = imaging.read_image(image_file, channel, pixel_size_um, need_z_step=False, axes=axes)
     every = [tuple(line) for line in lines] + (imaging.read_lines(lines_file) if lines_file else [])
     source = "given" if psf_sigma_um is not None else "none"
     if psf_sigma_um is None and numerical_aperture is not None and wavelength_nm is not None:
@@ -389,6 +392,7 @@ def measure_layer(
     widths = imaging.measure_thickness(image, every, width_px, background, wavelength_nm, numerical_aperture,
                                        z_index, psf_sigma_um)  # fmt: skip
     settings = {"lines": [list(line) for line in every], "channel": channel, "pixel_size_um": pixel_size_um,
+                "axes": axes,
                 "width_px": width_px, "background": background, "wavelength_nm": wavelength_nm,
                 "numerical_aperture": numerical_aperture, "pinhole_au": pinhole_au,
                 "excitation_wavelength_nm": excitation_wavelength_nm, "z_index": z_index}  # fmt: skip
