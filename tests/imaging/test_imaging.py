@@ -454,3 +454,32 @@ def test_a_plain_file_without_a_z_step_asks_for_its_axes_and_axes_read_it_as_giv
             read_image(file, pixel_size_um=0.1, z_step_um=0.3, axes=bad)
     assert main(["measure", "nuclei", str(file), "--pixel-size-um", "0.1", "--out", str(tmp_path / "o")]) == 2
     assert "--axes" in capsys.readouterr().err
+
+
+def test_the_labels_written_give_the_table_back_and_a_curated_copy_its_kept_rows(tmp_path):
+    ellipses = [(80, 90, 30.0, 15.0, 25.0), (210, 110, 22.0, 20.0, -40.0)]
+    image = _write_imagej(tmp_path / "nuclei.tif", _ellipse_image((200, 300), ellipses))
+    first = tmp_path / "first"
+    assert main(["measure", "nuclei", str(image), "--out", str(first)]) == 0
+    rows = _rows(first / "nuclei.csv")
+    labels = tifffile.imread(first / "nuclei_labels.tif")
+    assert sorted(np.unique(labels[labels > 0])) == sorted(int(r["label"]) for r in rows)
+    again = tmp_path / "again"
+    assert main(["measure", "nuclei", str(image), "--labels", str(first / "nuclei_labels.tif"), "--out",
+                 str(again)]) == 0  # fmt: skip
+    for before, after in zip(rows, _rows(again / "nuclei.csv")):
+        assert float(after["aspect_ratio"]) == pytest.approx(float(before["aspect_ratio"]), rel=1e-5)
+        assert float(after["area_um2"]) == pytest.approx(float(before["area_um2"]), rel=1e-5)
+    # curated in napari or Fiji: one nucleus deleted; the other's row is unchanged
+    kept = rows[0]
+    labels[labels != int(kept["label"])] = 0
+    curated = _write_imagej(tmp_path / "curated.tif", labels)
+    assert main(["measure", "nuclei", str(image), "--labels", str(curated), "--out", str(tmp_path / "c")]) == 0
+    (row,) = _rows(tmp_path / "c" / "nuclei.csv")
+    for column in ("aspect_ratio", "area_um2", "centroid_x_um", "centroid_y_um"):
+        assert float(row[column]) == pytest.approx(float(kept[column]), rel=1e-5)
+
+
+def _rows(path):
+    with open(path, newline="") as handle:
+        return sorted(csv.DictReader(handle), key=lambda r: float(r["centroid_x_um"]))

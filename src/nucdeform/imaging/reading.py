@@ -33,7 +33,7 @@ from skimage import segmentation
 
 from ..validation import InputFileError, ParameterError
 
-__all__ = ["Image", "ImageError", "read_image", "read_frames", "read_labels"]
+__all__ = ["Image", "ImageError", "read_image", "read_frames", "read_labels", "write_labels"]
 
 log = logging.getLogger(__name__)
 
@@ -388,3 +388,18 @@ def read_labels(path: str | Path, frames: list[Image]) -> list[np.ndarray]:
         relabelled, _, _ = segmentation.relabel_sequential(labels.astype(np.int64))
         out.append(relabelled)
     return out
+
+
+def write_labels(path: str | Path, labels: list[np.ndarray], image: Image) -> None:
+    """Label images, one per frame, as an ImageJ TIFF, (T)(Z)YX with ``image``'s voxel size,
+    16-bit: each nucleus's number is its ``label`` in nuclei.csv, for curation in napari or
+    Fiji; :func:`read_labels` reads it back (``--labels``), and the objects kept give the
+    same rows."""
+    stack = np.stack(labels) if len(labels) > 1 else labels[0]
+    if stack.max() > np.iinfo(np.uint16).max:
+        raise ImageError(f"{path}: {int(stack.max())} labels do not fit a 16-bit label image")
+    axes = ("T" if len(labels) > 1 else "") + ("ZYX" if image.is_3d else "YX")
+    metadata = {"axes": axes, "unit": "um", **({"spacing": image.z_step_um} if image.is_3d else {})}
+    pixel_y, pixel_x = image.pixel_size_um
+    tifffile.imwrite(path, stack.astype(np.uint16), imagej=True, resolution=(1 / pixel_x, 1 / pixel_y),
+                     metadata=metadata)  # fmt: skip

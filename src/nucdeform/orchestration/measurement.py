@@ -5,7 +5,8 @@ their own label images or segmented here, in groups, linked into tracks across f
 recorded with its reason, and the others are still measured) and returns a
 :class:`NucleiMeasurement`; its ``save(dir)`` writes ``nuclei.csv`` (one row per nucleus
 per frame, units in the column names), per group ``groups.csv`` and a figure, an overlay
-per image and c/a against time per time-lapse. Needs the ``imaging`` extra, imported
+and a label image (``<stem>_labels.tif``, the table's label numbers) per image and c/a
+against time per time-lapse. Needs the ``imaging`` extra, imported
 where used.
 """
 
@@ -39,6 +40,10 @@ class ImageOutcome:
     pixel_text: str = ""
     error: str = ""
     overlay: Any = None  # (image, labels, rows) of its first frame, for the overlay figure
+    # each frame's labels, only those of the table's rows (0 elsewhere), and the first frame's
+    # image (its voxel size): written as <stem>_labels.tif for curation
+    labels: list = field(default_factory=list, repr=False)
+    labelled_image: Any = field(default=None, repr=False)
 
     @property
     def empty(self) -> bool:
@@ -145,8 +150,9 @@ class NucleiMeasurement:
         return imaging.summarise_groups(self.rows)
 
     def save(self, directory: str | Path) -> dict[str, Path]:
-        """nuclei.csv, the overlays, per group groups.csv and aspect_ratio_by_group.png, per
-        time-lapse its c/a against time; written atomically. Returns what was written."""
+        """nuclei.csv, the overlays and label images (``<stem>_labels.tif``), per group
+        groups.csv and aspect_ratio_by_group.png, per time-lapse its c/a against time;
+        written atomically. Returns what was written."""
         from .. import imaging
 
         written: dict[str, Path] = {}
@@ -160,6 +166,10 @@ class NucleiMeasurement:
                     name = f"{Path(image.file).stem}_nuclei.png"
                     save_figure(imaging.nuclei_overlay(*image.overlay), staging / name, 120)
                     written[f"overlay:{image.file}"] = final / name
+                if image.labels:
+                    name = f"{Path(image.file).stem}_labels.tif"
+                    imaging.write_labels(staging / name, image.labels, image.labelled_image)
+                    written[f"labels:{image.file}"] = final / name
             imaging.write_rows(self.rows, self.table_columns, staging / "nuclei.csv")
             written["table"] = final / "nuclei.csv"
             write_record(staging / "measurement.json", None, self.record())
@@ -263,6 +273,8 @@ def _measure_file(outcome: ImageOutcome, label_file: str | None, settings: dict[
     outcome.how = f"labels from {label_file}" if label_file else f"threshold {s['threshold']} = {level:.4g}"
     outcome.pixel_text = f"pixel {image.pixel_size_um[1]:.4g} um from {image.metadata['pixel_size_source']}"
     outcome.overlay = (image, segmented, found)
+    outcome.labelled_image = image
+    outcome.labels = [_kept_labels(labels, rows) for _, labels, _, rows in found_frames]
     measured = []
     for frame, (*_, rows) in enumerate(found_frames):
         time_s = frame * interval if interval is not None else 0.0
@@ -273,6 +285,14 @@ def _measure_file(outcome: ImageOutcome, label_file: str | None, settings: dict[
         measured = [{**row, "track_id": row["label"]} for row in measured]
     outcome.rows = measured
     return kind + imaging.TIME_COLUMNS
+
+
+def _kept_labels(labels, rows):
+    """``labels`` with only the objects that have a row in the table (the rest 0)."""
+    import numpy as np
+
+    kept = np.isin(labels, [row["label"] for row in rows])
+    return np.where(kept, labels, 0)
 
 
 @dataclass
