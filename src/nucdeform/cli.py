@@ -728,6 +728,7 @@ def cmd_measure_nuclei(args) -> int:
         threshold=args.threshold,
         min_size_um=args.min_size_um,
         keep_border=args.keep_border,
+        declump_depth_um=args.declump_um,
         max_displacement_um=args.max_displacement_um,
         psf_sigma_um=_nucleus_psf(args),
     )
@@ -1036,6 +1037,8 @@ def _measure_nuclei_parser(measure) -> None:
         help="drop objects with an equivalent diameter below this (um, default 2)",
     )
     q.add_argument("--keep-border", action="store_true", help="keep nuclei touching the image's border")
+    q.add_argument("--declump-um", type=float, default=0.3, help="split touching nuclei whose neck is this much "
+                   "narrower, in radius, than both (um, default 0.3; 0: no splitting)")  # fmt: skip
     q.add_argument(
         "--frame-interval-s", type=float, help="time between the frames of a time-lapse (s; default: the metadata's)"
     )

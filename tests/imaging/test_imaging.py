@@ -483,3 +483,61 @@ def test_the_labels_written_give_the_table_back_and_a_curated_copy_its_kept_rows
 def _rows(path):
     with open(path, newline="") as handle:
         return sorted(csv.DictReader(handle), key=lambda r: float(r["centroid_x_um"]))
+
+
+def _touching_field(seed=SEED):
+    """Six pairs of touching nuclei (semiaxes 1.8-2.6 um, overlapping by 15-25 % of a width)
+    and two single elongated ones, blurred and noisy, with their true labels (a pixel shared
+    by two ellipses goes to the nearer centre)."""
+    rng = np.random.default_rng(seed)
+    ellipses = []
+    for k in range(6):
+        cx, cy = 60 + 120 * (k % 3), 70 + 150 * (k // 3)
+        a, b = rng.uniform(20, 26), rng.uniform(17, 20)
+        gap = (a + rng.uniform(18, 22)) * rng.uniform(0.8, 0.85)
+        angle = rng.uniform(-30, 30)
+        ellipses += [(cx - gap / 2, cy, a, b, angle), (cx + gap / 2, cy, rng.uniform(18, 22), b, -angle)]
+    ellipses += [(400, 80, 45.0, 18.0, 10.0), (400, 230, 40.0, 18.0, -50.0)]
+    shape = (300, 470)
+    y, x = np.mgrid[0 : shape[0], 0 : shape[1]]
+    best = np.full(shape, np.inf)
+    truth = np.zeros(shape, dtype=np.int32)
+    for value, (cx, cy, a, b, angle) in enumerate(ellipses, 1):
+        t = math.radians(angle)
+        u = (x - cx) * math.cos(t) - (y - cy) * math.sin(t)
+        v = (x - cx) * math.sin(t) + (y - cy) * math.cos(t)
+        level = (u / a) ** 2 + (v / b) ** 2
+        inside = (level <= 1) & (level < best)
+        truth[inside], best[inside] = value, level[inside]
+    return _ellipse_image(shape, ellipses, seed=seed), truth
+
+
+def _one_to_one_f1(labels, truth):
+    """F1 of the one-to-one matches at IoU >= 0.5 (each such match is unique)."""
+    matches = 0
+    for value in np.unique(labels[labels > 0]):
+        own = labels == value
+        hit = np.bincount(truth[own], minlength=truth.max() + 1)
+        hit[0] = 0
+        other = int(np.argmax(hit))
+        if other and hit[other] / np.count_nonzero(own | (truth == other)) >= 0.5:
+            matches += 1
+    found, real = labels.max(), truth.max()
+    return 2 * matches / (found + real)
+
+
+def test_touching_nuclei_are_split_and_single_elongated_ones_kept(tmp_path):
+    data, truth = _touching_field()
+    image = read_image(_write_imagej(tmp_path / "field.tif", data))
+    split, _, parted = segment_nuclei(image, report_split=True)
+    merged, _ = segment_nuclei(image, declump_depth_um=0.0)
+    # the 12 nuclei of the 6 pairs are said to be split from clumps, the 2 single ones not
+    assert len(parted) == 12 and all(split[truth == v].size for v in (13, 14))
+    singles = {int(np.bincount(split[truth == v]).argmax()) for v in (13, 14)}
+    assert not singles & set(parted)
+    assert _one_to_one_f1(split, truth) >= 0.95
+    # not split: 6 clumps and the 2 singles, each clump matching only its larger nucleus
+    assert merged.max() == 8 and _one_to_one_f1(merged, truth) < 0.75
+    rows = {(round(r["centroid_x_um"]), round(r["centroid_y_um"])): r for r in measure_nuclei(image, split)}
+    assert rows[40, 8]["aspect_ratio"] == pytest.approx(2.5, rel=0.03)  # the single elongated ones, whole
+    assert rows[40, 23]["aspect_ratio"] == pytest.approx(40 / 18, rel=0.03)

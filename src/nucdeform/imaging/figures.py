@@ -35,9 +35,10 @@ def groups_figure(rows: list[dict], ax=None):
     return fig
 
 
-def nuclei_overlay(image: Image, labels: np.ndarray, rows: list[dict], ax=None):
+def nuclei_overlay(image: Image, labels: np.ndarray, rows: list[dict], ax=None, split=()):
     """The image (max projection of a stack) with each nucleus's outline, moment ellipse and
-    label, drawn into ``ax`` (a new figure when None); returns the figure."""
+    label, drawn into ``ax`` (a new figure when None); returns the figure. The labels in
+    ``split`` (nuclei split from a clump of touching ones) are outlined in magenta."""
     data = image.data.max(axis=0) if image.is_3d else image.data
     mask = labels.max(axis=0) if image.is_3d else labels
     dy, dx = image.pixel_size_um
@@ -49,6 +50,12 @@ def nuclei_overlay(image: Image, labels: np.ndarray, rows: list[dict], ax=None):
     edges = segmentation.find_boundaries(mask, mode="outer")
     overlay = np.zeros(edges.shape + (4,))
     overlay[edges] = (1.0, 0.8, 0.0, 1.0)
+    if len(split):
+        from scipy import ndimage  # the outer boundary's pixels lie outside the label: take the nearest
+
+        nearest = ndimage.distance_transform_edt(mask == 0, return_distances=False, return_indices=True)
+        owner = mask[tuple(nearest)]
+        overlay[edges & np.isin(owner, list(split))] = (1.0, 0.2, 1.0, 1.0)
     ax.imshow(overlay, extent=extent)
     for row in rows:
         minor = row["minor_semiaxis_um"] if not image.is_3d else row["middle_semiaxis_um"]
@@ -73,7 +80,8 @@ def nuclei_overlay(image: Image, labels: np.ndarray, rows: list[dict], ax=None):
         )
     ax.set_xlabel("x (um)")
     ax.set_ylabel("y (um)")
-    ax.set_title(f"{Path(image.source).name}: {len(rows)} nuclei (label: aspect ratio)", fontsize=9)
+    split_text = f"; {len(split)} split from touching clumps (magenta)" if len(split) else ""
+    ax.set_title(f"{Path(image.source).name}: {len(rows)} nuclei (label: aspect ratio){split_text}", fontsize=9)
     fig.tight_layout()
     return fig
 

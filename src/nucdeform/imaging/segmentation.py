@@ -1,5 +1,13 @@
-"""The segmentation of nuclei: a smoothed image thresholded, holes filled, small and border objects dropped,
-edges at half maximum (see :mod:`nucdeform.imaging.nuclei`).
+"""The segmentation of nuclei: a smoothed image thresholded, holes filled, touching nuclei
+split, small and border objects dropped, edges at half maximum (see :mod:`nucdeform.imaging.nuclei`).
+
+Touching nuclei (declumping, as CellProfiler's IdentifyPrimaryObjects does by shape): the
+mask's distance transform (in um, the voxel's own spacing) has one maximum per convex
+nucleus; where two nuclei touch, the transform dips at the neck between them. Its
+h-maxima of depth ``declump_depth_um`` seed a watershed of the inverted transform within
+the mask: a clump splits where its neck is narrower, in radius, than both nuclei's
+centres by at least that depth, and a single elongated nucleus (whose transform falls
+monotonically from its centre along its axis) stays whole. 0 turns it off.
 """
 
 from __future__ import annotations
@@ -9,11 +17,11 @@ import math
 
 import numpy as np
 from scipy import ndimage
-from skimage import filters, measure, segmentation
+from skimage import filters, measure, morphology, segmentation
 
 from .reading import Image, ImageError
 
-__all__ = ["segment_nuclei", "THRESHOLDS", "EDGES"]
+__all__ = ["segment_nuclei", "split_touching", "THRESHOLDS", "EDGES"]
 
 log = logging.getLogger(__name__)
 
@@ -45,8 +53,11 @@ def segment_nuclei(
     min_size_um: float = 2.0,
     keep_border: bool = False,
     edges: str = "half_maximum",
-) -> tuple[np.ndarray, float]:
-    """Labels of the nuclei (0: background) and the global threshold used (see the module docstring)."""
+    declump_depth_um: float = 0.3,
+    report_split: bool = False,
+):
+    """Labels of the nuclei (0: background) and the global threshold used (see the module
+    docstring); with ``report_split``, also the labels split from a clump of touching nuclei."""
 
     if not (math.isfinite(smoothing_um) and smoothing_um >= 0):
         raise ImageError(f"smoothing_um = {smoothing_um!r} must be >= 0")
@@ -54,11 +65,13 @@ def segment_nuclei(
         raise ImageError(f"min_size_um = {min_size_um!r} must be >= 0")
     if edges not in EDGES:
         raise ImageError(f"edges = {edges!r}: use one of {EDGES}")
+    if not (math.isfinite(declump_depth_um) and declump_depth_um >= 0):
+        raise ImageError(f"declump_depth_um = {declump_depth_um!r} must be >= 0 (0: touching nuclei are not split)")
     spacing = np.array(image.spacing_um)
     smooth = ndimage.gaussian_filter(image.data, smoothing_um / spacing) if smoothing_um > 0 else image.data
     level = _threshold(smooth, threshold)
     mask = ndimage.binary_fill_holes(smooth > level)
-    labels = measure.label(mask)
+    labels = split_touching(mask, spacing, declump_depth_um) if declump_depth_um > 0 else measure.label(mask)
     if not keep_border:
         if image.is_3d:  # a nucleus cut by the top or bottom of the stack is kept only if it is inside in x, y
             border = np.zeros(labels.shape, dtype=bool)
@@ -74,10 +87,35 @@ def segment_nuclei(
         diameter = 2 * (volume / math.pi) ** 0.5 if ndim == 2 else 2 * (3 * volume / (4 * math.pi)) ** (1 / 3)
         if diameter < min_size_um:
             labels[labels == region.label] = 0
-    labels, _, _ = segmentation.relabel_sequential(labels)
+    clumps = measure.label(mask)
+    pairs = np.unique(np.stack([clumps[labels > 0], labels[labels > 0]]), axis=1)
+    members = np.bincount(pairs[0], minlength=clumps.max() + 1)
+    labels, forward, _ = segmentation.relabel_sequential(labels)
+    split = tuple(sorted(int(forward[v]) for c, v in zip(*pairs) if members[c] > 1))
     if edges == "half_maximum" and labels.max() > 0:
         labels = _half_maximum_edges(smooth, labels, mask)
-    return labels, level
+    return (labels, level, split) if report_split else (labels, level)
+
+
+def split_touching(mask: np.ndarray, spacing_um, depth_um: float) -> np.ndarray:
+    """Labels of ``mask`` with touching nuclei split: a watershed of the inverted distance
+    transform seeded by its h-maxima of ``depth_um`` (see the module docstring)."""
+    distance = ndimage.distance_transform_edt(mask, sampling=spacing_um)
+    # the h-dome transform: each dome's cap above its own peak less h. A cap is a seed when
+    # its dome reaches h (the peak stands h above any saddle); its pixels, not only the top
+    # ones that h_maxima marks, so that two equal tops of one dome make one seed
+    dome = distance - morphology.reconstruction(distance - depth_um, distance, method="dilation")
+    caps = measure.label(dome > 0)
+    heights = ndimage.maximum(dome, caps, index=np.arange(1, caps.max() + 1))
+    deep = np.flatnonzero(np.asarray(heights) >= depth_um * (1 - 1e-9)) + 1
+    seeds = measure.label(np.isin(caps, deep))
+    # every component keeps at least one seed: one without a maximum that deep is one nucleus
+    components = measure.label(mask)
+    unseeded = np.setdiff1d(np.unique(components[mask]), np.unique(components[seeds > 0]))
+    if len(unseeded):
+        extra = np.where(np.isin(components, unseeded), components, 0)
+        seeds = np.where(extra > 0, seeds.max() + extra, seeds)
+    return segmentation.watershed(-distance, seeds, mask=mask)
 
 
 def _half_maximum_edges(smooth: np.ndarray, labels: np.ndarray, objects: np.ndarray) -> np.ndarray:

@@ -39,7 +39,7 @@ class ImageOutcome:
     how: str = ""
     pixel_text: str = ""
     error: str = ""
-    overlay: Any = None  # (image, labels, rows) of its first frame, for the overlay figure
+    overlay: Any = None  # (image, labels, rows, split labels) of its first frame, for the overlay figure
     # each frame's labels, only those of the table's rows (0 elsewhere), and the first frame's
     # image (its voxel size): written as <stem>_labels.tif for curation
     labels: list = field(default_factory=list, repr=False)
@@ -164,7 +164,8 @@ class NucleiMeasurement:
             for image in self.images:
                 if image.overlay is not None:
                     name = f"{Path(image.file).stem}_nuclei.png"
-                    save_figure(imaging.nuclei_overlay(*image.overlay), staging / name, 120)
+                    shown, labels, rows, split = image.overlay
+                    save_figure(imaging.nuclei_overlay(shown, labels, rows, split=split), staging / name, 120)
                     written[f"overlay:{image.file}"] = final / name
                 if image.labels:
                     name = f"{Path(image.file).stem}_labels.tif"
@@ -200,6 +201,7 @@ def measure_images(
     threshold: str | float = "otsu",
     min_size_um: float = 2.0,
     keep_border: bool = False,
+    declump_depth_um: float = 0.3,
     max_displacement_um: float = 5.0,
     psf_sigma_um: Sequence[float] | None = None,
 ) -> NucleiMeasurement:
@@ -221,7 +223,8 @@ def measure_images(
     settings = {"labels": list(labels or []), "channel": channel, "pixel_size_um": pixel_size_um,
                 "z_step_um": z_step_um, "axes": axes, "frame_interval_s": frame_interval_s,
                 "smoothing_um": smoothing_um, "threshold": threshold, "min_size_um": min_size_um,
-                "keep_border": keep_border, "max_displacement_um": max_displacement_um,
+                "keep_border": keep_border, "declump_depth_um": declump_depth_um,
+                "max_displacement_um": max_displacement_um,
                 "psf_sigma_um": None if psf_sigma_um is None else list(psf_sigma_um)}  # fmt: skip
     outcomes, columns = [], None
     for number, (name, group) in enumerate(files):
@@ -258,25 +261,27 @@ def _measure_file(outcome: ImageOutcome, label_file: str | None, settings: dict[
     found_frames = []
     for k, image in enumerate(frames):
         if given is not None:  # the user's segmentation replaces the threshold
-            segmented, level = given[k], math.nan
+            segmented, level, split = given[k], math.nan, ()
         else:
-            segmented, level = imaging.segment_nuclei(image, s["smoothing_um"], s["threshold"], s["min_size_um"],
-                                                      s["keep_border"])  # fmt: skip
+            segmented, level, split = imaging.segment_nuclei(
+                image, s["smoothing_um"], s["threshold"], s["min_size_um"], s["keep_border"],
+                declump_depth_um=s["declump_depth_um"], report_split=True)  # fmt: skip
         kind = imaging.NUCLEUS_COLUMNS_3D if image.is_3d else imaging.NUCLEUS_COLUMNS_2D
         if columns is not None and kind != columns[: len(kind)]:
             raise imaging.ImageError(
                 f"{outcome.file}: a z-stack among 2D images (or the reverse): measure them in separate runs"
             )
-        found_frames.append((image, segmented, level, imaging.measure_nuclei(image, segmented, s["psf_sigma_um"])))
-    image, segmented, level, found = found_frames[0]
+        found_frames.append((image, segmented, level, imaging.measure_nuclei(image, segmented, s["psf_sigma_um"]),
+                             split))  # fmt: skip
+    image, segmented, level, found, split = found_frames[0]
     outcome.frames = len(frames)
     outcome.how = f"labels from {label_file}" if label_file else f"threshold {s['threshold']} = {level:.4g}"
     outcome.pixel_text = f"pixel {image.pixel_size_um[1]:.4g} um from {image.metadata['pixel_size_source']}"
-    outcome.overlay = (image, segmented, found)
+    outcome.overlay = (image, segmented, found, split)
     outcome.labelled_image = image
-    outcome.labels = [_kept_labels(labels, rows) for _, labels, _, rows in found_frames]
+    outcome.labels = [_kept_labels(labels, rows) for _, labels, _, rows, _ in found_frames]
     measured = []
-    for frame, (*_, rows) in enumerate(found_frames):
+    for frame, (*_, rows, _) in enumerate(found_frames):
         time_s = frame * interval if interval is not None else 0.0
         measured += [{**row, "frame": frame, "time_s": time_s, "group": outcome.group} for row in rows]
     if len(frames) > 1:
