@@ -99,8 +99,26 @@ def segment_nuclei(
 
 def split_touching(mask: np.ndarray, spacing_um, depth_um: float) -> np.ndarray:
     """Labels of ``mask`` with touching nuclei split: a watershed of the inverted distance
-    transform seeded by its h-maxima of ``depth_um`` (see the module docstring)."""
-    distance = ndimage.distance_transform_edt(mask, sampling=spacing_um)
+    transform seeded by its h-domes of ``depth_um`` (see the module docstring). Each
+    connected object is split in its own bounding box (the reconstruction is the costly
+    step, and the objects fill a small share of a field or stack)."""
+    components = measure.label(mask)
+    out = np.zeros(mask.shape, dtype=np.int32)
+    count = 0
+    for value, box in enumerate(ndimage.find_objects(components), start=1):
+        if box is None:
+            continue
+        box = tuple(slice(max(b.start - 1, 0), b.stop + 1) for b in box)
+        own = components[box] == value
+        parts = _split_one(own, spacing_um, depth_um)
+        out[box][own] = parts[own] + count
+        count += int(parts.max())
+    return out
+
+
+def _split_one(own: np.ndarray, spacing_um, depth_um: float) -> np.ndarray:
+    """One connected object's parts, numbered from 1 (one part where no neck is that deep)."""
+    distance = ndimage.distance_transform_edt(own, sampling=spacing_um)
     # the h-dome transform: each dome's cap above its own peak less h. A cap is a seed when
     # its dome reaches h (the peak stands h above any saddle); its pixels, not only the top
     # ones that h_maxima marks, so that two equal tops of one dome make one seed
@@ -108,14 +126,10 @@ def split_touching(mask: np.ndarray, spacing_um, depth_um: float) -> np.ndarray:
     caps = measure.label(dome > 0)
     heights = ndimage.maximum(dome, caps, index=np.arange(1, caps.max() + 1))
     deep = np.flatnonzero(np.asarray(heights) >= depth_um * (1 - 1e-9)) + 1
+    if len(deep) < 2:
+        return own.astype(np.int32)
     seeds = measure.label(np.isin(caps, deep))
-    # every component keeps at least one seed: one without a maximum that deep is one nucleus
-    components = measure.label(mask)
-    unseeded = np.setdiff1d(np.unique(components[mask]), np.unique(components[seeds > 0]))
-    if len(unseeded):
-        extra = np.where(np.isin(components, unseeded), components, 0)
-        seeds = np.where(extra > 0, seeds.max() + extra, seeds)
-    return segmentation.watershed(-distance, seeds, mask=mask)
+    return segmentation.watershed(-distance, seeds, mask=own).astype(np.int32)
 
 
 def _half_maximum_edges(smooth: np.ndarray, labels: np.ndarray, objects: np.ndarray) -> np.ndarray:
