@@ -8,6 +8,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Ellipse
+from scipy import ndimage
 from skimage import segmentation
 
 from .layer import LayerWidth
@@ -51,8 +52,7 @@ def nuclei_overlay(image: Image, labels: np.ndarray, rows: list[dict], ax=None, 
     overlay = np.zeros(edges.shape + (4,))
     overlay[edges] = (1.0, 0.8, 0.0, 1.0)
     if len(split):
-        from scipy import ndimage  # the outer boundary's pixels lie outside the label: take the nearest
-
+        # the outer boundary's pixels lie outside the labels: each takes its nearest label's
         nearest = ndimage.distance_transform_edt(mask == 0, return_distances=False, return_indices=True)
         owner = mask[tuple(nearest)]
         overlay[edges & np.isin(owner, list(split))] = (1.0, 0.2, 1.0, 1.0)

@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
 
+import numpy as np
+
 from ..io.figures import layer_widths_figure, save_figure
 from ..io.files import read_json, staged_folder
 from ..io.result_files import write_record
@@ -294,8 +296,6 @@ def _measure_file(outcome: ImageOutcome, label_file: str | None, settings: dict[
 
 def _kept_labels(labels, rows):
     """``labels`` with only the objects that have a row in the table (the rest 0)."""
-    import numpy as np
-
     kept = np.isin(labels, [row["label"] for row in rows])
     return np.where(kept, labels, 0)
 
