@@ -93,3 +93,15 @@ BAD = [("pipette.inner_radius_um", "2.7"), ("pipette.lip_radius_um", "0.3"), ("p
 def test_bad_pipette_settings_are_refused_by_name(setting, value):
     with pytest.raises(ParameterError, match=setting.replace(".", r"\.")):
         Parameters().with_values({setting: value}).check_assay("pipette")
+
+
+def test_a_suction_whose_plane_meets_the_surface_in_the_bore_is_an_error(monkeypatch):
+    # the suction's plane below the whole nucleus: its bottom inside the bore's cylinder is
+    # sucked too and the pull is not dP pi R_p^2; that is refused, not returned as a curve
+    from nucdeform.orchestration import aspiration
+    from nucdeform.validation import ComputationError
+
+    monkeypatch.setattr(aspiration, "SUCTION_FLOOR_RADII", 2.5)
+    parameters = Parameters().with_values({**COARSE, "pipette.max_pressure_kPa": 0.5, "pipette.points": 2})
+    with pytest.raises(ComputationError, match="not dP pi R_p"):
+        run_aspiration(parameters)

@@ -71,7 +71,8 @@ def segment_nuclei(
     smooth = ndimage.gaussian_filter(image.data, smoothing_um / spacing) if smoothing_um > 0 else image.data
     level = _threshold(smooth, threshold)
     mask = ndimage.binary_fill_holes(smooth > level)
-    labels = split_touching(mask, spacing, declump_depth_um) if declump_depth_um > 0 else measure.label(mask)
+    clumps = measure.label(mask)
+    labels = split_touching(clumps, spacing, declump_depth_um) if declump_depth_um > 0 else clumps.copy()
     if not keep_border:
         if image.is_3d:  # a nucleus cut by the top or bottom of the stack is kept only if it is inside in x, y
             border = np.zeros(labels.shape, dtype=bool)
@@ -87,7 +88,6 @@ def segment_nuclei(
         diameter = 2 * (volume / math.pi) ** 0.5 if ndim == 2 else 2 * (3 * volume / (4 * math.pi)) ** (1 / 3)
         if diameter < min_size_um:
             labels[labels == region.label] = 0
-    clumps = measure.label(mask)
     pairs = np.unique(np.stack([clumps[labels > 0], labels[labels > 0]]), axis=1)
     members = np.bincount(pairs[0], minlength=clumps.max() + 1)
     labels, forward, _ = segmentation.relabel_sequential(labels)
@@ -97,13 +97,12 @@ def segment_nuclei(
     return (labels, level, split) if report_split else (labels, level)
 
 
-def split_touching(mask: np.ndarray, spacing_um, depth_um: float) -> np.ndarray:
-    """Labels of ``mask`` with touching nuclei split: a watershed of the inverted distance
-    transform seeded by its h-domes of ``depth_um`` (see the module docstring). Each
-    connected object is split in its own bounding box (the reconstruction is the costly
-    step, and the objects fill a small share of a field or stack)."""
-    components = measure.label(mask)
-    out = np.zeros(mask.shape, dtype=np.int32)
+def split_touching(components: np.ndarray, spacing_um, depth_um: float) -> np.ndarray:
+    """The mask's connected ``components`` (labels) with touching nuclei split: a watershed
+    of the inverted distance transform seeded by its h-domes of ``depth_um`` (see the module
+    docstring). Each component is split in its own bounding box (the reconstruction is the
+    costly step, and the objects fill a small share of a field or stack)."""
+    out = np.zeros(components.shape, dtype=np.int32)
     count = 0
     for value, box in enumerate(ndimage.find_objects(components), start=1):
         if box is None:

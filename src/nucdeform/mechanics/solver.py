@@ -194,7 +194,7 @@ def _residual_round_off(K: sp.spmatrix, n: int) -> float:
     """The residual (nN) below which a stalled Newton iteration is converged to round-off
     (RESIDUAL_ROUND_OFF_MULTIPLE): ``K`` the tangent (nN/um), ``n`` its free dofs."""
     stiffness = float(abs(K).sum(axis=1).max())
-    return RESIDUAL_ROUND_OFF_MULTIPLE * np.finfo(float).eps * stiffness * 1.0 * np.sqrt(n)
+    return RESIDUAL_ROUND_OFF_MULTIPLE * np.finfo(float).eps * stiffness * np.sqrt(n)  # times 1 um
 
 
 def _descent_direction(K, g_free, C, t, iteration, linear: SaddleSolver, last_shift=0.0):
@@ -248,6 +248,7 @@ def newton(
     energy = asm.energy(x)
     multipliers = np.zeros(len(problem.constraints))
     indefinite, last_shift = 0, 0.0
+    round_off = None
     max_iterations = settings.max_newton_iterations if max_iterations is None else max_iterations
     for iteration in range(max_iterations + 1):
         g, internal = asm.gradient_and_internal_force(x)
@@ -263,7 +264,9 @@ def newton(
         if iteration == max_iterations:
             break
         K = asm.hessian(x, free)
-        if norm <= _residual_round_off(K, len(g_free)):
+        if round_off is None:  # the tangent's size, hence the floor, hardly moves within a solve
+            round_off = _residual_round_off(K, len(g_free))
+        if norm <= round_off:
             # a stiff body's forces cannot be summed finer than this: no step lowers the residual
             log.debug("t = %.6g, iteration %d: residual %.3e nN at its round-off: converged", t, iteration, norm)
             return _Newton(x, iteration, residuals, multipliers, indefinite)

@@ -60,6 +60,7 @@ from ..model.assays import AssayModel, build_assay, centre_touching_fillet_z_um
 from ..model.parameters import Parameters
 from ..model.quantities import ASPIRATION_COLUMNS
 from ..model.standard import theret_modulus_kPa
+from ..validation import ComputationError
 from .assay_curves import AssayCurve, CurvePoint, follow_curve, work_energy_errors
 from .results import SavedAspiration
 
@@ -75,6 +76,10 @@ SUCTION_EDGE_SHARE = 0.5
 SUCTION_FLOOR_RADII = 1.0
 # ... and its band's width, in nuclear radii: wide, so that coarse elements resolve it
 SUCTION_FLOOR_WIDTH_RADII = 0.5
+# the suction's net pull must be dP pi R_p^2 to this share (2e-4 at mesh 0.6): beyond it the
+# floor has met the surface inside the bore's cylinder (a nucleus drawn far in) and the load
+# is no longer the pipette's
+SUCTION_PULL_TOLERANCE = 0.01
 # the first suction is solved from the nucleus moved this share of a pole element into the lip
 SEATING_SHARE = 0.05
 
@@ -184,6 +189,14 @@ def run_aspiration(parameters: Parameters, on_point: Callable[[CurvePoint], None
             "pipette_force_nN": model.tool_force_nN("pipette", x),
             "suction_force_nN": -float(suction.gradient(u)[0][0::2].sum()),
         }
+        intended = pressure * math.pi * settings.inner_radius_um**2
+        if pressure > 0 and abs(values["suction_force_nN"] / intended - 1.0) > SUCTION_PULL_TOLERANCE:
+            raise ComputationError(
+                f"at suction {pressure:.4g} kPa the suction pulls {values['suction_force_nN']:.4g} nN, not "
+                f"dP pi R_p^2 = {intended:.4g} nN: the surface inside the bore's cylinder reaches the suction's "
+                f"plane {SUCTION_FLOOR_RADII:g} nuclear radii below the mouth, and the load is no longer the "
+                "pipette's (the tongue is not alone inside the bore)"
+            )
         return CurvePoint(pressure, values, state.total_newton_iterations, x)
 
     def work(before: CurvePoint | None, after: CurvePoint) -> float:

@@ -42,10 +42,9 @@ class ImageOutcome:
     pixel_text: str = ""
     error: str = ""
     overlay: Any = None  # (image, labels, rows, split labels) of its first frame, for the overlay figure
-    # each frame's labels, only those of the table's rows (0 elsewhere), and the first frame's
-    # image (its voxel size): written as <stem>_labels.tif for curation
+    # each frame's labels, only those of the table's rows (0 elsewhere): written with the
+    # overlay's image (its voxel size) as <stem>_labels.tif for curation
     labels: list = field(default_factory=list, repr=False)
-    labelled_image: Any = field(default=None, repr=False)
 
     @property
     def empty(self) -> bool:
@@ -171,7 +170,7 @@ class NucleiMeasurement:
                     written[f"overlay:{image.file}"] = final / name
                 if image.labels:
                     name = f"{Path(image.file).stem}_labels.tif"
-                    imaging.write_labels(staging / name, image.labels, image.labelled_image)
+                    imaging.write_labels(staging / name, image.labels, image.overlay[0])
                     written[f"labels:{image.file}"] = final / name
             imaging.write_rows(self.rows, self.table_columns, staging / "nuclei.csv")
             written["table"] = final / "nuclei.csv"
@@ -280,7 +279,6 @@ def _measure_file(outcome: ImageOutcome, label_file: str | None, settings: dict[
     outcome.how = f"labels from {label_file}" if label_file else f"threshold {s['threshold']} = {level:.4g}"
     outcome.pixel_text = f"pixel {image.pixel_size_um[1]:.4g} um from {image.metadata['pixel_size_source']}"
     outcome.overlay = (image, segmented, found, split)
-    outcome.labelled_image = image
     outcome.labels = [_kept_labels(labels, rows) for _, labels, _, rows, _ in found_frames]
     measured = []
     for frame, (*_, rows, _) in enumerate(found_frames):

@@ -85,8 +85,7 @@ class _Pipette:
         self.edges = 1.0 + wall * spacing
         self.mids = 0.5 * (self.edges[1:] + self.edges[:-1])
         self.areas = math.pi * np.diff(self.edges**2)
-        pairs = zip(self.edges[:-1], self.edges[1:])
-        spans = list(pairs)
+        spans = list(zip(self.edges[:-1], self.edges[1:]))
         self.wall_influence = np.array([[ring_displacement(r, a, b) for a, b in spans] for r in self.mids])
         self.suction_influence = np.array([ring_displacement(r, 0.0, 1.0) for r in self.mids])
         self.tip_wall = np.array([ring_displacement(0.0, a, b) for a, b in spans])
