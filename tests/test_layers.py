@@ -12,7 +12,8 @@ PACKAGE = Path(__file__).resolve().parent.parent / "src" / "nucdeform"
 LAYERS = {"validation": 0, "mechanics": 1, "model": 2, "imaging": 2, "kinetics": 2, "verification": 3, "io": 3,
           "orchestration": 4, "api": 5, "cli": 6, "__init__": 6}  # fmt: skip
 # optional dependencies, and the imaging layer (it needs the imaging extra), imported where used
-OPTIONAL = {"pandas", "distributed", "mpl_toolkits", "trackpy", "skimage", "tifffile", "imaging"}
+OPTIONAL = {"pandas", "distributed", "mpl_toolkits", "trackpy", "skimage", "tifffile", "imaging", "jax", "numpyro",
+            "arviz"}  # fmt: skip
 
 
 def _layer(module: str) -> str:

@@ -5,8 +5,8 @@ Implements the model of Fabrikant, Gupta, Shivashankar & Kozlov, Biophys J
 actin cylinder in frictionless contact, in axisymmetry. Units: um, kPa, nN, fJ.
 
 The API (:mod:`nucdeform.api`): ``solve``, ``engulfment_path``, ``sweep``,
-``fit``, ``measure_nuclei``, ``load``; the parameters (``Parameters`` and
-its sections); the quantities' registry (``QUANTITIES``, ``Quantities``).
+``fit``, ``measure_nuclei``, ``load``, ``surrogate`` and ``fit_cells`` (a population);
+the parameters (``Parameters`` and its sections); the quantities' registry (``QUANTITIES``, ``Quantities``).
 
 The layers, imports flowing downwards only:
 
@@ -61,6 +61,10 @@ _LAZY = {
     "measure_images": "nucdeform.api",
     "load": "nucdeform.api",
     "FitResult": "nucdeform.api",
+    "surrogate": "nucdeform.api",
+    "Surrogate": "nucdeform.api",
+    "fit_cells": "nucdeform.api",
+    "PopulationFit": "nucdeform.api",
     "Result": "nucdeform.orchestration.results",
     "BodyFields": "nucdeform.io.fields",
     "QUANTITIES": "nucdeform.model.quantities",

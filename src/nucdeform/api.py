@@ -28,12 +28,15 @@ from .orchestration.fitting import FitResult, Observation, SweepTable, fit_obser
 from .orchestration.loading import load
 from .orchestration.measurement import NucleiMeasurement, measure_images
 from .orchestration.path import EngulfmentPath, run_engulfment_path
+from .orchestration.population import PopulationFit, PopulationPriors, data_box, fit_population, read_population
 from .orchestration.results import FullEngulfmentResult, SegregatedResult
+from .orchestration.surrogate import Surrogate, build_surrogate, check_inputs, make_input
 from .orchestration.sweeps import SweepSummary, run_sweep
 from .validation import ParameterError, ParameterTypeError
 
 __all__ = ["solve", "engulfment_path", "assay", "sweep", "fit", "FitResult", "measure_nuclei", "measure_images",
-           "NucleiMeasurement", "parameters_with", "load"]  # fmt: skip
+           "NucleiMeasurement", "parameters_with", "load", "surrogate", "Surrogate", "fit_cells",
+           "PopulationFit"]  # fmt: skip
 
 
 def parameters_with(parameters: Parameters | None = None, overrides: Mapping[str, Any] | None = None,
@@ -325,6 +328,96 @@ def fit(
     base = parameters_with(parameters, overrides, **keyword_overrides)
     observation = Observation(aspect_ratio, aspect_ratio_sd, thickness_nm, thickness_sd_nm)
     return fit_observation(observation, base, from_sweep, bounds_kPa)
+
+
+def surrogate(
+    box: Mapping[str, tuple[float, float, int]],
+    directory: str | Path,
+    parameters: Parameters | None = None,
+    *,
+    validation_points: int = 16,
+    seed: int = 0,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    on_point: Callable[[dict, int, int], None] | None = None,
+    overrides: Mapping[str, Any] | None = None,
+    **keyword_overrides: Any,
+) -> Surrogate:
+    """A surrogate of c/a and the actin thickness at contact over a box of parameters.
+
+    Parameters
+    ----------
+    box : mapping
+        Dotted parameter name -> (low, high, count): the training grid (moduli in their
+        logarithm); ``nucleus.youngs_modulus_kPa`` is required;
+        ``nucleus.outer_radius_um`` moves the inner radius with it.
+    directory : path
+        Where the sweep (``sweep/``, resumable) and the surrogate are written.
+    validation_points : int
+        Solves at a Sobol sample of the box, held out: the surrogate's error.
+
+    Returns
+    -------
+    Surrogate
+        Its ``fits`` (one polynomial per observable, with ``model_error``) and ``predict``.
+
+    Examples
+    --------
+    >>> s = surrogate({"nucleus.youngs_modulus_kPa": (10, 300, 8)}, "sur")  # doctest: +SKIP
+    >>> float(s.predict("aspect_ratio", {"nucleus.youngs_modulus_kPa": 60.0}))  # doctest: +SKIP
+    1.93...
+    """
+    base = parameters_with(parameters, overrides, **keyword_overrides)
+    inputs = check_inputs([make_input(name, *spec) for name, spec in box.items()])
+    return build_surrogate(inputs, directory, base, validation_points=validation_points, seed=seed, workers=workers,
+                           scheduler=scheduler, on_point=on_point)  # fmt: skip
+
+
+def fit_cells(
+    cells: str | Path,
+    surrogate: str | Path | Surrogate | None = None,
+    *,
+    aspect_ratio_sd: float | None = None,
+    fit_poisson_ratio: bool = False,
+    sigma_scale: float = 0.5,
+    chains: int = 4,
+    warmup: int = 1000,
+    draws: int = 1000,
+    seed: int = 0,
+    surrogate_directory: str | Path | None = None,
+    parameters: Parameters | None = None,
+    workers: int | None = None,
+) -> PopulationFit:
+    """The hierarchical fit of a population's moduli (:mod:`nucdeform.orchestration.population`).
+
+    Parameters
+    ----------
+    cells : path
+        A CSV, one row per cell: ``aspect_ratio``, optionally ``aspect_ratio_sd``,
+        ``width_nm`` / ``width_sd_nm`` and geometry columns named as parameters.
+    surrogate : path or Surrogate, optional
+        A surrogate's folder; without one, one is built over the data's box in
+        ``surrogate_directory`` (the sweep shows no progress here: use the CLI, or
+        :func:`surrogate` with ``on_point``).
+    aspect_ratio_sd : float, optional
+        The sd of c/a for rows without an ``aspect_ratio_sd``.
+
+    Returns
+    -------
+    PopulationFit
+        ``converged`` only when the chains mixed; ``population_modulus()``,
+        ``population_log_sd()``, ``cell_moduli()``.
+    """
+    if surrogate is None:
+        if surrogate_directory is None:
+            raise ParameterError("fit_cells without a surrogate needs surrogate_directory (where to build one)")
+        built = build_surrogate(data_box(cells, fit_poisson_ratio), surrogate_directory,
+                                parameters_with(parameters), workers=workers)  # fmt: skip
+    else:
+        built = surrogate if isinstance(surrogate, Surrogate) else Surrogate.load(surrogate)
+    data = read_population(cells, built, aspect_ratio_sd)
+    return fit_population(data, built, priors=PopulationPriors(sigma_scale), fit_poisson_ratio=fit_poisson_ratio,
+                          chains=chains, warmup=warmup, draws=draws, seed=seed)  # fmt: skip
 
 
 def measure_nuclei(

@@ -352,6 +352,65 @@ def _finish_curve(curve, out: Path, table, what: str) -> int:
     return 0
 
 
+def _sweep_progress():
+    """A sweep's progress on stderr: each point's grid values, status, elapsed time and ETA."""
+    start = time.perf_counter()
+
+    def progress(record, done, todo):
+        elapsed = time.perf_counter() - start
+        eta = elapsed / done * (todo - done)
+        grid = ", ".join(f"{k} = {v}" for k, v in record["grid"].items())
+        state = record["status"] + (f" ({record['reason'][:80]})" if record["reason"] else "")
+        print(f"  [{done}/{todo}] {grid}: {state}; {elapsed:6.1f} s, ETA {eta:6.1f} s", file=sys.stderr, flush=True)
+
+    return progress
+
+
+def cmd_surrogate(args) -> int:
+    from .orchestration.surrogate import DEFAULT_BOX, build_surrogate, parse_box
+    from .orchestration.sweeps import check_workers
+
+    base = _parameters(args)
+    inputs = parse_box(args.box or DEFAULT_BOX)
+    check_workers(args.workers, "--workers")
+    check_output_folder(args.out)
+    total = math.prod(i.count for i in inputs) + args.validation_points
+    print(f"surrogate: {total} solves ({math.prod(i.count for i in inputs)} training, {args.validation_points} "
+          f"validation) into {args.out}", file=sys.stderr)  # fmt: skip
+    surrogate = build_surrogate(inputs, args.out, base, validation_points=args.validation_points, seed=args.seed,
+                                workers=args.workers, scheduler=args.scheduler, on_point=_sweep_progress())  # fmt: skip
+    print(f"surrogate: {surrogate.message}; written to {args.out}")
+    return 0
+
+
+def _fit_population(args, base: Parameters) -> int:
+    from .orchestration.population import PopulationPriors, data_box, fit_population, read_population
+    from .orchestration.surrogate import Surrogate, build_surrogate
+
+    if not args.out:
+        raise ParameterError("fit --population needs --out DIR (population.json, posterior.nc, the figures)")
+    if args.surrogate:
+        surrogate = Surrogate.load(args.surrogate)
+    else:
+        inputs = data_box(args.population, args.fit_poisson_ratio)
+        where = Path(args.out) / "surrogate"
+        print(f"fit: no --surrogate: building one over {', '.join(f'{i.name} {i.low:g}-{i.high:g}' for i in inputs)} "
+              f"in {where}", file=sys.stderr)  # fmt: skip
+        surrogate = build_surrogate(inputs, where, base, workers=args.workers, on_point=_sweep_progress())
+    data = read_population(args.population, surrogate, args.aspect_ratio_sd)
+    print(f"fit: {data.cells} cells of {args.population}; {args.chains} chains of {args.warmup} + {args.draws} draws",
+          file=sys.stderr)  # fmt: skip
+    fitted = fit_population(data, surrogate, priors=PopulationPriors(args.sigma_scale),
+                            fit_poisson_ratio=args.fit_poisson_ratio, chains=args.chains, warmup=args.warmup,
+                            draws=args.draws, seed=args.seed)  # fmt: skip
+    fitted.save(args.out)
+    if not fitted.converged:
+        print(f"NOT FITTED: {fitted.message} (the diagnostics in {args.out}/population.json)", file=sys.stderr)
+        return 1
+    print(f"fit: {fitted.message}; {args.out}/population.json")
+    return 0
+
+
 def cmd_sweep(args) -> int:
     from .orchestration.sweeps import check_workers, parse_grid, run_sweep, sweep_points
 
@@ -373,15 +432,6 @@ def cmd_sweep(args) -> int:
         + f"; results in {args.out}",
         file=sys.stderr,
     )
-    start = time.perf_counter()
-
-    def progress(record, done, todo):
-        elapsed = time.perf_counter() - start
-        eta = elapsed / done * (todo - done)
-        grid = ", ".join(f"{k} = {v}" for k, v in record["grid"].items())
-        state = record["status"] + (f" ({record['reason'][:80]})" if record["reason"] else "")
-        print(f"  [{done}/{todo}] {grid}: {state}; {elapsed:6.1f} s, ETA {eta:6.1f} s", file=sys.stderr, flush=True)
-
     summary = run_sweep(
         base,
         grids,
@@ -390,7 +440,7 @@ def cmd_sweep(args) -> int:
         scheduler=args.scheduler,
         follow_path=args.path,
         retry_failed=args.retry_failed,
-        on_point=progress,
+        on_point=_sweep_progress(),
         warm_start=args.warm_start,
         overwrite=args.overwrite,
         assay=args.assay,
@@ -418,6 +468,8 @@ def cmd_fit(args) -> int:
                 f"--{option.replace('_', '-')} = {value!r} is not allowed: a standard deviation must be a positive, "
                 "finite number (leave --aspect-ratio-sd out for the best fit without an interval)"
             )
+    if args.population:
+        return _fit_population(args, base)
     if args.assay:
         return _fit_assay(args, base)
     if args.fit:
@@ -978,10 +1030,42 @@ def _fit_parser(sub) -> None:
         "nucleus.interior_bulk_modulus_kPa (a compressible fluid; over --min-kPa/--max-kPa) or nucleus.poisson_ratio "
         "(over 0-0.49)",
     )
+    p.add_argument(
+        "--population",
+        metavar="CELLS.csv",
+        help="a hierarchical Bayesian fit of a population's moduli: one row per cell (aspect_ratio, optionally "
+        "aspect_ratio_sd, width_nm / width_sd_nm, geometry columns named as parameters); measure's nuclei.csv as is",
+    )
+    p.add_argument("--surrogate", metavar="DIR", help="with --population: a surrogate (nucdeform surrogate build)")
+    p.add_argument("--fit-poisson-ratio", action="store_true", help="with --population: nu_s shared and fitted")
+    p.add_argument("--sigma-scale", type=float, default=0.5,
+                   help="with --population: sigma_pop's half-normal prior scale (ln units, default 0.5)")  # fmt: skip
+    p.add_argument("--chains", type=int, default=4, help="with --population: NUTS chains (default 4)")
+    p.add_argument("--warmup", type=int, default=1000, help="with --population: warm-up draws per chain")
+    p.add_argument("--draws", type=int, default=1000, help="with --population: kept draws per chain")
+    p.add_argument("--seed", type=int, default=0, help="with --population: the sampler's seed")
+    p.add_argument("--workers", type=int, metavar="N", help="with --population and no --surrogate: the sweep's workers")
     p.add_argument("--min-kPa", type=float, default=10.0, help="lowest E_s searched (default 10 kPa)")
     p.add_argument("--max-kPa", type=float, default=200.0, help="highest E_s searched (default 200 kPa)")
     p.add_argument("--out", metavar="DIR", help="write DIR/fit.json")
     p.set_defaults(func=cmd_fit)
+
+
+def _surrogate_parser(sub) -> None:
+    p = sub.add_parser("surrogate", help="a surrogate of the model (c/a, actin thickness) over a box of parameters")
+    actions = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+    q = actions.add_parser("build", help="solve the box's grid and a held-out sample, fit the polynomials, write DIR")
+    _add_parameter_options(q)
+    q.add_argument("--box", action="append", metavar="NAME=LOW:HIGH:COUNT",
+                   help="an input and its training grid (repeatable; nucleus.youngs_modulus_kPa required, moduli "
+                   "log-spaced; nucleus.outer_radius_um moves the inner radius with it; default: E_s 10-300 kPa (8), "
+                   "nu_s 0.1-0.45 (4), outer radius 2.3-3.5 um (4))")  # fmt: skip
+    q.add_argument("--validation-points", type=int, default=16, help="held-out solves (Sobol sample; default 16)")
+    q.add_argument("--seed", type=int, default=0, help="the validation sample's seed")
+    q.add_argument("--out", default="nucdeform-surrogate", metavar="DIR", help="output folder (resumable)")
+    q.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: all cores)")
+    q.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask distributed cluster, e.g. tcp://host:8786")
+    q.set_defaults(func=cmd_surrogate)
 
 
 def _reproduce_parser(sub) -> None:
@@ -1170,6 +1254,7 @@ def build_parser() -> argparse.ArgumentParser:
     _kinetics_parser(sub)
     _sweep_parser(sub)
     _fit_parser(sub)
+    _surrogate_parser(sub)
     _reproduce_parser(sub)
     _measure_parser(sub)
     _validate_config_parser(sub)

@@ -507,3 +507,69 @@ def layer_widths_figure(rows: list[dict], ax=None, title: str = ""):
     ax.set_ylabel("actin layer width (nm)")
     ax.legend(fontsize=7)
     return _finish(fig, ax, title)
+
+
+def population_figures(fit, ax=None) -> list:
+    """A population fit's three figures: the posterior of E_pop and sigma_pop, the cells'
+    moduli (a forest plot, sorted), and the posterior predictive of c/a against the
+    observed histogram. ``ax`` (one axes) draws only the first, E_pop's posterior."""
+    e_pop = np.exp(fit.samples["log_population_modulus"].ravel())
+    sigma = fit.samples["population_log_sd"].ravel()
+    if ax is not None:
+        ax.hist(e_pop, bins=50, density=True, color="C0")
+        ax.set_xlabel("E_pop (kPa)")
+        return [ax.figure]
+    first, (left, right) = plt.subplots(1, 2, figsize=(8, 3.4))
+    left.hist(e_pop, bins=50, density=True, color="C0")
+    left.set_xlabel("E_pop, the population's median E_s (kPa)")
+    left.set_ylabel("posterior density")
+    right.hist(sigma, bins=50, density=True, color="C1")
+    right.set_xlabel("sigma_pop, sd of ln E_s between cells")
+    first.suptitle(fit.message, fontsize=8)
+    first.tight_layout()
+    moduli = fit.cell_moduli()
+    order = np.argsort([m["median"] for m in moduli])
+    second, forest = plt.subplots(figsize=(5, max(3.0, 0.12 * len(moduli) + 1.0)))
+    medians = np.array([moduli[i]["median"] for i in order])
+    lows = medians - np.array([moduli[i]["lo90"] for i in order])
+    highs = np.array([moduli[i]["hi90"] for i in order]) - medians
+    rows = np.arange(len(order))
+    forest.errorbar(medians, rows, xerr=[lows, highs], fmt="o", ms=2.5, lw=0.8, color="C0")
+    population = fit.population_modulus()
+    forest.axvspan(population["lo90"], population["hi90"], color="C1", alpha=0.25, label="E_pop, 90 %")
+    forest.set_xscale("log")
+    forest.set_yticks(rows[:: max(1, len(rows) // 25)])
+    forest.set_yticklabels([fit.data.labels[i] for i in order][:: max(1, len(rows) // 25)], fontsize=6)
+    forest.set_xlabel("E_s of each cell (kPa): median and 90 % interval")
+    forest.legend(fontsize=7)
+    second.tight_layout()
+    third, predictive = plt.subplots(figsize=(5, 3.4))
+    observed = fit.data.aspect_ratio
+    new = fit.predictive.ravel() if fit.predictive is not None else np.array([])
+    bins = np.linspace(min(observed.min(), *(new.min(),) if new.size else ()),
+                       max(observed.max(), *(new.max(),) if new.size else ()), 30)  # fmt: skip
+    predictive.hist(observed, bins=bins, density=True, color="0.6", label=f"observed ({len(observed)} cells)")
+    if new.size:
+        predictive.hist(new, bins=bins, density=True, histtype="step", lw=1.5, color="C0",
+                        label="posterior predictive (a new cell)")  # fmt: skip
+    predictive.set_xlabel("c/a")
+    predictive.set_ylabel("density")
+    predictive.legend(fontsize=7)
+    third.tight_layout()
+    return [first, second, third]
+
+
+def surrogate_figure(rows: list[dict], error: float, ax=None):
+    """A surrogate's c/a predicted against solved at its validation points."""
+    fig, ax = _axes(ax, (4.5, 4.2))
+    rows = [r for r in rows if r.get("aspect_ratio") is not None]
+    solved = np.array([r["aspect_ratio"] for r in rows])
+    predicted = np.array([r["aspect_ratio_predicted"] for r in rows])
+    ax.plot(solved, predicted, "o", ms=4)
+    if len(solved):
+        limits = [float(min(solved.min(), predicted.min())), float(max(solved.max(), predicted.max()))]
+        ax.plot(limits, limits, "k-", lw=0.8)
+    ax.set_xlabel("c/a solved (validation points)")
+    ax.set_ylabel("c/a predicted by the surrogate")
+    ax.set_title(f"held-out rms error {error:.2g}", fontsize=9)
+    return fig

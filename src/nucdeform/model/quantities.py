@@ -66,6 +66,7 @@ TAGS = {
     "aspiration_table": "the table of an aspiration curve's summary (nucdeform aspirate)",
     "transit_column": "a column of transit.csv",
     "transit_table": "the table of a transit's summary (nucdeform transit)",
+    "population_column": "a population-level posterior of nucdeform fit --population (population.json)",
 }
 
 
@@ -430,6 +431,28 @@ QUANTITIES: dict[str, Quantity] = _registry(
         "kPa",
         "E_s (fitted)",
         "the shell's Young's modulus that fits the observation best (nucdeform fit)",
+    ),
+    # --- a population's fit (nucdeform fit --population): each a posterior {median, lo90, hi90}
+    Quantity(
+        "population_youngs_modulus_kPa",
+        "kPa",
+        "E_pop (population median)",
+        "the population's median shell modulus, exp of the mean of log E_s over the cells",
+        tags=("population_column",),
+    ),
+    Quantity(
+        "population_log_sd",
+        "",
+        "sigma_pop (sd of ln E_s)",
+        "the cell-to-cell standard deviation of ln E_s (0.1: about 10 % from cell to cell)",
+        tags=("population_column",),
+    ),
+    Quantity(
+        "population_poisson_ratio",
+        "",
+        "nu_s (shared)",
+        "the shell's Poisson ratio, shared by the population, when fitted",
+        tags=("population_column",),
     ),
     Quantity(
         "core_youngs_modulus_kPa",

@@ -129,13 +129,20 @@ def parse_grid(spec: str) -> tuple[str, list[Any]]:
     return name, items
 
 
-def sweep_points(base: Parameters, grids: Sequence[tuple[str, list[Any]]],
-                 assay: str | None = None) -> list[dict[str, Any]]:  # fmt: skip
-    """The cartesian product of the grids, each point validated (a bad value is an
-    error here, before anything runs) for the engulfment or, given, the ``assay``."""
-    names = [name for name, _ in grids]
-    if len(set(names)) != len(names):
+def sweep_points(base: Parameters, grids: Sequence[tuple[str, list[Any]]], assay: str | None = None,
+                 design: Sequence[dict[str, Any]] | None = None) -> list[dict[str, Any]]:  # fmt: skip
+    """The cartesian product of the grids, or the points of a ``design`` (a list of
+    name -> value, e.g. a surrogate's training and validation points, where two
+    parameters move together), each point validated (a bad value is an error here,
+    before anything runs) for the engulfment or, given, the ``assay``."""
+    if design is not None and grids:
+        raise SweepError("a sweep runs either grids or a design of points, not both")
+    names = [name for name, _ in grids] if design is None else list(_design_names(design))
+    if design is None and len(set(names)) != len(names):
         raise SweepError(f"a parameter appears in more than one --grid: {names}")
+    unknown = [name for name in names if name not in Parameters.names()]
+    if unknown:
+        raise SweepError(f"unknown parameter(s) {unknown}; known: {', '.join(Parameters.names())}")
     section = None if assay is None else assay_named(assay).section
     for name in names:
         read = name.split(".")[0]
@@ -144,7 +151,10 @@ def sweep_points(base: Parameters, grids: Sequence[tuple[str, list[Any]]],
             runs = "the engulfment" if assay is None else f"the {assay}"
             raise SweepError(f"--grid {name}: this sweep solves {runs}, which does not read [{read}] (the "
                              f"{read} of another assay; --assay NAME sweeps an assay)")  # fmt: skip
-    points = [dict(zip(names, combo)) for combo in itertools.product(*(values for _, values in grids))]
+    points = (
+        [dict(zip(names, combo)) for combo in itertools.product(*(values for _, values in grids))]
+        if design is None else [dict(point) for point in design]
+    )  # fmt: skip
     for point in points:
         try:
             parameters = base.with_values(point)
@@ -155,6 +165,10 @@ def sweep_points(base: Parameters, grids: Sequence[tuple[str, list[Any]]],
         except (ParameterError, TypeError) as error:
             raise SweepError(f"grid point {point}: {error}") from None
     return points
+
+
+def _design_names(design: Sequence[dict[str, Any]]) -> tuple[str, ...]:
+    return tuple(dict.fromkeys(name for point in design for name in point))
 
 
 def point_key(parameters: Parameters, follow_path: bool, assay: str | None = None) -> str:
@@ -358,6 +372,8 @@ class SweepSummary:
         held = read_json(directory / "sweep.json", "sweep description")
         with record_fields(directory / "sweep.json"):
             grid_names = tuple(grid["name"] for grid in held["grids"])
+            if "design" in held:
+                grid_names = _design_names(held["design"])
             keys = list(held["keys"])
             parameters = Parameters.from_dict(held["base_parameters"])
             assay = held.get("assay")
@@ -434,9 +450,11 @@ def run_sweep(
     warm_start: bool = False,
     overwrite: bool = False,
     assay: str | None = None,
+    design: Sequence[dict[str, Any]] | None = None,
 ) -> SweepSummary:
     """Run (or resume) a sweep; see the module docstring. ``assay``: each point runs that
     assay's curve (``indentation``, ``aspiration``, ``transit``) instead of the engulfment.
+    ``design``: these points (name -> value each) instead of the grids' product.
     A folder that holds another sweep (other grids, base parameters, path setting or
     assay) is refused, naming the difference, unless ``overwrite``: then that sweep's
     points and tables are removed first."""
@@ -445,7 +463,7 @@ def run_sweep(
     start = time.perf_counter()
     directory = Path(directory)
     points_dir = directory / "points"
-    jobs = [(point, base.with_values(point)) for point in sweep_points(base, grids, assay)]
+    jobs = [(point, base.with_values(point)) for point in sweep_points(base, grids, assay, design)]
     jobs = [(point, params, point_key(params, follow_path, assay)) for point, params in jobs]
     keys = [key for _, _, key in jobs]
     if len(set(keys)) != len(keys):
@@ -459,12 +477,14 @@ def run_sweep(
     }
     if assay is not None:
         description["assay"] = assay
+    if design is not None:
+        description["design"] = [dict(point) for point in design]
     check_output_folder(directory)
     _claim_folder(directory, description, overwrite)
     points_dir.mkdir(parents=True, exist_ok=True)
     for stale in points_dir.glob(".*.partial-*"):  # left by a killed run: redone below
         shutil.rmtree(stale, ignore_errors=True)
-    grid_names = tuple(name for name, _ in grids)
+    grid_names = tuple(name for name, _ in grids) if design is None else _design_names(design)
     summary = SweepSummary(total=len(jobs), directory=directory, parameters=base, grid_names=grid_names,
                            assay=assay)  # fmt: skip
     todo = _points_to_run(jobs, _finished(points_dir), points_dir, retry_failed, summary)
@@ -577,6 +597,7 @@ def _claim_folder(directory: Path, description: dict, overwrite: bool) -> None:
             ("the base parameters", "base_parameters"),
             ("the engulfment path (--path)", "follow_path"),
             ("the assay (--assay)", "assay"),
+            ("the design's points", "design"),
         )  # fmt: skip
         if not same(key)
     ]

@@ -1,0 +1,522 @@
+"""A population of cells: the moduli's hierarchical Bayesian fit on a surrogate (issue 31).
+
+The model
+---------
+Cell i has its observed c/a y_i with sd s_i (and optionally the actin layer's width
+w_i with sd t_i) and its own geometry g_i (the columns named as the surrogate's
+inputs; the base cell's value where absent)::
+
+    ln E_pop    ~ Uniform(ln E_lo, ln E_hi)             (the surrogate's box)
+    sigma_pop   ~ HalfNormal(sigma_scale)               (ln units; default 0.5)
+    nu_s        ~ Uniform(nu_lo, nu_hi)                 (only with fit_poisson_ratio)
+    ln E_i      ~ Normal(ln E_pop, sigma_pop) truncated to [ln E_lo, ln E_hi]
+    y_i         ~ Normal(f(E_i, nu_s, g_i), s_i^2 + e_f^2)
+    w_i         ~ Normal(h(E_i, nu_s, g_i), t_i^2 + e_h^2)
+
+f and h are the surrogate's polynomials; e_f and e_h its errors on held-out solves.
+The cells' moduli are truncated to the box because the surrogate knows nothing
+outside it; a cell whose posterior presses against the box's edge is named, so
+that a wider box is built. The cells' moduli are sampled centred (ln E_i itself)
+or non-centred (a uniform v_i mapped through the truncated normal's quantile),
+the same model either way: centred mixes when each cell's data pin its modulus,
+non-centred when sigma_pop is small beside the data's noise (the funnel that
+sigma_pop -> 0 opens). ``auto`` tries centred, then non-centred.
+
+Sampling is NumPyro's NUTS (the ``population`` extra). A fit whose chains have not
+mixed (r_hat > 1.01, a bulk effective sample size under 100 per chain, or any
+divergent transition) is refused as a result: ``converged`` is False and the
+message says which and what to do.
+"""
+
+from __future__ import annotations
+
+import csv
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+from scipy.stats import truncnorm
+
+from ..io.figures import population_figures
+from ..io.files import read_json, staged_folder
+from ..io.result_files import write_record
+from ..model.parameters import ParameterError, Parameters
+from ..model.quantities import Quantities
+from ..validation import ResultFileError
+from .protocol import data_frame, record_fields
+from .surrogate import Surrogate, check_inputs, make_input
+
+__all__ = ["PopulationData", "PopulationPriors", "PopulationFit", "read_population", "fit_population",
+           "sample_population", "draw_population", "data_box", "MODULUS", "POISSON"]  # fmt: skip
+
+log = logging.getLogger(__name__)
+
+MODULUS = "nucleus.youngs_modulus_kPa"
+POISSON = "nucleus.poisson_ratio"
+R_HAT_MAX = 1.01
+ESS_PER_CHAIN_MIN = 100
+PARAMETRISATIONS = ("centred", "non_centred")
+INSTALL = "the population fit needs NumPyro and ArviZ: pip install 'nucdeform[population]'"
+
+
+@dataclass(frozen=True)
+class PopulationData:
+    """The cells' observations (one entry per cell, in input order): c/a and its sd,
+    the width (nm, NaN where not measured) and its sd, and the geometry inputs of the
+    surrogate (name -> per-cell values)."""
+
+    aspect_ratio: np.ndarray
+    aspect_ratio_sd: np.ndarray
+    width_nm: np.ndarray
+    width_sd_nm: np.ndarray
+    geometry: dict[str, np.ndarray] = field(default_factory=dict)
+    labels: tuple[str, ...] = ()
+    source: str = ""
+
+    @property
+    def cells(self) -> int:
+        return len(self.aspect_ratio)
+
+    @property
+    def has_width(self) -> bool:
+        return bool(np.any(np.isfinite(self.width_nm)))
+
+
+@dataclass(frozen=True)
+class PopulationPriors:
+    """The priors (see the module docstring): sigma_pop's half-normal scale, in ln units."""
+
+    sigma_scale: float = 0.5
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.sigma_scale) and self.sigma_scale > 0):
+            raise ParameterError(f"sigma_scale = {self.sigma_scale!r} must be a positive number (ln units)")
+
+
+def _number(text: str | None, what: str) -> float:
+    if text is None or not text.strip():
+        return math.nan
+    try:
+        return float(text)
+    except ValueError:
+        raise ParameterError(f"{what}: {text!r} is not a number") from None
+
+
+def read_population(path: str | Path, surrogate: Surrogate, aspect_ratio_sd: float | None = None) -> PopulationData:
+    """The cells of a CSV, one row per cell: ``aspect_ratio``, optionally
+    ``aspect_ratio_sd`` (else ``aspect_ratio_sd`` here, one for all), ``width_nm`` with
+    ``width_sd_nm``, and geometry columns named as the surrogate's inputs (e.g.
+    ``nucleus.outer_radius_um``), each inside its box. The nuclei.csv that
+    ``nucdeform measure`` writes is read as it is (its other columns are ignored)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ParameterError(f"--population {path}: no such file")
+    if aspect_ratio_sd is not None and not (math.isfinite(aspect_ratio_sd) and aspect_ratio_sd > 0):
+        raise ParameterError(f"--aspect-ratio-sd = {aspect_ratio_sd!r} must be a positive number")
+    try:
+        with open(path, newline="", encoding="utf-8") as handle:
+            rows = list(csv.DictReader(handle))
+    except (UnicodeDecodeError, csv.Error) as error:
+        raise ParameterError(f"--population {path}: not a CSV table ({error})") from None
+    columns = set(rows[0]) if rows else set()
+    if "aspect_ratio" not in columns:
+        raise ParameterError(f"--population {path}: expected an 'aspect_ratio' column (one row per cell), "
+                             f"found {sorted(columns) or 'no rows'}")  # fmt: skip
+    if "aspect_ratio_sd" not in columns and aspect_ratio_sd is None:
+        raise ParameterError(f"--population {path}: no 'aspect_ratio_sd' column; give the measurement's sd of c/a "
+                             "with --aspect-ratio-sd (e.g. 0.05)")  # fmt: skip
+    if ("width_nm" in columns) != ("width_sd_nm" in columns):
+        raise ParameterError(f"--population {path}: 'width_nm' and 'width_sd_nm' come together (a width needs its sd)")
+    parameter_columns = [c for c in columns if c in Parameters.names()]
+    geometry_names = [n for n in surrogate.names if n not in (MODULUS, POISSON)]
+    for name in parameter_columns:
+        if name in (MODULUS, POISSON):
+            raise ParameterError(f"--population {path}: column {name!r} is what the fit infers, not data")
+        if name not in geometry_names:
+            raise ParameterError(f"--population {path}: column {name!r} varies a parameter the surrogate does not "
+                                 f"span ({', '.join(surrogate.names)}); build one with "
+                                 f"--box {name}=LOW:HIGH:COUNT")  # fmt: skip
+    uses_width = "width_nm" in columns and any((r.get("width_nm") or "").strip() for r in rows)
+    if uses_width and "actin_thickness_at_contact_nm" not in surrogate.fits:
+        raise ParameterError(f"--population {path}: widths given, but the surrogate has no actin thickness")
+    ratio, ratio_sd, width, width_sd, labels = [], [], [], [], []
+    geometry: dict[str, list[float]] = {n: [] for n in geometry_names}
+    for line, row in enumerate(rows, start=2):
+        where = f"{path}, line {line}"
+        value = _number(row.get("aspect_ratio"), f"{where}, aspect_ratio")
+        if not (math.isfinite(value) and value > 0):
+            raise ParameterError(f"{where}: aspect_ratio = {row.get('aspect_ratio')!r} must be a number > 0")
+        sd = _number(row.get("aspect_ratio_sd"), f"{where}, aspect_ratio_sd")
+        if not math.isfinite(sd):
+            if aspect_ratio_sd is None:
+                raise ParameterError(f"{where}: aspect_ratio_sd is empty (give --aspect-ratio-sd for such rows)")
+            sd = aspect_ratio_sd
+        if not sd > 0:
+            raise ParameterError(f"{where}: aspect_ratio_sd = {sd!r} must be > 0")
+        w = _number(row.get("width_nm"), f"{where}, width_nm") if uses_width else math.nan
+        w_sd = _number(row.get("width_sd_nm"), f"{where}, width_sd_nm") if uses_width else math.nan
+        if math.isfinite(w) and not (w > 0 and math.isfinite(w_sd) and w_sd > 0):
+            raise ParameterError(f"{where}: width_nm = {w!r} needs width > 0 and width_sd_nm > 0, got {w_sd!r}")
+        for name in geometry_names:
+            g = _number(row.get(name), f"{where}, {name}") if name in columns else surrogate.base_value(name)
+            box = surrogate.input_named(name)
+            if not (math.isfinite(g) and box.contains(g)):
+                raise ParameterError(f"{where}: {name} = {g!r} is outside the surrogate's box "
+                                     f"{box.low:g}-{box.high:g}; build one that covers the data")  # fmt: skip
+            geometry[name].append(g)
+        ratio.append(value)
+        ratio_sd.append(sd)
+        width.append(w if math.isfinite(w) else math.nan)
+        width_sd.append(w_sd if math.isfinite(w) else math.nan)
+        labels.append(str(row.get("label") or row.get("cell") or line))
+    if len(ratio) < 2:
+        raise ParameterError(f"--population {path}: {len(ratio)} cell(s); a population needs at least 2")
+    missing = [n for n in geometry_names if n not in columns]
+    if missing:
+        log.info("%s: no column %s: every cell at the base cell's value", path, ", ".join(missing))
+    return PopulationData(np.array(ratio), np.array(ratio_sd), np.array(width), np.array(width_sd),
+                          {n: np.array(v) for n, v in geometry.items()}, tuple(labels), str(path))  # fmt: skip
+
+
+# --------------------------------------------------------------------------- the model
+def _model(data: PopulationData, surrogate: Surrogate, priors: PopulationPriors, fit_poisson_ratio: bool,
+           centred: bool):  # fmt: skip
+    """The NumPyro model (its sites: log_population_modulus, population_log_sd, the
+    cells' unit positions, log_modulus, poisson_ratio when fitted)."""
+    import jax.numpy as jnp
+    import numpyro
+    import numpyro.distributions as dist
+    from jax.scipy.special import ndtr, ndtri
+
+    box = surrogate.input_named(MODULUS)
+    low, high = math.log(box.low), math.log(box.high)
+    geometry = {n: jnp.asarray(v) for n, v in data.geometry.items()}
+    ratio_scale = np.sqrt(data.aspect_ratio_sd**2 + surrogate.fits["aspect_ratio"].model_error ** 2)
+    measured = np.isfinite(data.width_nm)
+    width_scale = None
+    if data.has_width:
+        width_error = surrogate.fits["actin_thickness_at_contact_nm"].model_error
+        width_scale = np.sqrt(data.width_sd_nm[measured] ** 2 + width_error**2)
+    if fit_poisson_ratio and POISSON not in surrogate.names:
+        raise ParameterError("fit_poisson_ratio: the surrogate does not span nucleus.poisson_ratio")
+
+    def model(ratio, width):
+        mu = numpyro.sample("log_population_modulus", dist.Uniform(low, high))
+        sigma = numpyro.sample("population_log_sd", dist.HalfNormal(priors.sigma_scale))
+        if centred:
+            with numpyro.plate("cells", data.cells):
+                log_modulus = numpyro.sample("log_modulus", dist.TruncatedNormal(mu, sigma, low=low, high=high))
+        else:
+            with numpyro.plate("cells", data.cells):
+                unit = numpyro.sample("unit", dist.Uniform(0.0, 1.0))
+            lo_p, hi_p = ndtr((low - mu) / sigma), ndtr((high - mu) / sigma)
+            probability = jnp.clip(lo_p + unit * (hi_p - lo_p), 1e-12, 1.0 - 1e-12)
+            log_modulus = numpyro.deterministic("log_modulus", jnp.clip(mu + sigma * ndtri(probability), low, high))
+        values = {MODULUS: jnp.exp(log_modulus), **geometry}
+        if fit_poisson_ratio:
+            nu_box = surrogate.input_named(POISSON)
+            values[POISSON] = numpyro.sample("poisson_ratio", dist.Uniform(nu_box.low, nu_box.high))
+        predicted = surrogate.predict("aspect_ratio", values, xp=jnp)
+        with numpyro.plate("cells_observed", data.cells):
+            numpyro.sample("aspect_ratio", dist.Normal(predicted, ratio_scale), obs=ratio)
+        if width_scale is not None:
+            thickness = surrogate.predict("actin_thickness_at_contact_nm", values, xp=jnp)[measured]
+            numpyro.sample("width_nm", dist.Normal(thickness, width_scale), obs=width)
+
+    return model
+
+
+def sample_population(data: PopulationData, surrogate: Surrogate, *, priors: PopulationPriors | None = None,
+                      fit_poisson_ratio: bool = False, chains: int = 4, warmup: int = 1000, draws: int = 1000,
+                      seed: int = 0, target_accept: float = 0.9, progress: bool = False,
+                      parametrisation: str = "centred"):  # fmt: skip
+    """NUTS on the hierarchical model, ``parametrisation`` of the cells' moduli
+    ``centred`` or ``non_centred``: the MCMC object after its run and the wall time (s)."""
+    try:
+        import jax
+        import numpyro
+        from numpyro.infer import MCMC, NUTS
+    except ImportError:
+        raise ParameterError(INSTALL) from None
+    numpyro.enable_x64()  # double precision, as everywhere else in nucdeform (JAX's default is single)
+    for name, value, least in (("chains", chains, 2), ("warmup", warmup, 10), ("draws", draws, 10)):
+        if not (isinstance(value, int) and not isinstance(value, bool) and value >= least):
+            why = " (r_hat, the test of convergence, compares chains)" if name == "chains" else ""
+            raise ParameterError(f"{name} = {value!r} must be an integer >= {least}{why}")
+    priors = PopulationPriors() if priors is None else priors
+    if parametrisation not in PARAMETRISATIONS:
+        raise ParameterError(f"parametrisation = {parametrisation!r}; one of {', '.join(PARAMETRISATIONS)}")
+    model = _model(data, surrogate, priors, fit_poisson_ratio, parametrisation == "centred")
+    start = time.perf_counter()
+    mcmc = MCMC(NUTS(model, target_accept_prob=target_accept), num_warmup=warmup, num_samples=draws,
+                num_chains=chains, chain_method="vectorized", progress_bar=progress)  # fmt: skip
+    width = data.width_nm[np.isfinite(data.width_nm)] if data.has_width else None
+    mcmc.run(jax.random.PRNGKey(seed), data.aspect_ratio, width, extra_fields=("diverging",))
+    return mcmc, time.perf_counter() - start
+
+
+def _interval(values: np.ndarray) -> dict[str, float]:
+    lo, median, hi = np.quantile(values, [0.05, 0.5, 0.95])
+    return {"median": float(median), "lo90": float(lo), "hi90": float(hi)}
+
+
+@dataclass
+class PopulationFit:
+    """A population's posterior: ``samples`` (site -> array, chains x draws [x cells]),
+    its ``diagnostics``, the data and the surrogate's summary; ``converged`` only when
+    the chains mixed (module docstring)."""
+
+    samples: dict[str, np.ndarray]
+    diagnostics: dict[str, Any]
+    data: PopulationData
+    surrogate_summary: dict[str, Any]
+    parameters: Parameters
+    settings: dict[str, Any]
+    wall_time_s: float = 0.0
+    directory: Path | None = None
+    idata: Any = None
+    # c/a of a new cell drawn from each posterior draw (chains x draws), with a measured cell's noise
+    predictive: np.ndarray | None = None
+
+    @property
+    def converged(self) -> bool:
+        return not self.diagnostics.get("problems")
+
+    @property
+    def message(self) -> str:
+        if not self.converged:
+            return ("the chains have not converged: " + "; ".join(self.diagnostics["problems"]) +
+                    ". No result: run longer (--draws, --warmup), more chains, or check the data "
+                    "against the surrogate's box")  # fmt: skip
+        e, s = self.population_modulus(), self.population_log_sd()
+        return (f"{self.data.cells} cells: E_pop = {e['median']:.3g} kPa (90 %: {e['lo90']:.3g}-{e['hi90']:.3g}), "
+                f"sigma_pop = {s['median']:.3g} (90 %: {s['lo90']:.3g}-{s['hi90']:.3g}) in ln E_s")  # fmt: skip
+
+    @property
+    def events(self) -> tuple:
+        return ()
+
+    @property
+    def quantities(self) -> Quantities:
+        values = {"population_youngs_modulus_kPa": self.population_modulus()["median"],
+                  "population_log_sd": self.population_log_sd()["median"]}  # fmt: skip
+        if "poisson_ratio" in self.samples:
+            values["population_poisson_ratio"] = _interval(self.samples["poisson_ratio"].ravel())["median"]
+        return Quantities(values)
+
+    def population_modulus(self) -> dict[str, float]:
+        return _interval(np.exp(self.samples["log_population_modulus"].ravel()))
+
+    def population_log_sd(self) -> dict[str, float]:
+        return _interval(self.samples["population_log_sd"].ravel())
+
+    def cell_moduli(self) -> list[dict[str, float]]:
+        flat = np.exp(self.samples["log_modulus"].reshape(-1, self.data.cells))
+        return [_interval(flat[:, i]) for i in range(self.data.cells)]
+
+    def record(self) -> dict[str, Any]:
+        out = {"scenario": "population_fit", "converged": self.converged, "message": self.message,
+               "cells_count": self.data.cells, "data": self.data.source,
+               "population_youngs_modulus_kPa": self.population_modulus(),
+               "population_log_sd": self.population_log_sd(),
+               "cells": [{"label": label, "aspect_ratio": float(r), "youngs_modulus_kPa": m}
+                         for label, r, m in zip(self.data.labels, self.data.aspect_ratio, self.cell_moduli())],
+               "diagnostics": self.diagnostics, "surrogate": self.surrogate_summary, "settings": self.settings,
+               "wall_time_s": self.wall_time_s}  # fmt: skip
+        if "poisson_ratio" in self.samples:
+            out["population_poisson_ratio"] = _interval(self.samples["poisson_ratio"].ravel())
+        return out
+
+    def to_dataframe(self):
+        """One row per cell: its data and its modulus's posterior median and 90 % interval."""
+        rows = [{"label": label, "aspect_ratio": float(r), "youngs_modulus_kPa": m["median"],
+                 "youngs_modulus_lo90_kPa": m["lo90"], "youngs_modulus_hi90_kPa": m["hi90"]}
+                for label, r, m in zip(self.data.labels, self.data.aspect_ratio, self.cell_moduli())]  # fmt: skip
+        return data_frame(rows)
+
+    def plot(self, ax=None):
+        return population_figures(self, ax=ax)[0]
+
+    def save(self, directory: str | Path) -> Path:
+        """population.json, posterior.nc (ArviZ InferenceData) and the figures; a fit that
+        did not converge writes its record (converged false, the diagnostics) and no figures."""
+        with staged_folder(directory) as staging:
+            if self.idata is not None:
+                self.idata.to_netcdf(str(staging / "posterior.nc"))
+            if self.converged:
+                for name, figure in zip(("posterior.png", "cells.png", "predictive.png"), population_figures(self)):
+                    figure.savefig(staging / name, dpi=130)
+            write_record(staging / "population.json", self.parameters, self.record())
+        self.directory = Path(directory)
+        return self.directory
+
+    @classmethod
+    def load(cls, directory: str | Path) -> "PopulationFit":
+        """population.json and posterior.nc read back (needs ArviZ)."""
+        directory = Path(directory)
+        file = directory / "population.json"
+        held = read_json(file, "population fit")
+        try:
+            import arviz as az
+        except ImportError:
+            raise ParameterError(INSTALL) from None
+        posterior = directory / "posterior.nc"
+        if not posterior.is_file():
+            raise ResultFileError(f"{posterior} does not exist: the posterior was not written", posterior)
+        idata = az.from_netcdf(str(posterior))
+        samples = {name: np.asarray(idata.posterior[name]) for name in idata.posterior.data_vars}
+        with record_fields(file):
+            cells = held["cells"]
+            data = PopulationData(np.array([c["aspect_ratio"] for c in cells]), np.full(len(cells), math.nan),
+                                  np.full(len(cells), math.nan), np.full(len(cells), math.nan), {},
+                                  tuple(str(c["label"]) for c in cells), str(held.get("data", "")))  # fmt: skip
+            predictive = None
+            if "posterior_predictive" in idata.groups():
+                predictive = np.asarray(idata.posterior_predictive["aspect_ratio_new_cell"])
+            fit = cls(samples, held["diagnostics"], data, held["surrogate"], Parameters.from_dict(held["parameters"]),
+                      held["settings"], float(held["wall_time_s"]), directory, idata, predictive)  # fmt: skip
+        return fit
+
+
+def _diagnose(idata, chains: int, draws: int, divergences: int, names: Sequence[str]) -> dict[str, Any]:
+    import arviz as az
+
+    summary_vars = [n for n in names if n in idata.posterior]
+    r_hat = az.rhat(idata, var_names=summary_vars)
+    ess = az.ess(idata, var_names=summary_vars, method="bulk")
+    r_hat_max = float(max(np.nanmax(np.asarray(r_hat[n])) for n in summary_vars))
+    ess_min = float(min(np.nanmin(np.asarray(ess[n])) for n in summary_vars))
+    problems = []
+    if not r_hat_max <= R_HAT_MAX:
+        problems.append(f"r_hat_max = {r_hat_max:.3f} > {R_HAT_MAX}")
+    if not ess_min >= ESS_PER_CHAIN_MIN * chains:
+        problems.append(f"ess_min = {ess_min:.0f} < {ESS_PER_CHAIN_MIN} per chain ({ESS_PER_CHAIN_MIN * chains})")
+    if divergences:
+        problems.append(f"{divergences} divergent transition(s) of {chains * draws}")
+    return {"r_hat_max": r_hat_max, "ess_min": ess_min, "divergences": int(divergences), "chains": chains,
+            "draws": draws, "problems": problems}  # fmt: skip
+
+
+def fit_population(data: PopulationData, surrogate: Surrogate, *, priors: PopulationPriors | None = None,
+                   fit_poisson_ratio: bool = False, chains: int = 4, warmup: int = 1000, draws: int = 1000,
+                   seed: int = 0, progress: bool = False, parametrisation: str = "auto") -> PopulationFit:  # fmt: skip
+    """The hierarchical fit (module docstring) of ``data`` on ``surrogate``; ``auto``: the
+    centred parametrisation, and the non-centred one when its chains do not mix."""
+    try:
+        import arviz as az
+    except ImportError:
+        raise ParameterError(INSTALL) from None
+    priors = PopulationPriors() if priors is None else priors
+    if parametrisation not in ("auto",) + PARAMETRISATIONS:
+        raise ParameterError(f"parametrisation = {parametrisation!r}; one of auto, {', '.join(PARAMETRISATIONS)}")
+    # the same model either way: centred mixes when each cell's data pin its modulus, non-centred
+    # when sigma_pop is small beside the data's spread (the funnel); auto tries both in turn
+    attempts, wall = [], 0.0
+    for name in PARAMETRISATIONS if parametrisation == "auto" else (parametrisation,):
+        mcmc, seconds = sample_population(data, surrogate, priors=priors, fit_poisson_ratio=fit_poisson_ratio,
+                                          chains=chains, warmup=warmup, draws=draws, seed=seed, progress=progress,
+                                          parametrisation=name)  # fmt: skip
+        wall += seconds
+        grouped = {k: np.asarray(v) for k, v in mcmc.get_samples(group_by_chain=True).items() if k != "unit"}
+        divergences = int(np.sum(np.asarray(mcmc.get_extra_fields()["diverging"])))
+        idata = az.from_dict(posterior=grouped, coords={"cell": list(data.labels)},
+                             dims={"log_modulus": ["cell"]})  # fmt: skip
+        names = ["log_population_modulus", "population_log_sd", "log_modulus", "poisson_ratio"]
+        diagnostics = _diagnose(idata, chains, draws, divergences, names)
+        diagnostics["parametrisation"] = name
+        attempts.append({k: diagnostics[k] for k in ("parametrisation", "r_hat_max", "ess_min", "divergences")})
+        if not diagnostics["problems"]:
+            break
+        log.info("the %s parametrisation did not mix (%s)", name, "; ".join(diagnostics["problems"]))
+    diagnostics["attempts"] = attempts
+    predictive = _predictive(grouped, data, surrogate, np.random.default_rng(seed))
+    idata = az.from_dict(posterior=grouped, posterior_predictive={"aspect_ratio_new_cell": predictive},
+                         coords={"cell": list(data.labels)}, dims={"log_modulus": ["cell"]})  # fmt: skip
+    box = surrogate.input_named(MODULUS)
+    edge = [label for label, m in zip(data.labels, np.exp(grouped["log_modulus"].reshape(-1, data.cells)).T)
+            if np.quantile(m, 0.95) > 0.99 * box.high or np.quantile(m, 0.05) < 1.01 * box.low]  # fmt: skip
+    if edge:
+        log.warning("%d cell(s) have moduli pressed against the surrogate's box (%g-%g kPa): %s; a wider box "
+                    "would let them go further", len(edge), box.low, box.high, ", ".join(edge[:10]))  # fmt: skip
+    diagnostics["cells_at_box_edge"] = edge
+    summary = {"training_points": len(surrogate.training_rows),
+               "validation_error": {n: f.model_error for n, f in surrogate.fits.items()},
+               "inputs": {i.name: [i.low, i.high] for i in surrogate.inputs},
+               "directory": None if surrogate.directory is None else str(surrogate.directory)}  # fmt: skip
+    settings = {"chains": chains, "warmup": warmup, "draws": draws, "seed": seed, "sigma_scale": priors.sigma_scale,
+                "fit_poisson_ratio": fit_poisson_ratio, "sampler": "numpyro NUTS, target_accept 0.9",
+                "parametrisation": diagnostics["parametrisation"]}  # fmt: skip
+    return PopulationFit(grouped, diagnostics, data, summary, surrogate.parameters, settings, wall, None, idata,
+                         predictive)  # fmt: skip
+
+
+def _predictive(grouped: Mapping[str, np.ndarray], data: PopulationData, surrogate: Surrogate,
+                rng: np.random.Generator) -> np.ndarray:  # fmt: skip
+    """c/a of a new cell per posterior draw: its ln E_s from the draw's truncated normal,
+    the geometry and noise of an observed cell taken at random, the surrogate's error."""
+    box = surrogate.input_named(MODULUS)
+    low, high = math.log(box.low), math.log(box.high)
+    mu, sigma = grouped["log_population_modulus"], grouped["population_log_sd"]
+    log_modulus = truncnorm.rvs((low - mu) / sigma, (high - mu) / sigma, loc=mu, scale=sigma, random_state=rng)
+    cell = rng.integers(0, data.cells, size=mu.shape)
+    values = {MODULUS: np.exp(log_modulus), **{n: v[cell] for n, v in data.geometry.items()}}
+    if "poisson_ratio" in grouped:
+        values[POISSON] = grouped["poisson_ratio"]
+    ratio = np.asarray(surrogate.predict("aspect_ratio", values))
+    scale = np.sqrt(data.aspect_ratio_sd[cell] ** 2 + surrogate.fits["aspect_ratio"].model_error ** 2)
+    return ratio + rng.normal(0.0, 1.0, mu.shape) * scale
+
+
+# --------------------------------------------------------------------------- synthetic populations
+def draw_population(surrogate: Surrogate, cells: int, log_population_modulus: float, population_log_sd: float,
+                    aspect_ratio_sd: float, rng: np.random.Generator,
+                    geometry: Mapping[str, np.ndarray] | None = None) -> tuple[PopulationData, np.ndarray]:  # fmt: skip
+    """A population drawn from the model (the truncated normal of ln E_i, c/a through the
+    surrogate, the noise s and the surrogate's error added): its data and the true ln E_i."""
+    box = surrogate.input_named(MODULUS)
+    low, high = math.log(box.low), math.log(box.high)
+    a, b = (low - log_population_modulus) / population_log_sd, (high - log_population_modulus) / population_log_sd
+    log_modulus = truncnorm.rvs(a, b, loc=log_population_modulus, scale=population_log_sd, size=cells,
+                                random_state=rng)  # fmt: skip
+    geometry = {n: np.full(cells, surrogate.base_value(n)) for n in surrogate.names
+                if n not in (MODULUS, POISSON)} if geometry is None else dict(geometry)  # fmt: skip
+    ratio = np.asarray(surrogate.predict("aspect_ratio", {MODULUS: np.exp(log_modulus), **geometry}))
+    scale = math.sqrt(aspect_ratio_sd**2 + surrogate.fits["aspect_ratio"].model_error ** 2)
+    observed = ratio + rng.normal(0.0, scale, cells)
+    nan = np.full(cells, math.nan)
+    data = PopulationData(observed, np.full(cells, aspect_ratio_sd), nan, nan, geometry,
+                          tuple(str(i + 1) for i in range(cells)), "synthetic")  # fmt: skip
+    return data, log_modulus
+
+
+# the box a surrogate is built over when the data come without one: E_s always, nu_s when it
+# is fitted, and each geometry column over the data's range (a margin of 5 % each side)
+DEFAULT_MODULUS_BOX = (10.0, 300.0, 8)
+DEFAULT_POISSON_BOX = (0.1, 0.45, 4)
+GEOMETRY_COUNT = 4
+
+
+def data_box(path: str | Path, fit_poisson_ratio: bool = False) -> list:
+    """The surrogate box the data of ``path`` need (see DEFAULT_MODULUS_BOX)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ParameterError(f"--population {path}: no such file")
+    with open(path, newline="", encoding="utf-8") as handle:
+        rows = list(csv.DictReader(handle))
+    inputs = [make_input(MODULUS, *DEFAULT_MODULUS_BOX)]
+    if fit_poisson_ratio:
+        inputs.append(make_input(POISSON, *DEFAULT_POISSON_BOX))
+    for name in rows[0] if rows else {}:
+        if name in Parameters.names() and name not in (MODULUS, POISSON):
+            values = np.array([_number(r.get(name), f"{path}, {name}") for r in rows])
+            values = values[np.isfinite(values)]
+            if not len(values):
+                continue
+            low, high = float(values.min()), float(values.max())
+            margin = max(0.05 * (high - low), 0.02 * abs(high), 1e-6)
+            inputs.append(make_input(name, low - margin, high + margin, GEOMETRY_COUNT))
+    return check_inputs(inputs)
