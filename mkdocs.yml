@@ -21,6 +21,7 @@ nav:
   - What fills the nucleus: interiors.md
   - The time course of engulfment: kinetics.md
   - Other assays: assays.md
+  - A population of cells: population.md
   - Errors, ranges and faults: errors.md
   - How it works: how-it-works.md
   - Status and performance: status.md

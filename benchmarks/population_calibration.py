@@ -19,6 +19,7 @@ Prints JSON lines; with ``--figure FILE`` draws the rank histograms.
 import argparse
 import json
 import math
+import multiprocessing
 import time
 from pathlib import Path
 
@@ -36,33 +37,46 @@ def _rank(truth: float, draws: np.ndarray) -> int:
     return int(np.sum(thinned < truth))
 
 
-def calibration(surrogate, populations, cells, noise, draws, seed):
+def _one_population(task):
+    """Fit population ``index`` drawn from the priors (its own seed): the truth's ranks and
+    whether each central interval held it."""
+    directory, index, cells, noise, draws, seed = task
+    surrogate = Surrogate.load(directory)
     box = surrogate.input_named(MODULUS)
-    rng = np.random.default_rng(seed)
-    ranks = {"log_population_modulus": [], "population_log_sd": []}
-    covered = {(name, level): [] for name in ranks for level in (0.5, 0.9)}
-    refused, start = 0, time.perf_counter()
-    for index in range(populations):
-        mu = rng.uniform(math.log(box.low), math.log(box.high))
-        sigma = abs(rng.normal(0.0, 0.5))
-        data, _ = draw_population(surrogate, cells, mu, sigma, noise, rng)
-        fit = fit_population(data, surrogate, warmup=draws, draws=draws, seed=index)
-        refused += not fit.converged
-        for name, truth in (("log_population_modulus", mu), ("population_log_sd", sigma)):
-            samples = fit.samples[name]
-            ranks[name].append(_rank(truth, samples))
-            for level in (0.5, 0.9):
-                lo, hi = np.quantile(samples, [(1 - level) / 2, (1 + level) / 2])
-                covered[(name, level)].append(lo <= truth <= hi)
-    seconds = (time.perf_counter() - start) / populations
-    for name, values in ranks.items():
-        counts = np.histogram(values, bins=10, range=(0, RANK_DRAWS + 1))[0]
+    rng = np.random.default_rng([seed, index])
+    mu = rng.uniform(math.log(box.low), math.log(box.high))
+    sigma = abs(rng.normal(0.0, 0.5))
+    data, _ = draw_population(surrogate, cells, mu, sigma, noise, rng)
+    fit = fit_population(data, surrogate, warmup=draws, draws=draws, seed=index)
+    out = {"converged": fit.converged, "seconds": fit.wall_time_s}
+    for name, truth in (("log_population_modulus", mu), ("population_log_sd", sigma)):
+        samples = fit.samples[name]
+        out[name] = {"rank": _rank(truth, samples)}
+        for level in (0.5, 0.9):
+            lo, hi = np.quantile(samples, [(1 - level) / 2, (1 + level) / 2])
+            out[name][level] = bool(lo <= truth <= hi)
+    return out
+
+
+def calibration(directory, populations, cells, noise, draws, seed, workers):
+    start = time.perf_counter()
+    tasks = [(str(directory), index, cells, noise, draws, seed) for index in range(populations)]
+    # fresh worker processes now and then: JAX keeps what it compiled
+    with multiprocessing.get_context("spawn").Pool(workers, maxtasksperchild=25) as pool:
+        results = pool.map(_one_population, tasks, chunksize=1)
+    wall = time.perf_counter() - start
+    ranks = {}
+    for name in ("log_population_modulus", "population_log_sd"):
+        ranks[name] = [r[name]["rank"] for r in results]
+        counts = np.histogram(ranks[name], bins=10, range=(0, RANK_DRAWS + 1))[0]
         print(json.dumps({"benchmark": "population_calibration", "parameter": name, "populations": populations,
                           "cells": cells, "aspect_ratio_sd": noise, "rank_counts": counts.tolist(),
                           "chi2_p_value": float(chisquare(counts).pvalue),
-                          "coverage_50": float(np.mean(covered[(name, 0.5)])),
-                          "coverage_90": float(np.mean(covered[(name, 0.9)])),
-                          "refused_by_diagnostics": refused, "seconds_per_fit": seconds}), flush=True)  # fmt: skip
+                          "coverage_50": float(np.mean([r[name][0.5] for r in results])),
+                          "coverage_90": float(np.mean([r[name][0.9] for r in results])),
+                          "refused_by_diagnostics": int(sum(not r["converged"] for r in results)),
+                          "sampling_s_per_fit": float(np.mean([r["seconds"] for r in results])),
+                          "wall_time_s": wall, "workers": workers}), flush=True)  # fmt: skip
     return ranks
 
 
@@ -88,11 +102,12 @@ def main():
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--figure", type=Path)
     parser.add_argument("--skip-recovery", action="store_true")
+    parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     surrogate = Surrogate.load(args.surrogate)
     if not args.skip_recovery:
         recovery(surrogate, 50, 0.05, args.draws)
-    ranks = calibration(surrogate, args.populations, args.cells, args.noise, args.draws, args.seed)
+    ranks = calibration(args.surrogate, args.populations, args.cells, args.noise, args.draws, args.seed, args.workers)
     if args.figure:
         import matplotlib
 

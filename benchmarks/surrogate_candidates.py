@@ -15,7 +15,11 @@ Prints one JSON line per candidate and number of training solves: the held-out p
 largest and rms relative error of c/a, and for the Gaussian process the share of held-out
 points within its own 1 sd.
 
-    python benchmarks/surrogate_candidates.py [--sweep DIR] [--points 41] [--mesh-um 0.3]
+With ``--figure FILE`` it draws the held-out rms error against the number of training
+solves for the three candidates, beside the forward model's own roughness (the rms
+departure of the 41 solves from a smooth fit through all of them).
+
+    python benchmarks/surrogate_candidates.py [--sweep DIR] [--points 41] [--mesh-um 0.3] [--figure FILE]
 """
 
 import argparse
@@ -76,6 +80,7 @@ def main():
     parser.add_argument("--sweep", type=Path, help="a finished sweep over nucleus.youngs_modulus_kPa (its sweep.csv)")
     parser.add_argument("--points", type=int, default=41)
     parser.add_argument("--mesh-um", type=float, default=0.3)
+    parser.add_argument("--figure", type=Path)
     args = parser.parse_args()
     directory = args.sweep
     if directory is None:
@@ -84,6 +89,7 @@ def main():
         api.sweep({"nucleus.youngs_modulus_kPa": values}, directory, mesh__size_um=args.mesh_um)
     modulus, ratio = _rows(directory)
     x = np.log(modulus)
+    curves: dict[str, list[tuple[int, float]]] = {}
     for n in [n for n in (4, 6, 8, 11, 14, 21) if n <= len(x) - 3]:  # some points held out at every size
         train = np.unique(np.round(np.linspace(0, len(x) - 1, n)).astype(int))
         held = np.setdiff1d(np.arange(len(x)), train)
@@ -100,6 +106,27 @@ def main():
             if sd is not None:
                 out["within_own_1sd"] = float(np.mean(np.abs(predicted - ratio[held]) <= sd))
             print(json.dumps(out))
+            curves.setdefault(name, []).append((out["training_solves"], out["rms_relative_error"]))
+    # the model's own roughness: the solves about the degree-5 least-squares fit through all of them
+    smooth = np.polyval(np.polyfit(x, ratio, 5), x)
+    roughness = float(np.sqrt(np.mean((ratio / smooth - 1.0) ** 2)))
+    print(json.dumps({"benchmark": "surrogate_candidates", "forward_model_roughness_rms": roughness}))
+    if args.figure:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(5, 3.6))
+        for name, points in curves.items():
+            ax.plot(*zip(*points), "o-", label=name.replace("_", " "))
+        ax.axhline(roughness, color="k", lw=0.8, ls="--", label="the forward model's own roughness")
+        ax.set_yscale("log")
+        ax.set_xlabel("training solves (log-spaced in E_s, 10-300 kPa)")
+        ax.set_ylabel("held-out rms relative error of c/a")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(args.figure, dpi=130)
 
 
 if __name__ == "__main__":

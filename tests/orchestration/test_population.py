@@ -17,6 +17,7 @@ from nucdeform.orchestration.population import (
     data_box,
     draw_population,
     fit_population,
+    maximum_aspect_ratio,
     read_population,
 )
 from nucdeform.orchestration.surrogate import fit_surrogate, make_input, surrogate_design
@@ -37,6 +38,25 @@ def surrogate():
     training, held = surrogate_design(inputs, Parameters(), 16)
     rows = lambda points: [{**p, "aspect_ratio": power_law(p[MODULUS], p[RADIUS])} for p in points]
     return fit_surrogate(inputs, Parameters(), rows(training), rows(held), outputs=("aspect_ratio",))
+
+
+def thickness_law(E, R):
+    return 300.0 * (E / 60.0) ** 0.3 * (R / 2.8) ** -0.5
+
+
+@pytest.fixture(scope="module")
+def surrogate_with_width():
+    inputs = [make_input(MODULUS, 10, 300, 8)]
+    training, held = surrogate_design(inputs, Parameters(), 16)
+    rows = lambda points: [
+        {
+            **p,
+            "aspect_ratio": power_law(p[MODULUS], 2.8),
+            "actin_thickness_at_contact_nm": thickness_law(p[MODULUS], 2.8),
+        }
+        for p in points
+    ]
+    return fit_surrogate(inputs, Parameters(), rows(training), rows(held))
 
 
 def write_cells(path, data, radius=None, extra=None):
@@ -154,3 +174,93 @@ def test_the_data_box_covers_the_data(tmp_path):
     box = {i.name: i for i in data_box(path)}
     assert set(box) == {MODULUS, RADIUS}
     assert box[RADIUS].low < 2.6 and box[RADIUS].high > 3.0 and box[MODULUS].log
+
+
+def test_the_largest_of_a_population_follows_the_order_statistics_of_its_softest_cell(surrogate):
+    # noise-free: the largest c/a of n cells is c/a at the smallest E_s, whose median is
+    # exp(mu - sigma z) with Phi(z) = 0.5 ** (1 / n), z the median of the largest of n normals
+    from scipy.stats import norm
+
+    n, mu, sigma = 55, math.log(80.0), 0.3
+    largest = maximum_aspect_ratio(surrogate, mu, sigma, n, aspect_ratio_sd=1e-9, populations=20000, seed=4)
+    z = norm.ppf(0.5 ** (1 / n))
+    expected = power_law(math.exp(mu - sigma * z), surrogate.base_value(RADIUS))
+    assert np.median(largest) == pytest.approx(expected, rel=2e-3)
+    # one modulus for all: the largest is every cell's c/a
+    alike = maximum_aspect_ratio(surrogate, mu, 0.0, n, aspect_ratio_sd=1e-9, populations=10)
+    assert np.allclose(alike, power_law(80.0, 2.8), rtol=1e-4)
+    with pytest.raises(ParameterError, match="population_log_sd"):
+        maximum_aspect_ratio(surrogate, mu, -0.1, n, 0.05)
+
+
+def test_the_command_needs_an_output_folder_and_a_table(tmp_path, capsys):
+    assert main(["fit", "--population", str(tmp_path / "none.csv"), "--out", str(tmp_path / "o")]) != 0
+    assert "no such file" in capsys.readouterr().err
+    (tmp_path / "c.csv").write_text("aspect_ratio\n2.0\n2.1\n")
+    assert main(["fit", "--population", str(tmp_path / "c.csv")]) != 0
+    assert "--out DIR" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_without_a_surrogate_the_fit_builds_one_over_the_data(tmp_path):
+    # the cells' c/a from direct solves at known moduli: the fit's E_pop lands among them
+    import nucdeform
+
+    coarse = {"mesh.size_um": 0.5}
+    moduli = [40.0, 50.0, 60.0, 75.0, 90.0]
+    ratios = [nucdeform.solve(overrides={**coarse, MODULUS: e}).quantities.aspect_ratio for e in moduli]
+    path = tmp_path / "cells.csv"
+    path.write_text("aspect_ratio\n" + "".join(f"{r:.5f}\n" for r in ratios * 4))
+    status = main(["fit", "--population", str(path), "--aspect-ratio-sd", "0.02", "--set", "mesh.size_um=0.5",
+                   "--out", str(tmp_path / "o")])  # fmt: skip
+    assert status == 0
+    record = json.loads((tmp_path / "o" / "population.json").read_text())
+    assert record["surrogate"]["training_points"] == 8
+    e = record["population_youngs_modulus_kPa"]
+    geometric_mean = math.exp(np.mean(np.log(moduli)))
+    assert e["lo90"] <= geometric_mean <= e["hi90"]
+    assert (tmp_path / "o" / "surrogate" / "surrogate.json").is_file()
+
+
+@pytest.mark.slow
+def test_widths_add_what_they_know(surrogate_with_width, tmp_path):
+    # the same cells with and without their widths: the widths narrow E_pop's interval
+    rng = np.random.default_rng(11)
+    data, truth = draw_population(surrogate_with_width, 25, math.log(60.0), 0.2, 0.1, rng)
+    widths = thickness_law(np.exp(truth), 2.8) + rng.normal(0.0, 10.0, 25)
+    path = tmp_path / "cells.csv"
+    with open(path, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["aspect_ratio", "aspect_ratio_sd", "width_nm", "width_sd_nm"])
+        for ratio, width in zip(data.aspect_ratio, widths):
+            writer.writerow([f"{ratio:.5f}", "0.1", f"{width:.2f}", "10"])
+    with_width = read_population(path, surrogate_with_width)
+    assert with_width.has_width
+    shapes_only = read_population(write_cells(tmp_path / "shapes.csv", data), surrogate_with_width, 0.1)
+    spans = []
+    for cells in (shapes_only, with_width):
+        fit = fit_population(cells, surrogate_with_width)
+        assert fit.converged, fit.message
+        e = fit.population_modulus()
+        assert e["lo90"] <= 60.0 * 1.15 and e["hi90"] >= 60.0 / 1.15
+        spans.append(math.log(e["hi90"] / e["lo90"]))
+    assert spans[1] < 0.8 * spans[0]
+
+
+@pytest.mark.slow
+def test_a_small_calibration_covers_at_its_levels(surrogate):
+    # simulation-based calibration in little: 30 populations from the priors; the 90 %
+    # intervals of E_pop and sigma_pop hold the truth about 90 % of the time (binomial sd 5.5 %)
+    rng = np.random.default_rng(21)
+    box = surrogate.input_named(MODULUS)
+    hits = {"log_population_modulus": 0, "population_log_sd": 0}
+    for index in range(30):
+        mu = rng.uniform(math.log(box.low), math.log(box.high))
+        sigma = abs(rng.normal(0.0, 0.5))
+        data, _ = draw_population(surrogate, 20, mu, sigma, 0.05, rng)
+        fit = fit_population(data, surrogate, warmup=500, draws=500, seed=index)
+        for name, truth in (("log_population_modulus", mu), ("population_log_sd", sigma)):
+            lo, hi = np.quantile(fit.samples[name], [0.05, 0.95])
+            hits[name] += lo <= truth <= hi
+    for name, count in hits.items():
+        assert 22 <= count <= 30, (name, count)

@@ -33,6 +33,7 @@ from __future__ import annotations
 import csv
 import logging
 import math
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -51,7 +52,8 @@ from .protocol import data_frame, record_fields
 from .surrogate import Surrogate, check_inputs, make_input
 
 __all__ = ["PopulationData", "PopulationPriors", "PopulationFit", "read_population", "fit_population",
-           "sample_population", "draw_population", "data_box", "MODULUS", "POISSON"]  # fmt: skip
+           "sample_population", "draw_population", "data_box", "maximum_aspect_ratio", "MODULUS",
+           "POISSON"]  # fmt: skip
 
 log = logging.getLogger(__name__)
 
@@ -183,10 +185,12 @@ def read_population(path: str | Path, surrogate: Surrogate, aspect_ratio_sd: flo
 
 
 # --------------------------------------------------------------------------- the model
-def _model(data: PopulationData, surrogate: Surrogate, priors: PopulationPriors, fit_poisson_ratio: bool,
-           centred: bool):  # fmt: skip
+def _model(surrogate: Surrogate, priors: PopulationPriors, fit_poisson_ratio: bool, centred: bool,
+           geometry_names: tuple[str, ...]):  # fmt: skip
     """The NumPyro model (its sites: log_population_modulus, population_log_sd, the
-    cells' unit positions, log_modulus, poisson_ratio when fitted)."""
+    cells' unit positions when non-centred, log_modulus, poisson_ratio when fitted). The
+    data are its arguments, so that one compiled sampler serves every population of the
+    same shape (a calibration's hundreds)."""
     import jax.numpy as jnp
     import numpyro
     import numpyro.distributions as dist
@@ -194,40 +198,50 @@ def _model(data: PopulationData, surrogate: Surrogate, priors: PopulationPriors,
 
     box = surrogate.input_named(MODULUS)
     low, high = math.log(box.low), math.log(box.high)
-    geometry = {n: jnp.asarray(v) for n, v in data.geometry.items()}
-    ratio_scale = np.sqrt(data.aspect_ratio_sd**2 + surrogate.fits["aspect_ratio"].model_error ** 2)
-    measured = np.isfinite(data.width_nm)
-    width_scale = None
-    if data.has_width:
-        width_error = surrogate.fits["actin_thickness_at_contact_nm"].model_error
-        width_scale = np.sqrt(data.width_sd_nm[measured] ** 2 + width_error**2)
-    if fit_poisson_ratio and POISSON not in surrogate.names:
-        raise ParameterError("fit_poisson_ratio: the surrogate does not span nucleus.poisson_ratio")
 
-    def model(ratio, width):
+    def model(ratio, ratio_scale, geometry, width, width_scale, measured):
+        cells = ratio.shape[0]
         mu = numpyro.sample("log_population_modulus", dist.Uniform(low, high))
         sigma = numpyro.sample("population_log_sd", dist.HalfNormal(priors.sigma_scale))
         if centred:
-            with numpyro.plate("cells", data.cells):
+            with numpyro.plate("cells", cells):
                 log_modulus = numpyro.sample("log_modulus", dist.TruncatedNormal(mu, sigma, low=low, high=high))
         else:
-            with numpyro.plate("cells", data.cells):
+            with numpyro.plate("cells", cells):
                 unit = numpyro.sample("unit", dist.Uniform(0.0, 1.0))
             lo_p, hi_p = ndtr((low - mu) / sigma), ndtr((high - mu) / sigma)
             probability = jnp.clip(lo_p + unit * (hi_p - lo_p), 1e-12, 1.0 - 1e-12)
             log_modulus = numpyro.deterministic("log_modulus", jnp.clip(mu + sigma * ndtri(probability), low, high))
-        values = {MODULUS: jnp.exp(log_modulus), **geometry}
+        values = {MODULUS: jnp.exp(log_modulus), **dict(zip(geometry_names, geometry))}
         if fit_poisson_ratio:
             nu_box = surrogate.input_named(POISSON)
             values[POISSON] = numpyro.sample("poisson_ratio", dist.Uniform(nu_box.low, nu_box.high))
         predicted = surrogate.predict("aspect_ratio", values, xp=jnp)
-        with numpyro.plate("cells_observed", data.cells):
+        with numpyro.plate("cells_observed", cells):
             numpyro.sample("aspect_ratio", dist.Normal(predicted, ratio_scale), obs=ratio)
-        if width_scale is not None:
+        if width is not None:
             thickness = surrogate.predict("actin_thickness_at_contact_nm", values, xp=jnp)[measured]
             numpyro.sample("width_nm", dist.Normal(thickness, width_scale), obs=width)
 
     return model
+
+
+def _persistent_compilation_cache(jax) -> None:
+    """JAX's compiled programs kept on disk (``$XDG_CACHE_HOME/nucdeform/jax``, or
+    ``NUCDEFORM_JAX_CACHE``; ``NUCDEFORM_JAX_CACHE=off`` keeps none): a second fit of the same
+    shape loads its sampler instead of compiling it again (~10 s). Left alone where the user
+    set a cache of their own."""
+    setting = os.environ.get("NUCDEFORM_JAX_CACHE", "")
+    if setting.lower() in ("off", "0", "no") or jax.config.jax_compilation_cache_dir:
+        return
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    folder = Path(setting) if setting else base / "nucdeform" / "jax"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return  # a read-only home: compile every time
+    jax.config.update("jax_compilation_cache_dir", str(folder))
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.5)
 
 
 def sample_population(data: PopulationData, surrogate: Surrogate, *, priors: PopulationPriors | None = None,
@@ -235,7 +249,8 @@ def sample_population(data: PopulationData, surrogate: Surrogate, *, priors: Pop
                       seed: int = 0, target_accept: float = 0.9, progress: bool = False,
                       parametrisation: str = "centred"):  # fmt: skip
     """NUTS on the hierarchical model, ``parametrisation`` of the cells' moduli
-    ``centred`` or ``non_centred``: the MCMC object after its run and the wall time (s)."""
+    ``centred`` or ``non_centred``: the samples (site -> array, chains x draws [x cells]),
+    the number of divergent transitions and the wall time (s)."""
     try:
         import jax
         import numpyro
@@ -243,6 +258,7 @@ def sample_population(data: PopulationData, surrogate: Surrogate, *, priors: Pop
     except ImportError:
         raise ParameterError(INSTALL) from None
     numpyro.enable_x64()  # double precision, as everywhere else in nucdeform (JAX's default is single)
+    _persistent_compilation_cache(jax)
     for name, value, least in (("chains", chains, 2), ("warmup", warmup, 10), ("draws", draws, 10)):
         if not (isinstance(value, int) and not isinstance(value, bool) and value >= least):
             why = " (r_hat, the test of convergence, compares chains)" if name == "chains" else ""
@@ -250,13 +266,31 @@ def sample_population(data: PopulationData, surrogate: Surrogate, *, priors: Pop
     priors = PopulationPriors() if priors is None else priors
     if parametrisation not in PARAMETRISATIONS:
         raise ParameterError(f"parametrisation = {parametrisation!r}; one of {', '.join(PARAMETRISATIONS)}")
-    model = _model(data, surrogate, priors, fit_poisson_ratio, parametrisation == "centred")
-    start = time.perf_counter()
+    if fit_poisson_ratio and POISSON not in surrogate.names:
+        raise ParameterError("fit_poisson_ratio: the surrogate does not span nucleus.poisson_ratio")
+    names = tuple(data.geometry)
+    model = _model(surrogate, priors, fit_poisson_ratio, parametrisation == "centred", names)
     mcmc = MCMC(NUTS(model, target_accept_prob=target_accept), num_warmup=warmup, num_samples=draws,
-                num_chains=chains, chain_method="vectorized", progress_bar=progress)  # fmt: skip
-    width = data.width_nm[np.isfinite(data.width_nm)] if data.has_width else None
-    mcmc.run(jax.random.PRNGKey(seed), data.aspect_ratio, width, extra_fields=("diverging",))
-    return mcmc, time.perf_counter() - start
+                num_chains=chains, chain_method="vectorized", progress_bar=progress, jit_model_args=True)  # fmt: skip
+    ratio_scale = np.sqrt(data.aspect_ratio_sd**2 + surrogate.fits["aspect_ratio"].model_error ** 2)
+    measured = np.flatnonzero(np.isfinite(data.width_nm))
+    width = width_scale = None
+    if data.has_width:
+        width = data.width_nm[measured]
+        width_error = surrogate.fits["actin_thickness_at_contact_nm"].model_error
+        width_scale = np.sqrt(data.width_sd_nm[measured] ** 2 + width_error**2)
+    start = time.perf_counter()
+    try:
+        mcmc.run(jax.random.PRNGKey(seed), data.aspect_ratio, ratio_scale, tuple(data.geometry[n] for n in names),
+                 width, width_scale, measured, extra_fields=("diverging",))  # fmt: skip
+        samples = {k: np.asarray(v) for k, v in mcmc.get_samples(group_by_chain=True).items() if k != "unit"}
+        divergences = int(np.sum(np.asarray(mcmc.get_extra_fields()["diverging"])))
+    finally:
+        # every run compiles anew (NumPyro's loop is a new function each time), and JAX keeps each
+        # executable mapped: a few hundred fits in one process exhausted the kernel's memory maps
+        del mcmc
+        jax.clear_caches()
+    return samples, divergences, time.perf_counter() - start
 
 
 def _interval(values: np.ndarray) -> dict[str, float]:
@@ -417,12 +451,10 @@ def fit_population(data: PopulationData, surrogate: Surrogate, *, priors: Popula
     # when sigma_pop is small beside the data's spread (the funnel); auto tries both in turn
     attempts, wall = [], 0.0
     for name in PARAMETRISATIONS if parametrisation == "auto" else (parametrisation,):
-        mcmc, seconds = sample_population(data, surrogate, priors=priors, fit_poisson_ratio=fit_poisson_ratio,
-                                          chains=chains, warmup=warmup, draws=draws, seed=seed, progress=progress,
-                                          parametrisation=name)  # fmt: skip
+        grouped, divergences, seconds = sample_population(
+            data, surrogate, priors=priors, fit_poisson_ratio=fit_poisson_ratio, chains=chains, warmup=warmup,
+            draws=draws, seed=seed, progress=progress, parametrisation=name)  # fmt: skip
         wall += seconds
-        grouped = {k: np.asarray(v) for k, v in mcmc.get_samples(group_by_chain=True).items() if k != "unit"}
-        divergences = int(np.sum(np.asarray(mcmc.get_extra_fields()["diverging"])))
         idata = az.from_dict(posterior=grouped, coords={"cell": list(data.labels)},
                              dims={"log_modulus": ["cell"]})  # fmt: skip
         names = ["log_population_modulus", "population_log_sd", "log_modulus", "poisson_ratio"]
@@ -520,3 +552,28 @@ def data_box(path: str | Path, fit_poisson_ratio: bool = False) -> list:
             margin = max(0.05 * (high - low), 0.02 * abs(high), 1e-6)
             inputs.append(make_input(name, low - margin, high + margin, GEOMETRY_COUNT))
     return check_inputs(inputs)
+
+
+# --------------------------------------------------------------------------- the largest of a population
+def maximum_aspect_ratio(surrogate: Surrogate, log_population_modulus: float, population_log_sd: float, cells: int,
+                         aspect_ratio_sd: float, populations: int = 4000, seed: int = 0) -> np.ndarray:  # fmt: skip
+    """The largest observed c/a among ``cells`` cells of the hierarchical model (ln E_s
+    truncated-normal over the surrogate's box, the base cell's geometry, the noise sd
+    and the surrogate's error added): one value per simulated population. The softest
+    cells make it, so it speaks to E_pop and sigma_pop together."""
+    if not (isinstance(cells, int) and cells >= 1):
+        raise ParameterError(f"cells = {cells!r} must be an integer >= 1")
+    if not (math.isfinite(population_log_sd) and population_log_sd >= 0):
+        raise ParameterError(f"population_log_sd = {population_log_sd!r} must be >= 0")
+    box = surrogate.input_named(MODULUS)
+    low, high = math.log(box.low), math.log(box.high)
+    rng = np.random.default_rng(seed)
+    if population_log_sd == 0:
+        log_modulus = np.full((populations, cells), float(np.clip(log_population_modulus, low, high)))
+    else:
+        a, b = (low - log_population_modulus) / population_log_sd, (high - log_population_modulus) / population_log_sd
+        log_modulus = truncnorm.rvs(a, b, loc=log_population_modulus, scale=population_log_sd,
+                                    size=(populations, cells), random_state=rng)  # fmt: skip
+    ratio = np.asarray(surrogate.predict("aspect_ratio", {MODULUS: np.exp(log_modulus)}))
+    scale = math.sqrt(aspect_ratio_sd**2 + surrogate.fits["aspect_ratio"].model_error ** 2)
+    return np.max(ratio + rng.normal(0.0, scale, ratio.shape), axis=1)
