@@ -48,23 +48,29 @@ def _one_population(task):
     sigma = abs(rng.normal(0.0, 0.5))
     data, _ = draw_population(surrogate, cells, mu, sigma, noise, rng)
     fit = fit_population(data, surrogate, warmup=draws, draws=draws, seed=index)
-    out = {"converged": fit.converged, "seconds": fit.wall_time_s}
+    out = {"index": index, "converged": fit.converged, "seconds": fit.wall_time_s, "true_log_population_modulus": mu,
+           "true_population_log_sd": sigma, "parametrisation": fit.diagnostics["parametrisation"],
+           "r_hat_max": fit.diagnostics["r_hat_max"], "ess_min": fit.diagnostics["ess_min"]}  # fmt: skip
     for name, truth in (("log_population_modulus", mu), ("population_log_sd", sigma)):
         samples = fit.samples[name]
         out[name] = {"rank": _rank(truth, samples)}
         for level in (0.5, 0.9):
             lo, hi = np.quantile(samples, [(1 - level) / 2, (1 + level) / 2])
-            out[name][level] = bool(lo <= truth <= hi)
+            out[name][str(level)] = bool(lo <= truth <= hi)
+        out[name]["posterior_mean"] = float(np.mean(samples))
+        out[name]["posterior_sd"] = float(np.std(samples))
     return out
 
 
-def calibration(directory, populations, cells, noise, draws, seed, workers):
+def calibration(directory, populations, cells, noise, draws, seed, workers, details=None):
     start = time.perf_counter()
     tasks = [(str(directory), index, cells, noise, draws, seed) for index in range(populations)]
     # fresh worker processes now and then: JAX keeps what it compiled
     with multiprocessing.get_context("spawn").Pool(workers, maxtasksperchild=25) as pool:
         results = pool.map(_one_population, tasks, chunksize=1)
     wall = time.perf_counter() - start
+    if details is not None:
+        details.write_text("".join(json.dumps(r) + "\n" for r in results))
     ranks = {}
     for name in ("log_population_modulus", "population_log_sd"):
         ranks[name] = [r[name]["rank"] for r in results]
@@ -72,8 +78,8 @@ def calibration(directory, populations, cells, noise, draws, seed, workers):
         print(json.dumps({"benchmark": "population_calibration", "parameter": name, "populations": populations,
                           "cells": cells, "aspect_ratio_sd": noise, "rank_counts": counts.tolist(),
                           "chi2_p_value": float(chisquare(counts).pvalue),
-                          "coverage_50": float(np.mean([r[name][0.5] for r in results])),
-                          "coverage_90": float(np.mean([r[name][0.9] for r in results])),
+                          "coverage_50": float(np.mean([r[name]["0.5"] for r in results])),
+                          "coverage_90": float(np.mean([r[name]["0.9"] for r in results])),
                           "refused_by_diagnostics": int(sum(not r["converged"] for r in results)),
                           "sampling_s_per_fit": float(np.mean([r["seconds"] for r in results])),
                           "wall_time_s": wall, "workers": workers}), flush=True)  # fmt: skip
@@ -103,29 +109,37 @@ def main():
     parser.add_argument("--figure", type=Path)
     parser.add_argument("--skip-recovery", action="store_true")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--details", type=Path, help="one JSON line per population (truth, ranks, intervals)")
     args = parser.parse_args()
     surrogate = Surrogate.load(args.surrogate)
     if not args.skip_recovery:
         recovery(surrogate, 50, 0.05, args.draws)
-    ranks = calibration(args.surrogate, args.populations, args.cells, args.noise, args.draws, args.seed, args.workers)
+    ranks = calibration(
+        args.surrogate, args.populations, args.cells, args.noise, args.draws, args.seed, args.workers, args.details
+    )
     if args.figure:
-        import matplotlib
+        rank_figure(ranks, args.cells, args.noise, args.figure)
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
 
-        fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
-        expected = len(next(iter(ranks.values()))) / 10
-        for ax, (name, values) in zip(axes, ranks.items()):
-            ax.hist(values, bins=10, range=(0, RANK_DRAWS + 1), color="C0")
-            ax.axhline(expected, color="k", lw=0.8)
-            ax.axhspan(expected - 2 * math.sqrt(expected), expected + 2 * math.sqrt(expected), color="0.85")
-            ax.set_xlabel(f"rank of the true {'E_pop' if 'modulus' in name else 'sigma_pop'} among 99 draws")
-        axes[0].set_ylabel("populations")
-        fig.suptitle(f"simulation-based calibration: {len(values)} populations of {args.cells} cells, "
-                     f"c/a noise {args.noise}", fontsize=9)  # fmt: skip
-        fig.tight_layout()
-        fig.savefig(args.figure, dpi=130)
+def rank_figure(ranks, cells, noise, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
+    expected = len(next(iter(ranks.values()))) / 10
+    for ax, (name, values) in zip(axes, ranks.items()):
+        # the band where 95 % of a uniform histogram's bins fall (binomial, +-2 sd)
+        ax.axhspan(expected - 2 * math.sqrt(expected), expected + 2 * math.sqrt(expected), color="0.88", zorder=0)
+        ax.axhline(expected, color="k", lw=0.8, zorder=1)
+        ax.hist(values, bins=10, range=(0, RANK_DRAWS + 1), color="C0", edgecolor="w", zorder=2)
+        ax.set_xlabel(f"rank of the true {'E_pop' if 'modulus' in name else 'sigma_pop'} among 99 draws")
+    axes[0].set_ylabel("populations")
+    fig.suptitle(f"simulation-based calibration: {len(values)} populations of {cells} cells, c/a noise {noise}",
+                 fontsize=9)  # fmt: skip
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
 
 
 if __name__ == "__main__":

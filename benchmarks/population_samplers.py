@@ -39,6 +39,13 @@ def numpyro_run(data, surrogate, seed):
     return time.perf_counter() - start, az.from_dict(posterior=grouped)
 
 
+class _PyTensor:
+    """The few array functions the surrogate's polynomial uses, from PyTensor."""
+
+    def __init__(self, pt):
+        self.asarray, self.stack, self.log = pt.as_tensor_variable, pt.stack, pt.log
+
+
 def pymc_run(data, surrogate, seed):
     import pymc as pm
     import pytensor.tensor as pt
@@ -52,7 +59,7 @@ def pymc_run(data, surrogate, seed):
         sigma = pm.HalfNormal("population_log_sd", 0.5)
         log_modulus = pm.TruncatedNormal("log_modulus", mu, sigma, lower=low, upper=high, shape=data.cells)
         values = {MODULUS: pt.exp(log_modulus), **{n: pt.as_tensor(v) for n, v in data.geometry.items()}}
-        predicted = surrogate.predict("aspect_ratio", values, xp=pt)
+        predicted = surrogate.predict("aspect_ratio", values, xp=_PyTensor(pt))
         pm.Normal("aspect_ratio", predicted, scale, observed=data.aspect_ratio)
         idata = pm.sample(1000, tune=1000, chains=4, cores=2, target_accept=0.9, random_seed=seed,
                           progressbar=False, compute_convergence_checks=False)  # fmt: skip
@@ -64,10 +71,12 @@ def main():
     parser.add_argument("--surrogate", type=Path, required=True)
     parser.add_argument("--cells", type=int, default=50)
     parser.add_argument("--runs", type=int, default=2)
+    parser.add_argument("--pymc-only", action="store_true")
     args = parser.parse_args()
     surrogate = Surrogate.load(args.surrogate)
     data, _ = draw_population(surrogate, args.cells, math.log(60.0), 0.3, 0.05, np.random.default_rng(0))
-    for library, run in (("numpyro", numpyro_run), ("pymc", pymc_run)):
+    libraries = (("numpyro", numpyro_run), ("pymc", pymc_run))
+    for library, run in libraries[1:] if args.pymc_only else libraries:
         for index in range(args.runs):
             seconds, idata = run(data, surrogate, index)
             r_hat, ess = summary(idata)

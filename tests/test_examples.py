@@ -131,3 +131,20 @@ def test_indentation_tends_to_hertz_and_reads_a_shell_far_softer_than_its_materi
         assert interior["completed"] and interior["hertz_modulus_kPa"] < interior["youngs_modulus_kPa"]
     for interior in smooth:
         assert abs(interior["work_energy_error"]) < 0.01
+
+
+@pytest.mark.slow
+def test_population_maximum_reads_the_single_fit_back_from_a_direct_solve(tmp_path):
+    pytest.importorskip("numpyro")
+    out = _run("population_maximum.py", str(tmp_path), "--mesh-um", "0.5")
+    lines = [json.loads(line) for line in out.splitlines() if line.startswith("{")]
+    single = lines[0]["E_pop_kPa"]
+    # the paper's reading (one modulus, exact c/a): a direct solve there gives c/a = 2.0
+    import nucdeform
+
+    solved = nucdeform.solve(overrides={"mesh.size_um": 0.5, "nucleus.youngs_modulus_kPa": single})
+    assert solved.quantities.aspect_ratio == pytest.approx(2.0, abs=0.01)
+    # a wider spread of moduli needs a stiffer typical cell for the same largest c/a
+    moduli = [line["E_pop_kPa"] for line in lines[1:]]
+    assert all(b > a for a, b in zip(moduli, moduli[1:]))
+    assert (tmp_path / "population_maximum.png").stat().st_size > 10_000

@@ -13,7 +13,7 @@ LAYERS = {"validation": 0, "mechanics": 1, "model": 2, "imaging": 2, "kinetics":
           "orchestration": 4, "api": 5, "cli": 6, "__init__": 6}  # fmt: skip
 # optional dependencies, and the imaging layer (it needs the imaging extra), imported where used
 OPTIONAL = {"pandas", "distributed", "mpl_toolkits", "trackpy", "skimage", "tifffile", "imaging", "jax", "numpyro",
-            "arviz"}  # fmt: skip
+            "dask", "arviz"}  # fmt: skip
 
 
 def _layer(module: str) -> str:

@@ -1059,7 +1059,7 @@ def _surrogate_parser(sub) -> None:
     q.add_argument("--box", action="append", metavar="NAME=LOW:HIGH:COUNT",
                    help="an input and its training grid (repeatable; nucleus.youngs_modulus_kPa required, moduli "
                    "log-spaced; nucleus.outer_radius_um moves the inner radius with it; default: E_s 10-300 kPa (8), "
-                   "nu_s 0.1-0.45 (4), outer radius 2.3-3.5 um (4))")  # fmt: skip
+                   "nu_s 0.1-0.45 (4), outer radius 2.3-3.1 um (4))")  # fmt: skip
     q.add_argument("--validation-points", type=int, default=16, help="held-out solves (Sobol sample; default 16)")
     q.add_argument("--seed", type=int, default=0, help="the validation sample's seed")
     q.add_argument("--out", default="nucdeform-surrogate", metavar="DIR", help="output folder (resumable)")

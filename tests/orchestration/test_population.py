@@ -4,6 +4,7 @@ mixed, reads the cells' table strictly, and writes what the issue lists."""
 import csv
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -264,3 +265,47 @@ def test_a_small_calibration_covers_at_its_levels(surrogate):
             hits[name] += lo <= truth <= hi
     for name, count in hits.items():
         assert 22 <= count <= 30, (name, count)
+
+
+@pytest.mark.slow
+def test_a_shared_poisson_ratio_is_fitted_where_the_data_tell_it(tmp_path):
+    # c/a and the width depend on nu_s differently, so together they identify it
+    poisson = "nucleus.poisson_ratio"
+    inputs = [make_input(MODULUS, 10, 300, 8), make_input(poisson, 0.1, 0.45, 4)]
+    training, held = surrogate_design(inputs, Parameters(), 16)
+
+    def law(E, nu):
+        return {"aspect_ratio": power_law(E, 2.8) * (1 + 0.8 * (nu - 0.3)),
+                "actin_thickness_at_contact_nm": thickness_law(E, 2.8) * (1 - 1.5 * (nu - 0.3))}  # fmt: skip
+
+    rows = lambda points: [{**p, **law(p[MODULUS], p[poisson])} for p in points]
+    surrogate = fit_surrogate(inputs, Parameters(), rows(training), rows(held))
+    rng = np.random.default_rng(5)
+    moduli = np.exp(rng.normal(math.log(60.0), 0.2, 40))
+    observed = law(moduli, 0.3)
+    path = tmp_path / "cells.csv"
+    with open(path, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["aspect_ratio", "aspect_ratio_sd", "width_nm", "width_sd_nm"])
+        for ratio, width in zip(observed["aspect_ratio"], observed["actin_thickness_at_contact_nm"]):
+            writer.writerow([f"{ratio + rng.normal(0, 0.02):.5f}", "0.02", f"{width + rng.normal(0, 5):.2f}", "5"])
+    # a parameter shared by every cell mixes slower: longer chains (the default 1000 gave r_hat 1.011)
+    fit = fit_population(read_population(path, surrogate), surrogate, fit_poisson_ratio=True, draws=3000)
+    assert fit.converged, fit.message
+    nu = fit.record()["population_poisson_ratio"]
+    assert nu["lo90"] <= 0.3 <= nu["hi90"] and nu["hi90"] - nu["lo90"] < 0.15
+
+
+def test_the_table_measure_writes_is_read_as_it_is(surrogate, tmp_path):
+    pytest.importorskip("skimage")
+    field = Path(__file__).resolve().parents[1] / "data" / "annotated" / "dsb2018_field.tif"
+    assert main(["measure", "nuclei", str(field), "--pixel-size-um", "0.3", "--out", str(tmp_path / "m")]) == 0
+    table = tmp_path / "m" / "nuclei.csv"
+    with open(table, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    cells = read_population(table, surrogate, aspect_ratio_sd=0.05)
+    assert cells.cells == len(rows) > 50
+    assert np.allclose(cells.aspect_ratio, [float(r["aspect_ratio"]) for r in rows])
+    # the nuclei are numbered per image: the labels name the image too, and none repeats
+    assert len(set(cells.labels)) == cells.cells and all("dsb2018_field" in label for label in cells.labels)
+    assert np.all(cells.geometry[RADIUS] == 2.8)  # no geometry column: the base cell's radius

@@ -174,7 +174,9 @@ def read_population(path: str | Path, surrogate: Surrogate, aspect_ratio_sd: flo
         ratio_sd.append(sd)
         width.append(w if math.isfinite(w) else math.nan)
         width_sd.append(w_sd if math.isfinite(w) else math.nan)
-        labels.append(str(row.get("label") or row.get("cell") or line))
+        # measure's nuclei.csv numbers the nuclei per image (and frame): the label alone repeats
+        where_from = [str(row[k]) for k in ("image", "frame") if (row.get(k) or "").strip()]
+        labels.append(":".join(where_from + [str(row.get("label") or row.get("cell") or line)]))
     if len(ratio) < 2:
         raise ParameterError(f"--population {path}: {len(ratio)} cell(s); a population needs at least 2")
     missing = [n for n in geometry_names if n not in columns]
@@ -380,7 +382,7 @@ class PopulationFit:
         did not converge writes its record (converged false, the diagnostics) and no figures."""
         with staged_folder(directory) as staging:
             if self.idata is not None:
-                self.idata.to_netcdf(str(staging / "posterior.nc"))
+                _write_netcdf(self.idata, staging / "posterior.nc")
             if self.converged:
                 for name, figure in zip(("posterior.png", "cells.png", "predictive.png"), population_figures(self)):
                     figure.savefig(staging / name, dpi=130)
@@ -416,6 +418,19 @@ class PopulationFit:
         return fit
 
 
+def _write_netcdf(idata, path: Path) -> None:
+    """The InferenceData written in this process: xarray hands the write to dask when dask is
+    installed, and a dask configured for a distributed scheduler whose client has gone (a
+    sweep's, earlier in the session) would refuse it."""
+    try:
+        import dask
+    except ImportError:
+        idata.to_netcdf(str(path))
+        return
+    with dask.config.set(scheduler="synchronous"):
+        idata.to_netcdf(str(path))
+
+
 def _diagnose(idata, chains: int, draws: int, divergences: int, names: Sequence[str]) -> dict[str, Any]:
     import arviz as az
 
@@ -449,25 +464,31 @@ def fit_population(data: PopulationData, surrogate: Surrogate, *, priors: Popula
         raise ParameterError(f"parametrisation = {parametrisation!r}; one of auto, {', '.join(PARAMETRISATIONS)}")
     # the same model either way: centred mixes when each cell's data pin its modulus, non-centred
     # when sigma_pop is small beside the data's spread (the funnel); auto tries both in turn
-    attempts, wall = [], 0.0
+    attempts, wall, best = [], 0.0, None
     for name in PARAMETRISATIONS if parametrisation == "auto" else (parametrisation,):
-        grouped, divergences, seconds = sample_population(
+        samples, divergences, seconds = sample_population(
             data, surrogate, priors=priors, fit_poisson_ratio=fit_poisson_ratio, chains=chains, warmup=warmup,
             draws=draws, seed=seed, progress=progress, parametrisation=name)  # fmt: skip
         wall += seconds
-        idata = az.from_dict(posterior=grouped, coords={"cell": list(data.labels)},
+        idata = az.from_dict(posterior=samples, coords={"cell": list(range(data.cells))},
                              dims={"log_modulus": ["cell"]})  # fmt: skip
         names = ["log_population_modulus", "population_log_sd", "log_modulus", "poisson_ratio"]
-        diagnostics = _diagnose(idata, chains, draws, divergences, names)
-        diagnostics["parametrisation"] = name
-        attempts.append({k: diagnostics[k] for k in ("parametrisation", "r_hat_max", "ess_min", "divergences")})
-        if not diagnostics["problems"]:
+        checked = _diagnose(idata, chains, draws, divergences, names)
+        checked["parametrisation"] = name
+        attempts.append({k: checked[k] for k in ("parametrisation", "r_hat_max", "ess_min", "divergences")})
+        # kept: the first that mixed, else the one nearest to it
+        rank = (len(checked["problems"]), checked["r_hat_max"])
+        if best is None or rank < best[0]:
+            best = (rank, samples, checked)
+        if not checked["problems"]:
             break
-        log.info("the %s parametrisation did not mix (%s)", name, "; ".join(diagnostics["problems"]))
+        log.info("the %s parametrisation did not mix (%s)", name, "; ".join(checked["problems"]))
+    _, grouped, diagnostics = best
     diagnostics["attempts"] = attempts
     predictive = _predictive(grouped, data, surrogate, np.random.default_rng(seed))
+    # the cells by their position in the table (labels may repeat across tables); their labels in population.json
     idata = az.from_dict(posterior=grouped, posterior_predictive={"aspect_ratio_new_cell": predictive},
-                         coords={"cell": list(data.labels)}, dims={"log_modulus": ["cell"]})  # fmt: skip
+                         coords={"cell": list(range(data.cells))}, dims={"log_modulus": ["cell"]})  # fmt: skip
     box = surrogate.input_named(MODULUS)
     edge = [label for label, m in zip(data.labels, np.exp(grouped["log_modulus"].reshape(-1, data.cells)).T)
             if np.quantile(m, 0.95) > 0.99 * box.high or np.quantile(m, 0.05) < 1.01 * box.low]  # fmt: skip
@@ -475,6 +496,12 @@ def fit_population(data: PopulationData, surrogate: Surrogate, *, priors: Popula
         log.warning("%d cell(s) have moduli pressed against the surrogate's box (%g-%g kPa): %s; a wider box "
                     "would let them go further", len(edge), box.low, box.high, ", ".join(edge[:10]))  # fmt: skip
     diagnostics["cells_at_box_edge"] = edge
+    if surrogate.unusable:
+        # the polynomial spans them, but the model has no equilibrium there: a cell placed there is no answer
+        log.warning("the surrogate has %d point(s) where the model met an instability or failed (surrogate.json, "
+                    "unusable_points); a cell whose modulus and geometry lie near them is not represented",
+                    len(surrogate.unusable))  # fmt: skip
+    diagnostics["surrogate_unusable_points"] = len(surrogate.unusable)
     summary = {"training_points": len(surrogate.training_rows),
                "validation_error": {n: f.model_error for n, f in surrogate.fits.items()},
                "inputs": {i.name: [i.low, i.high] for i in surrogate.inputs},

@@ -60,9 +60,11 @@ SURROGATE_OUTPUTS = ("aspect_ratio", "actin_thickness_at_contact_nm")
 LINKED_RADIUS = ("nucleus.outer_radius_um", "nucleus.inner_radius_um")
 MAX_DEGREE = 6
 # the default surrogate (nucdeform surrogate build without --box): the shell's modulus and
-# Poisson ratio and the nucleus's radius over the ranges of T cells' nuclei
+# Poisson ratio and the nucleus's radius over the ranges of T cells' nuclei; the radius stops
+# at 3.1 um because a bigger, stiff nucleus buckles in the 1 um tube (measured: at 3.5 um every
+# E_s >= 114 kPa, and 3.25 um at 117 kPa, met an instability), a region no surrogate represents
 DEFAULT_BOX = ("nucleus.youngs_modulus_kPa=10:300:8", "nucleus.poisson_ratio=0.1:0.45:4",
-               "nucleus.outer_radius_um=2.3:3.5:4")  # fmt: skip
+               "nucleus.outer_radius_um=2.3:3.1:4")  # fmt: skip
 
 
 @dataclass(frozen=True)
