@@ -143,6 +143,7 @@ def test_population_maximum_reads_the_single_fit_back_from_a_direct_solve(tmp_pa
     import nucdeform
 
     solved = nucdeform.solve(overrides={"mesh.size_um": 0.5, "nucleus.youngs_modulus_kPa": single})
+    assert solved.converged, solved.message
     assert solved.quantities.aspect_ratio == pytest.approx(2.0, abs=0.01)
     # a wider spread of moduli needs a stiffer typical cell for the same largest c/a
     moduli = [line["E_pop_kPa"] for line in lines[1:]]

@@ -391,6 +391,12 @@ def _fit_population(args, base: Parameters) -> int:
         raise ParameterError("fit --population needs --out DIR (population.json, posterior.nc, the figures)")
     if args.surrogate:
         surrogate = Surrogate.load(args.surrogate)
+        if not args.config:  # the surrogate's cell, what --set changes on top (as fit --from-sweep)
+            overrides = _overrides(args.set)
+            if args.poisson_ratio is not None:
+                overrides["nucleus.poisson_ratio"] = str(args.poisson_ratio)
+            base = surrogate.parameters.with_values(overrides)
+        surrogate.check_cell(base)
     else:
         inputs = data_box(args.population, args.fit_poisson_ratio)
         where = Path(args.out) / "surrogate"

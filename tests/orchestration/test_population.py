@@ -209,7 +209,9 @@ def test_without_a_surrogate_the_fit_builds_one_over_the_data(tmp_path):
 
     coarse = {"mesh.size_um": 0.5}
     moduli = [40.0, 50.0, 60.0, 75.0, 90.0]
-    ratios = [nucdeform.solve(overrides={**coarse, MODULUS: e}).quantities.aspect_ratio for e in moduli]
+    solves = [nucdeform.solve(overrides={**coarse, MODULUS: e}) for e in moduli]
+    assert all(solve.converged for solve in solves)
+    ratios = [solve.quantities.aspect_ratio for solve in solves]
     path = tmp_path / "cells.csv"
     path.write_text("aspect_ratio\n" + "".join(f"{r:.5f}\n" for r in ratios * 4))
     status = main(["fit", "--population", str(path), "--aspect-ratio-sd", "0.02", "--set", "mesh.size_um=0.5",
@@ -309,3 +311,26 @@ def test_the_table_measure_writes_is_read_as_it_is(surrogate, tmp_path):
     # the nuclei are numbered per image: the labels name the image too, and none repeats
     assert len(set(cells.labels)) == cells.cells and all("dsb2018_field" in label for label in cells.labels)
     assert np.all(cells.geometry[RADIUS] == 2.8)  # no geometry column: the base cell's radius
+
+
+def test_a_cell_other_than_the_surrogates_is_refused(surrogate, tmp_path, capsys):
+    # the surrogate was solved at nu_s = 0.3: a fit asked at 0.4 would be relabelled, not fitted
+    (tmp_path / "c.csv").write_text("aspect_ratio\n2.0\n2.1\n")
+    status = main(["fit", "--population", str(tmp_path / "c.csv"), "--aspect-ratio-sd", "0.05", "--surrogate",
+                   str(surrogate.save(tmp_path / "s")), "--set", "nucleus.poisson_ratio=0.4", "--out",
+                   str(tmp_path / "o")])  # fmt: skip
+    assert status != 0
+    assert "nucleus.poisson_ratio" in capsys.readouterr().err
+    assert not (tmp_path / "o" / "population.json").exists()
+
+
+def test_without_settings_the_fit_takes_the_surrogates_cell(surrogate, tmp_path):
+    # a surrogate solved on a coarse mesh is used as it is: nothing given differs from it
+    coarse = fit_surrogate(surrogate.inputs, Parameters().with_values({"mesh.size_um": 0.5}), surrogate.training_rows,
+                           surrogate.validation_rows, outputs=("aspect_ratio",))  # fmt: skip
+    rng = np.random.default_rng(3)
+    data, _ = draw_population(coarse, 20, math.log(40.0), 0.3, 0.05, rng)
+    path = write_cells(tmp_path / "cells.csv", data)
+    argv = ["fit", "--population", str(path), "--aspect-ratio-sd", "0.05", "--surrogate",
+            str(coarse.save(tmp_path / "s")), "--out", str(tmp_path / "o")]  # fmt: skip
+    assert main(argv) == 0

@@ -134,6 +134,7 @@ def test_the_model_it_learns_is_the_model_solved(tmp_path):
     assert len(surrogate.training_rows) == 5 and len(surrogate.validation_rows) == 3
     fit = surrogate.fits["aspect_ratio"]
     result = nucdeform.solve(overrides={**coarse, MODULUS: 45.0})
+    assert result.converged, result.message
     predicted = float(surrogate.predict("aspect_ratio", {MODULUS: 45.0}))
     assert abs(predicted - result.quantities.aspect_ratio) <= 3 * max(fit.validation_max, 1e-3)
     # the sweep underneath resumes: a second build solves nothing again

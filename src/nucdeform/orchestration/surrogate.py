@@ -282,6 +282,21 @@ class Surrogate:
     def base_value(self, name: str) -> float:
         return float(self.parameters.get(name))
 
+    def check_cell(self, parameters: Parameters) -> None:
+        """Refuse a cell that differs from the one the surrogate was solved on outside its
+        inputs: its answers would be the surrogate's cell's, relabelled."""
+        spanned = set(self.names) | ({LINKED_RADIUS[1]} if LINKED_RADIUS[0] in self.names else set())
+        differ = [n for n in Parameters.names() if n not in spanned and parameters.get(n) != self.parameters.get(n)]
+        if differ:
+            where = "" if self.directory is None else f" in {self.directory}"
+            raise ParameterError(
+                "the surrogate"
+                + where
+                + " was solved on another cell: "
+                + ", ".join(f"{n} = {self.parameters.get(n)!r} there, {parameters.get(n)!r} here" for n in differ)
+                + "; build one for this cell (nucdeform surrogate build with the same --set)"
+            )
+
     def predict(self, output: str, values: Mapping[str, Any], xp=np):
         """``output`` at ``values`` (name -> value or array; an input not given is at the
         base cell's value)."""
@@ -363,6 +378,10 @@ class Surrogate:
             parameters = Parameters.from_dict(held["parameters"])
             unusable = list(held.get("unusable_points", []))
         training = read_table(directory / "training.csv", "surrogate's training table")
+        if len(training) != held.get("training_points"):
+            raise ResultFileError(f"{directory / 'training.csv'} has {len(training)} rows, surrogate.json records "
+                                  f"{held.get('training_points')} training points: the files are not one surrogate's",
+                                  directory / "training.csv")  # fmt: skip
         validation = [{k: v for k, v in row.items() if not k.endswith("_predicted")}
                       for row in read_table(directory / "validation.csv", "surrogate's validation table")]  # fmt: skip
         return cls(inputs, fits, parameters, training, validation, unusable, directory)
