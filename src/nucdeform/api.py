@@ -28,7 +28,14 @@ from .orchestration.fitting import FitResult, Observation, SweepTable, fit_obser
 from .orchestration.loading import load
 from .orchestration.measurement import NucleiMeasurement, measure_images
 from .orchestration.path import EngulfmentPath, run_engulfment_path
-from .orchestration.population import PopulationFit, PopulationPriors, data_box, fit_population, read_population
+from .orchestration.population import (
+    PopulationFit,
+    PopulationPriors,
+    data_assay,
+    data_box,
+    fit_population,
+    read_population,
+)
 from .orchestration.results import FullEngulfmentResult, SegregatedResult
 from .orchestration.surrogate import Surrogate, build_surrogate, check_inputs, make_input
 from .orchestration.sweeps import SweepSummary, run_sweep
@@ -340,10 +347,12 @@ def surrogate(
     workers: int | None = None,
     scheduler: str | None = None,
     on_point: Callable[[dict, int, int], None] | None = None,
+    assay: str | None = None,
     overrides: Mapping[str, Any] | None = None,
     **keyword_overrides: Any,
 ) -> Surrogate:
-    """A surrogate of c/a and the actin thickness at contact over a box of parameters.
+    """A surrogate of c/a and the actin thickness at contact (or of an assay's number)
+    over a box of parameters.
 
     Parameters
     ----------
@@ -355,6 +364,10 @@ def surrogate(
         Where the sweep (``sweep/``, resumable) and the surrogate are written.
     validation_points : int
         Solves at a Sobol sample of the box, held out: the surrogate's error.
+    assay : str, optional
+        ``indentation``, ``aspiration`` or ``transit``: each point runs that assay's
+        curve (its settings in ``parameters`` / ``overrides``), and the surrogate learns
+        the end of it (``max_force_nN``, ``max_aspirated_length_um``, ``entry_force_nN``).
 
     Returns
     -------
@@ -370,7 +383,7 @@ def surrogate(
     base = parameters_with(parameters, overrides, **keyword_overrides)
     inputs = check_inputs([make_input(name, *spec) for name, spec in box.items()])
     return build_surrogate(inputs, directory, base, validation_points=validation_points, seed=seed, workers=workers,
-                           scheduler=scheduler, on_point=on_point)  # fmt: skip
+                           scheduler=scheduler, on_point=on_point, assay=assay)  # fmt: skip
 
 
 def fit_cells(
@@ -394,7 +407,8 @@ def fit_cells(
     ----------
     cells : path
         A CSV, one row per cell: ``aspect_ratio``, optionally ``aspect_ratio_sd``,
-        ``width_nm`` / ``width_sd_nm`` and geometry columns named as parameters.
+        ``width_nm`` / ``width_sd_nm``, an assay's number with its sd (e.g.
+        ``max_force_nN`` / ``max_force_sd_nN``) and geometry columns named as parameters.
     surrogate : path or Surrogate, optional
         A surrogate's folder; without one, one is built over the data's box in
         ``surrogate_directory`` (the sweep shows no progress here: use the CLI, or
@@ -412,7 +426,7 @@ def fit_cells(
         if surrogate_directory is None:
             raise ParameterError("fit_cells without a surrogate needs surrogate_directory (where to build one)")
         built = build_surrogate(data_box(cells, fit_poisson_ratio), surrogate_directory,
-                                parameters_with(parameters), workers=workers)  # fmt: skip
+                                parameters_with(parameters), workers=workers, assay=data_assay(cells))  # fmt: skip
     else:
         built = surrogate if isinstance(surrogate, Surrogate) else Surrogate.load(surrogate)
     data = read_population(cells, built, aspect_ratio_sd)

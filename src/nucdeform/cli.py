@@ -374,17 +374,20 @@ def cmd_surrogate(args) -> int:
     inputs = parse_box(args.box or DEFAULT_BOX)
     check_workers(args.workers, "--workers")
     check_output_folder(args.out)
+    if args.assay is not None:
+        base.check_assay(ASSAY_SECTION[args.assay])
     total = math.prod(i.count for i in inputs) + args.validation_points
     print(f"surrogate: {total} solves ({math.prod(i.count for i in inputs)} training, {args.validation_points} "
           f"validation) into {args.out}", file=sys.stderr)  # fmt: skip
     surrogate = build_surrogate(inputs, args.out, base, validation_points=args.validation_points, seed=args.seed,
-                                workers=args.workers, scheduler=args.scheduler, on_point=_sweep_progress())  # fmt: skip
+                                workers=args.workers, scheduler=args.scheduler, on_point=_sweep_progress(),
+                                assay=args.assay)  # fmt: skip
     print(f"surrogate: {surrogate.message}; written to {args.out}")
     return 0
 
 
 def _fit_population(args, base: Parameters) -> int:
-    from .orchestration.population import PopulationPriors, data_box, fit_population, read_population
+    from .orchestration.population import PopulationPriors, data_assay, data_box, fit_population, read_population
     from .orchestration.surrogate import Surrogate, build_surrogate
 
     if not args.out:
@@ -398,11 +401,11 @@ def _fit_population(args, base: Parameters) -> int:
             base = surrogate.parameters.with_values(overrides)
         surrogate.check_cell(base)
     else:
-        inputs = data_box(args.population, args.fit_poisson_ratio)
+        inputs, assay = data_box(args.population, args.fit_poisson_ratio), data_assay(args.population)
         where = Path(args.out) / "surrogate"
-        print(f"fit: no --surrogate: building one over {', '.join(f'{i.name} {i.low:g}-{i.high:g}' for i in inputs)} "
-              f"in {where}", file=sys.stderr)  # fmt: skip
-        surrogate = build_surrogate(inputs, where, base, workers=args.workers, on_point=_sweep_progress())
+        print(f"fit: no --surrogate: building one of the {assay or 'engulfment'} over "
+              f"{', '.join(f'{i.name} {i.low:g}-{i.high:g}' for i in inputs)} in {where}", file=sys.stderr)  # fmt: skip
+        surrogate = build_surrogate(inputs, where, base, workers=args.workers, on_point=_sweep_progress(), assay=assay)
     data = read_population(args.population, surrogate, args.aspect_ratio_sd)
     print(f"fit: {data.cells} cells of {args.population}; {args.chains} chains of {args.warmup} + {args.draws} draws",
           file=sys.stderr)  # fmt: skip
@@ -1040,7 +1043,9 @@ def _fit_parser(sub) -> None:
         "--population",
         metavar="CELLS.csv",
         help="a hierarchical Bayesian fit of a population's moduli: one row per cell (aspect_ratio, optionally "
-        "aspect_ratio_sd, width_nm / width_sd_nm, geometry columns named as parameters); measure's nuclei.csv as is",
+        "aspect_ratio_sd, width_nm / width_sd_nm, or an assay's max_force_nN / max_force_sd_nN, "
+        "max_aspirated_length_um / max_aspirated_length_sd_um, entry_force_nN / entry_force_sd_nN; geometry columns "
+        "named as parameters); measure's nuclei.csv as is",
     )
     p.add_argument("--surrogate", metavar="DIR", help="with --population: a surrogate (nucdeform surrogate build)")
     p.add_argument("--fit-poisson-ratio", action="store_true", help="with --population: nu_s shared and fitted")
@@ -1058,7 +1063,8 @@ def _fit_parser(sub) -> None:
 
 
 def _surrogate_parser(sub) -> None:
-    p = sub.add_parser("surrogate", help="a surrogate of the model (c/a, actin thickness) over a box of parameters")
+    p = sub.add_parser("surrogate", help="a surrogate of the model (c/a, actin thickness, or an assay's number) over "
+                       "a box of parameters")  # fmt: skip
     actions = p.add_subparsers(dest="action", metavar="ACTION", required=True)
     q = actions.add_parser("build", help="solve the box's grid and a held-out sample, fit the polynomials, write DIR")
     _add_parameter_options(q)
@@ -1067,6 +1073,10 @@ def _surrogate_parser(sub) -> None:
                    "log-spaced; nucleus.outer_radius_um moves the inner radius with it; default: E_s 10-300 kPa (8), "
                    "nu_s 0.1-0.45 (4), outer radius 2.3-3.1 um (4))")  # fmt: skip
     q.add_argument("--validation-points", type=int, default=16, help="held-out solves (Sobol sample; default 16)")
+    q.add_argument("--assay", choices=tuple(ASSAY_SECTION),
+                   help="solve this assay's curve at each point and learn the end of it (indentation: "
+                   "max_force_nN; aspiration: max_aspirated_length_um; transit: entry_force_nN), not the "
+                   "engulfment's c/a")  # fmt: skip
     q.add_argument("--seed", type=int, default=0, help="the validation sample's seed")
     q.add_argument("--out", default="nucdeform-surrogate", metavar="DIR", help="output folder (resumable)")
     q.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: all cores)")

@@ -334,3 +334,125 @@ def test_without_settings_the_fit_takes_the_surrogates_cell(surrogate, tmp_path)
     argv = ["fit", "--population", str(path), "--aspect-ratio-sd", "0.05", "--surrogate",
             str(coarse.save(tmp_path / "s")), "--out", str(tmp_path / "o")]  # fmt: skip
     assert main(argv) == 0
+
+
+# --------------------------------------------------------------------------- an assay's number as the observable
+def force_law(E):
+    return 0.02 * E  # nN: the force at the largest depth grows with the modulus
+
+
+@pytest.fixture(scope="module")
+def indentation_surrogate():
+    inputs = [make_input(MODULUS, 10, 300, 8)]
+    training, held = surrogate_design(inputs, Parameters(), 8)
+    rows = lambda points: [{**p, "max_force_nN": force_law(p[MODULUS]), "aspect_ratio": power_law(p[MODULUS], 2.8)}
+                           for p in points]  # fmt: skip
+    return fit_surrogate(inputs, Parameters(), rows(training), rows(held), outputs=("max_force_nN", "aspect_ratio"))
+
+
+def test_an_assays_number_is_a_column_and_its_sd(indentation_surrogate, tmp_path):
+    from nucdeform.orchestration.population_quadrature import quadrature_posterior
+
+    data, truth = draw_population(indentation_surrogate, 40, math.log(60.0), 0.3, 0.1, np.random.default_rng(4),
+                                  output="max_force_nN")  # fmt: skip
+    path = tmp_path / "forces.csv"
+    values, sds = data.extra["max_force_nN"]
+    path.write_text("label,max_force_nN,max_force_sd_nN\n" + "".join(
+        f"cell{i},{v:.5f},{s}\n" for i, (v, s) in enumerate(zip(values, sds))))  # fmt: skip
+    read = read_population(path, indentation_surrogate)
+    assert np.isnan(read.aspect_ratio).all()
+    np.testing.assert_allclose(read.extra["max_force_nN"][0], values, atol=1e-5)
+    fit = fit_population(read, indentation_surrogate, seed=1)
+    assert fit.converged, fit.message
+    exact = quadrature_posterior(read, indentation_surrogate)
+    name = "log_population_modulus"
+    assert np.mean(fit.samples[name]) == pytest.approx(exact.mean(name), abs=0.15 * exact.sd(name))
+    # a force of noise 0.1 nN on ~1.2 nN pins each cell's modulus to ~8 %: E_pop found (3 sd: a
+    # 90 % interval misses one time in ten by design)
+    assert abs(exact.mean(name) - math.log(60.0)) < 3 * exact.sd(name)
+    fit.save(tmp_path / "out")
+    held = json.loads((tmp_path / "out" / "population.json").read_text())
+    assert held["cells"][0]["max_force_nN"] == pytest.approx(values[0], abs=1e-5)
+    assert held["cells"][0]["aspect_ratio"] is None
+    assert PopulationFit.load(tmp_path / "out").predictive_output == "max_force_nN"
+
+
+def test_cells_measured_by_different_observables_are_one_population(indentation_surrogate, tmp_path):
+    from nucdeform.orchestration.population_quadrature import quadrature_posterior
+
+    rng = np.random.default_rng(6)
+    forces, _ = draw_population(indentation_surrogate, 20, math.log(60.0), 0.2, 0.1, rng, output="max_force_nN")
+    ratios, _ = draw_population(indentation_surrogate, 20, math.log(60.0), 0.2, 0.05, rng)
+    path = tmp_path / "cells.csv"
+    lines = ["label,aspect_ratio,aspect_ratio_sd,max_force_nN,max_force_sd_nN"]
+    lines += [f"f{i},,,{v:.5f},0.1" for i, v in enumerate(forces.extra["max_force_nN"][0])]
+    lines += [f"r{i},{v:.5f},0.05,," for i, v in enumerate(ratios.aspect_ratio)]
+    path.write_text("\n".join(lines) + "\n")
+    both = read_population(path, indentation_surrogate)
+    assert [o for o, *_ in both.observations()] == ["aspect_ratio", "max_force_nN"]
+    name = "log_population_modulus"
+    joint = quadrature_posterior(both, indentation_surrogate)
+    apart = [quadrature_posterior(d, indentation_surrogate) for d in (forces, ratios)]
+    # the cells inform E_pop together: the joint posterior is narrower than either's alone
+    assert joint.sd(name) < min(a.sd(name) for a in apart)
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("label,max_force_nN\na,1.2\nb,1.3\n", "come together"),
+        ("label,max_force_nN,max_force_sd_nN\na,1.2,0.1\nb,,\n", "line 3: the cell has none of max_force_nN"),
+        ("label,max_force_nN,max_force_sd_nN\na,1.2,0\nb,1.3,0.1\n", "max_force_sd_nN = 0.0 must be > 0"),
+        ("label,entry_force_nN,entry_force_sd_nN\na,12,1\nb,13,1\n", "surrogate build --assay transit"),
+    ],
+)
+def test_an_observable_is_read_with_its_sd_and_only_where_the_surrogate_learnt_it(
+    indentation_surrogate, tmp_path, text, match
+):
+    path = tmp_path / "cells.csv"
+    path.write_text(text)
+    with pytest.raises(ParameterError, match=match):
+        read_population(path, indentation_surrogate)
+
+
+def test_a_table_of_two_scenarios_is_not_given_one_surrogate(tmp_path):
+    from nucdeform.orchestration.population import data_assay
+
+    path = tmp_path / "cells.csv"
+    path.write_text("aspect_ratio,aspect_ratio_sd,max_force_nN,max_force_sd_nN\n2.0,0.05,1.0,0.1\n")
+    with pytest.raises(ParameterError, match="engulfment, indentation"):
+        data_assay(path)
+    path.write_text("max_aspirated_length_um,max_aspirated_length_sd_um\n1.0,0.1\n")
+    assert data_assay(path) == "aspiration"
+
+
+@pytest.mark.slow
+def test_a_population_pressed_by_a_probe_is_fitted_on_the_indentation_surrogate(tmp_path):
+    from nucdeform.orchestration.indentation import run_indentation
+    from nucdeform.orchestration.surrogate import Surrogate
+
+    settings = ["--set", "indenter.points=6", "--set", "indenter.max_depth_um=0.5"]
+    where = tmp_path / "surrogate"
+    assert main(["surrogate", "build", "--assay", "indentation", "--box", f"{MODULUS}=10:300:6",
+                 "--validation-points", "3", "--workers", "2", "--out", str(where), *settings]) == 0  # fmt: skip
+    surrogate = Surrogate.load(where)
+    assert surrogate.assay == "indentation" and list(surrogate.fits) == ["max_force_nN"]
+    # an independent curve at a modulus off the grid: the surrogate within 3x its held-out error
+    direct = run_indentation(Parameters().with_values({"indenter.points": 6, "indenter.max_depth_um": 0.5,
+                                                       MODULUS: 45.0}))  # fmt: skip
+    assert direct.completed, direct.message
+    predicted = float(surrogate.predict("max_force_nN", {MODULUS: 45.0}))
+    error = surrogate.fits["max_force_nN"].model_error
+    assert abs(predicted - direct.summary["max_force_nN"]) <= max(3 * error, 1e-3 * predicted)
+    data, _ = draw_population(surrogate, 30, math.log(40.0), 0.25, 0.05 * predicted, np.random.default_rng(9),
+                              output="max_force_nN")  # fmt: skip
+    cells = tmp_path / "forces.csv"
+    values, sds = data.extra["max_force_nN"]
+    cells.write_text("label,max_force_nN,max_force_sd_nN\n" + "".join(
+        f"c{i},{v:.6f},{s:.6f}\n" for i, (v, s) in enumerate(zip(values, sds))))  # fmt: skip
+    out = tmp_path / "fit"
+    assert main(["fit", "--population", str(cells), "--surrogate", str(where), "--out", str(out), *settings]) == 0
+    held = json.loads((out / "population.json").read_text())
+    e = held["population_youngs_modulus_kPa"]
+    assert e["lo90"] < 40.0 * 1.25 and e["hi90"] > 40.0 / 1.25
+    assert (out / "predictive.png").is_file()

@@ -509,10 +509,17 @@ def layer_widths_figure(rows: list[dict], ax=None, title: str = ""):
     return _finish(fig, ax, title)
 
 
+def _observable_label(output: str) -> str:
+    if output == "aspect_ratio":
+        return "c/a"
+    q = QUANTITIES[output]
+    return f"{q.label} ({q.unit})" if q.unit else q.label
+
+
 def population_figures(fit, ax=None) -> list:
     """A population fit's three figures: the posterior of E_pop and sigma_pop, the cells'
-    moduli (a forest plot, sorted), and the posterior predictive of c/a against the
-    observed histogram. ``ax`` (one axes) draws only the first, E_pop's posterior."""
+    moduli (a forest plot, sorted), and the posterior predictive of an observable (c/a
+    where measured) against the observed histogram. ``ax`` (one axes) draws only the first, E_pop's posterior."""
     e_pop = np.exp(fit.samples["log_population_modulus"].ravel())
     sigma = fit.samples["population_log_sd"].ravel()
     if ax is not None:
@@ -544,7 +551,8 @@ def population_figures(fit, ax=None) -> list:
     forest.legend(fontsize=7)
     second.tight_layout()
     third, predictive = plt.subplots(figsize=(5, 3.4))
-    observed = fit.data.aspect_ratio
+    output = fit.predictive_output
+    observed = next((values for name, values, *_ in fit.data.observations() if name == output), np.array([]))
     new = fit.predictive.ravel() if fit.predictive is not None else np.array([])
     bins = np.linspace(min(observed.min(), *(new.min(),) if new.size else ()),
                        max(observed.max(), *(new.max(),) if new.size else ()), 30)  # fmt: skip
@@ -552,24 +560,25 @@ def population_figures(fit, ax=None) -> list:
     if new.size:
         predictive.hist(new, bins=bins, density=True, histtype="step", lw=1.5, color="C0",
                         label="posterior predictive (a new cell)")  # fmt: skip
-    predictive.set_xlabel("c/a")
+    predictive.set_xlabel(_observable_label(output))
     predictive.set_ylabel("density")
     predictive.legend(fontsize=7)
     third.tight_layout()
     return [first, second, third]
 
 
-def surrogate_figure(rows: list[dict], error: float, ax=None):
-    """A surrogate's c/a predicted against solved at its validation points."""
+def surrogate_figure(rows: list[dict], output: str, error: float, ax=None):
+    """A surrogate's ``output`` predicted against solved at its validation points."""
     fig, ax = _axes(ax, (4.5, 4.2))
-    rows = [r for r in rows if r.get("aspect_ratio") is not None]
-    solved = np.array([r["aspect_ratio"] for r in rows])
-    predicted = np.array([r["aspect_ratio_predicted"] for r in rows])
+    rows = [r for r in rows if r.get(output) is not None]
+    solved = np.array([r[output] for r in rows])
+    predicted = np.array([r[f"{output}_predicted"] for r in rows])
     ax.plot(solved, predicted, "o", ms=4)
     if len(solved):
         limits = [float(min(solved.min(), predicted.min())), float(max(solved.max(), predicted.max()))]
         ax.plot(limits, limits, "k-", lw=0.8)
-    ax.set_xlabel("c/a solved (validation points)")
-    ax.set_ylabel("c/a predicted by the surrogate")
+    label = _observable_label(output)
+    ax.set_xlabel(f"{label} solved (validation points)")
+    ax.set_ylabel(f"{label} predicted by the surrogate")
     ax.set_title(f"held-out rms error {error:.2g}", fontsize=9)
     return fig

@@ -14,6 +14,10 @@ inputs; the base cell's value where absent)::
     w_i         ~ Normal(h(E_i, nu_s, g_i), t_i^2 + e_h^2)
 
 f and h are the surrogate's polynomials; e_f and e_h its errors on held-out solves.
+Every observable is one such line: a column named as one of the surrogate's outputs
+(an assay's surrogate has the end of its curve, e.g. ``max_force_nN``), with its sd in
+the column that puts ``_sd`` before the unit (``max_force_sd_nN``). A cell is fitted on
+whatever it has measured; c/a is one observable among them.
 The cells' moduli are truncated to the box because the surrogate knows nothing
 outside it; a cell whose posterior presses against the box's edge is named, so
 that a wider box is built. The cells' moduli are sampled centred (ln E_i itself)
@@ -49,16 +53,36 @@ from ..model.parameters import ParameterError, Parameters
 from ..model.quantities import Quantities
 from ..validation import ResultFileError
 from .protocol import data_frame, record_fields
-from .surrogate import Surrogate, check_inputs, make_input
+from .surrogate import ASSAY_OUTPUTS, Surrogate, check_inputs, make_input
 
 __all__ = ["PopulationData", "PopulationPriors", "PopulationFit", "read_population", "fit_population",
-           "sample_population", "draw_population", "data_box", "maximum_aspect_ratio", "MODULUS",
+           "sample_population", "draw_population", "data_box", "data_assay", "maximum_aspect_ratio", "MODULUS",
            "POISSON"]  # fmt: skip
 
 log = logging.getLogger(__name__)
 
 MODULUS = "nucleus.youngs_modulus_kPa"
 POISSON = "nucleus.poisson_ratio"
+THICKNESS = "actin_thickness_at_contact_nm"
+UNIT_SUFFIXES = ("_nN", "_nm", "_um", "_kPa", "_fJ")
+
+
+def sd_column(column: str) -> str:
+    """The column of ``column``'s sd: ``_sd`` before the unit (``width_sd_nm``,
+    ``max_force_sd_nN``), else after the name (``aspect_ratio_sd``)."""
+    for suffix in UNIT_SUFFIXES:
+        if column.endswith(suffix):
+            return column[: -len(suffix)] + "_sd" + suffix
+    return column + "_sd"
+
+
+def _observable_columns(surrogate: Surrogate) -> dict[str, str]:
+    """The data's column of each output of ``surrogate`` (the width's is ``width_nm``)."""
+    return {("width_nm" if output == THICKNESS else output): output for output in surrogate.fits}
+
+
+# every column that is an observable of some surrogate: one the given surrogate did not learn is refused, not ignored
+OBSERVABLE_COLUMNS = ("aspect_ratio", "width_nm") + tuple(o for outputs in ASSAY_OUTPUTS.values() for o in outputs)
 R_HAT_MAX = 1.01
 ESS_PER_CHAIN_MIN = 100
 PARAMETRISATIONS = ("centred", "non_centred")
@@ -78,6 +102,8 @@ class PopulationData:
     geometry: dict[str, np.ndarray] = field(default_factory=dict)
     labels: tuple[str, ...] = ()
     source: str = ""
+    # the other observables: the surrogate's output -> (values, sds), NaN where not measured
+    extra: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
 
     @property
     def cells(self) -> int:
@@ -86,6 +112,18 @@ class PopulationData:
     @property
     def has_width(self) -> bool:
         return bool(np.any(np.isfinite(self.width_nm)))
+
+    def observations(self) -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray]]:
+        """Each observable measured on any cell: the surrogate output it is, its values,
+        their sds and the cells (indices) that measured it."""
+        out = []
+        pairs = {"aspect_ratio": (self.aspect_ratio, self.aspect_ratio_sd),
+                 THICKNESS: (self.width_nm, self.width_sd_nm), **self.extra}  # fmt: skip
+        for output, (values, sds) in pairs.items():
+            cells = np.flatnonzero(np.isfinite(values))
+            if cells.size:
+                out.append((output, np.asarray(values)[cells], np.asarray(sds)[cells], cells))
+        return out
 
 
 @dataclass(frozen=True)
@@ -109,11 +147,13 @@ def _number(text: str | None, what: str) -> float:
 
 
 def read_population(path: str | Path, surrogate: Surrogate, aspect_ratio_sd: float | None = None) -> PopulationData:
-    """The cells of a CSV, one row per cell: ``aspect_ratio``, optionally
-    ``aspect_ratio_sd`` (else ``aspect_ratio_sd`` here, one for all), ``width_nm`` with
-    ``width_sd_nm``, and geometry columns named as the surrogate's inputs (e.g.
-    ``nucleus.outer_radius_um``), each inside its box. The nuclei.csv that
-    ``nucdeform measure`` writes is read as it is (its other columns are ignored)."""
+    """The cells of a CSV, one row per cell: the observables the surrogate learnt, each in
+    a column named as its output (``aspect_ratio``; ``width_nm`` for the actin layer's
+    thickness; an assay's ``max_force_nN``, ...) with its sd beside it (:func:`sd_column`;
+    for c/a, ``aspect_ratio_sd`` here may give one for all), and geometry columns named as
+    the surrogate's inputs (e.g. ``nucleus.outer_radius_um``), each inside its box. A cell
+    may leave an observable empty, not all of them. The nuclei.csv that ``nucdeform
+    measure`` writes is read as it is (its other columns are ignored)."""
     path = Path(path)
     if not path.is_file():
         raise ParameterError(f"--population {path}: no such file")
@@ -125,14 +165,26 @@ def read_population(path: str | Path, surrogate: Surrogate, aspect_ratio_sd: flo
     except (UnicodeDecodeError, csv.Error) as error:
         raise ParameterError(f"--population {path}: not a CSV table ({error})") from None
     columns = set(rows[0]) if rows else set()
-    if "aspect_ratio" not in columns:
-        raise ParameterError(f"--population {path}: expected an 'aspect_ratio' column (one row per cell), "
-                             f"found {sorted(columns) or 'no rows'}")  # fmt: skip
-    if "aspect_ratio_sd" not in columns and aspect_ratio_sd is None:
-        raise ParameterError(f"--population {path}: no 'aspect_ratio_sd' column; give the measurement's sd of c/a "
-                             "with --aspect-ratio-sd (e.g. 0.05)")  # fmt: skip
-    if ("width_nm" in columns) != ("width_sd_nm" in columns):
-        raise ParameterError(f"--population {path}: 'width_nm' and 'width_sd_nm' come together (a width needs its sd)")
+    learnt = _observable_columns(surrogate)
+    given = [c for c in OBSERVABLE_COLUMNS if c in columns]
+    if not given:
+        raise ParameterError(f"--population {path}: expected an {' or '.join(repr(c) for c in learnt)} column (one "
+                             f"row per cell), found {sorted(columns) or 'no rows'}")  # fmt: skip
+    for column in given:
+        if sd_column(column) not in columns and not (column == "aspect_ratio" and aspect_ratio_sd is not None):
+            if column == "aspect_ratio":
+                raise ParameterError(f"--population {path}: no 'aspect_ratio_sd' column; give the measurement's sd of "
+                                     "c/a with --aspect-ratio-sd (e.g. 0.05)")  # fmt: skip
+            raise ParameterError(f"--population {path}: {column!r} and {sd_column(column)!r} come together (a "
+                                 "measurement needs its sd)")  # fmt: skip
+    uses = {c for c in given if any((r.get(c) or "").strip() for r in rows)}
+    for column in sorted(uses - set(learnt)):
+        what = "widths" if column == "width_nm" else f"{column!r}"
+        lacks = "actin thickness" if column == "width_nm" else column
+        assay = next((a for a, outputs in ASSAY_OUTPUTS.items() if column in outputs), None)
+        build = f"; build one with nucdeform surrogate build --assay {assay}" if assay else ""
+        raise ParameterError(f"--population {path}: {what} given, but the surrogate has no {lacks} (it learnt "
+                             f"{', '.join(learnt)}){build}")  # fmt: skip
     parameter_columns = [c for c in columns if c in Parameters.names()]
     geometry_names = [n for n in surrogate.names if n not in (MODULUS, POISSON)]
     for name in parameter_columns:
@@ -142,27 +194,33 @@ def read_population(path: str | Path, surrogate: Surrogate, aspect_ratio_sd: flo
             raise ParameterError(f"--population {path}: column {name!r} varies a parameter the surrogate does not "
                                  f"span ({', '.join(surrogate.names)}); build one with "
                                  f"--box {name}=LOW:HIGH:COUNT")  # fmt: skip
-    uses_width = "width_nm" in columns and any((r.get("width_nm") or "").strip() for r in rows)
-    if uses_width and "actin_thickness_at_contact_nm" not in surrogate.fits:
-        raise ParameterError(f"--population {path}: widths given, but the surrogate has no actin thickness")
-    ratio, ratio_sd, width, width_sd, labels = [], [], [], [], []
+    observed: dict[str, tuple[list[float], list[float]]] = {c: ([], []) for c in learnt}
+    labels: list[str] = []
     geometry: dict[str, list[float]] = {n: [] for n in geometry_names}
     for line, row in enumerate(rows, start=2):
         where = f"{path}, line {line}"
-        value = _number(row.get("aspect_ratio"), f"{where}, aspect_ratio")
-        if not (math.isfinite(value) and value > 0):
-            raise ParameterError(f"{where}: aspect_ratio = {row.get('aspect_ratio')!r} must be a number > 0")
-        sd = _number(row.get("aspect_ratio_sd"), f"{where}, aspect_ratio_sd")
-        if not math.isfinite(sd):
-            if aspect_ratio_sd is None:
-                raise ParameterError(f"{where}: aspect_ratio_sd is empty (give --aspect-ratio-sd for such rows)")
-            sd = aspect_ratio_sd
-        if not sd > 0:
-            raise ParameterError(f"{where}: aspect_ratio_sd = {sd!r} must be > 0")
-        w = _number(row.get("width_nm"), f"{where}, width_nm") if uses_width else math.nan
-        w_sd = _number(row.get("width_sd_nm"), f"{where}, width_sd_nm") if uses_width else math.nan
-        if math.isfinite(w) and not (w > 0 and math.isfinite(w_sd) and w_sd > 0):
-            raise ParameterError(f"{where}: width_nm = {w!r} needs width > 0 and width_sd_nm > 0, got {w_sd!r}")
+        measured = 0
+        for column in learnt:
+            value = _number(row.get(column), f"{where}, {column}") if column in uses else math.nan
+            sd = _number(row.get(sd_column(column)), f"{where}, {sd_column(column)}") if column in uses else math.nan
+            if math.isfinite(value):
+                if not value > 0:
+                    raise ParameterError(f"{where}: {column} = {row.get(column)!r} must be a number > 0")
+                if column == "aspect_ratio" and not math.isfinite(sd):
+                    if aspect_ratio_sd is None:
+                        raise ParameterError(f"{where}: aspect_ratio_sd is empty (give --aspect-ratio-sd for such "
+                                             "rows)")  # fmt: skip
+                    sd = aspect_ratio_sd
+                if not (math.isfinite(sd) and sd > 0):
+                    raise ParameterError(f"{where}: {sd_column(column)} = {sd!r} must be > 0 (the sd of {column} = "
+                                         f"{value!r})")  # fmt: skip
+                measured += 1
+            elif (row.get(column) or "").strip():
+                raise ParameterError(f"{where}: {column} = {row.get(column)!r} must be a number > 0")
+            observed[column][0].append(value if math.isfinite(value) else math.nan)
+            observed[column][1].append(sd if math.isfinite(value) else math.nan)
+        if not measured:
+            raise ParameterError(f"{where}: the cell has none of {', '.join(sorted(uses))} (every cell needs one)")
         for name in geometry_names:
             g = _number(row.get(name), f"{where}, {name}") if name in columns else surrogate.base_value(name)
             box = surrogate.input_named(name)
@@ -170,29 +228,29 @@ def read_population(path: str | Path, surrogate: Surrogate, aspect_ratio_sd: flo
                 raise ParameterError(f"{where}: {name} = {g!r} is outside the surrogate's box "
                                      f"{box.low:g}-{box.high:g}; build one that covers the data")  # fmt: skip
             geometry[name].append(g)
-        ratio.append(value)
-        ratio_sd.append(sd)
-        width.append(w if math.isfinite(w) else math.nan)
-        width_sd.append(w_sd if math.isfinite(w) else math.nan)
         # measure's nuclei.csv numbers the nuclei per image (and frame): the label alone repeats
         where_from = [str(row[k]) for k in ("image", "frame") if (row.get(k) or "").strip()]
         labels.append(":".join(where_from + [str(row.get("label") or row.get("cell") or line)]))
-    if len(ratio) < 2:
-        raise ParameterError(f"--population {path}: {len(ratio)} cell(s); a population needs at least 2")
+    if len(labels) < 2:
+        raise ParameterError(f"--population {path}: {len(labels)} cell(s); a population needs at least 2")
     missing = [n for n in geometry_names if n not in columns]
     if missing:
         log.info("%s: no column %s: every cell at the base cell's value", path, ", ".join(missing))
-    return PopulationData(np.array(ratio), np.array(ratio_sd), np.array(width), np.array(width_sd),
-                          {n: np.array(v) for n, v in geometry.items()}, tuple(labels), str(path))  # fmt: skip
+    arrays = {c: (np.array(v), np.array(sd)) for c, (v, sd) in observed.items()}
+    nan = np.full(len(labels), math.nan)
+    ratio, ratio_sd = arrays.pop("aspect_ratio", (nan, nan))
+    width, width_sd = arrays.pop("width_nm", (nan, nan))
+    return PopulationData(ratio, ratio_sd, width, width_sd, {n: np.array(v) for n, v in geometry.items()},
+                          tuple(labels), str(path), {learnt[c]: pair for c, pair in arrays.items()})  # fmt: skip
 
 
 # --------------------------------------------------------------------------- the model
 def _model(surrogate: Surrogate, priors: PopulationPriors, fit_poisson_ratio: bool, centred: bool,
-           geometry_names: tuple[str, ...]):  # fmt: skip
+           geometry_names: tuple[str, ...], outputs: tuple[str, ...]):  # fmt: skip
     """The NumPyro model (its sites: log_population_modulus, population_log_sd, the
-    cells' unit positions when non-centred, log_modulus, poisson_ratio when fitted). The
-    data are its arguments, so that one compiled sampler serves every population of the
-    same shape (a calibration's hundreds)."""
+    cells' unit positions when non-centred, log_modulus, poisson_ratio when fitted, and
+    one observed site per output). The data are its arguments, so that one compiled
+    sampler serves every population of the same shape (a calibration's hundreds)."""
     import jax.numpy as jnp
     import numpyro
     import numpyro.distributions as dist
@@ -201,8 +259,8 @@ def _model(surrogate: Surrogate, priors: PopulationPriors, fit_poisson_ratio: bo
     box = surrogate.input_named(MODULUS)
     low, high = math.log(box.low), math.log(box.high)
 
-    def model(ratio, ratio_scale, geometry, width, width_scale, measured):
-        cells = ratio.shape[0]
+    def model(cells_count, geometry, observed):
+        cells = cells_count.shape[0]
         mu = numpyro.sample("log_population_modulus", dist.Uniform(low, high))
         sigma = numpyro.sample("population_log_sd", dist.HalfNormal(priors.sigma_scale))
         if centred:
@@ -218,12 +276,10 @@ def _model(surrogate: Surrogate, priors: PopulationPriors, fit_poisson_ratio: bo
         if fit_poisson_ratio:
             nu_box = surrogate.input_named(POISSON)
             values[POISSON] = numpyro.sample("poisson_ratio", dist.Uniform(nu_box.low, nu_box.high))
-        predicted = surrogate.predict("aspect_ratio", values, xp=jnp)
-        with numpyro.plate("cells_observed", cells):
-            numpyro.sample("aspect_ratio", dist.Normal(predicted, ratio_scale), obs=ratio)
-        if width is not None:
-            thickness = surrogate.predict("actin_thickness_at_contact_nm", values, xp=jnp)[measured]
-            numpyro.sample("width_nm", dist.Normal(thickness, width_scale), obs=width)
+        # each observable's likelihood on the cells that measured it
+        for output, (value, scale, measured) in zip(outputs, observed):
+            predicted = surrogate.predict(output, values, xp=jnp)[measured]
+            numpyro.sample(output, dist.Normal(predicted, scale), obs=value)
 
     return model
 
@@ -271,20 +327,18 @@ def sample_population(data: PopulationData, surrogate: Surrogate, *, priors: Pop
     if fit_poisson_ratio and POISSON not in surrogate.names:
         raise ParameterError("fit_poisson_ratio: the surrogate does not span nucleus.poisson_ratio")
     names = tuple(data.geometry)
-    model = _model(surrogate, priors, fit_poisson_ratio, parametrisation == "centred", names)
+    observations = data.observations()
+    outputs = tuple(output for output, *_ in observations)
+    model = _model(surrogate, priors, fit_poisson_ratio, parametrisation == "centred", names, outputs)
     mcmc = MCMC(NUTS(model, target_accept_prob=target_accept), num_warmup=warmup, num_samples=draws,
                 num_chains=chains, chain_method="vectorized", progress_bar=progress, jit_model_args=True)  # fmt: skip
-    ratio_scale = np.sqrt(data.aspect_ratio_sd**2 + surrogate.fits["aspect_ratio"].model_error ** 2)
-    measured = np.flatnonzero(np.isfinite(data.width_nm))
-    width = width_scale = None
-    if data.has_width:
-        width = data.width_nm[measured]
-        width_error = surrogate.fits["actin_thickness_at_contact_nm"].model_error
-        width_scale = np.sqrt(data.width_sd_nm[measured] ** 2 + width_error**2)
+    # the measurement's noise and the surrogate's own error, in quadrature
+    observed = tuple((value, np.sqrt(sd**2 + surrogate.fits[output].model_error ** 2), cells)
+                     for output, value, sd, cells in observations)  # fmt: skip
     start = time.perf_counter()
     try:
-        mcmc.run(jax.random.PRNGKey(seed), data.aspect_ratio, ratio_scale, tuple(data.geometry[n] for n in names),
-                 width, width_scale, measured, extra_fields=("diverging",))  # fmt: skip
+        mcmc.run(jax.random.PRNGKey(seed), np.zeros(data.cells), tuple(data.geometry[n] for n in names), observed,
+                 extra_fields=("diverging",))  # fmt: skip
         samples = {k: np.asarray(v) for k, v in mcmc.get_samples(group_by_chain=True).items() if k != "unit"}
         divergences = int(np.sum(np.asarray(mcmc.get_extra_fields()["diverging"])))
     finally:
@@ -315,8 +369,10 @@ class PopulationFit:
     wall_time_s: float = 0.0
     directory: Path | None = None
     idata: Any = None
-    # c/a of a new cell drawn from each posterior draw (chains x draws), with a measured cell's noise
+    # an observable (c/a where measured) of a new cell drawn from each posterior draw (chains x
+    # draws), with a measuring cell's noise
     predictive: np.ndarray | None = None
+    predictive_output: str = "aspect_ratio"
 
     @property
     def converged(self) -> bool:
@@ -354,13 +410,20 @@ class PopulationFit:
         flat = np.exp(self.samples["log_modulus"].reshape(-1, self.data.cells))
         return [_interval(flat[:, i]) for i in range(self.data.cells)]
 
+    def _cell_rows(self) -> list[dict[str, Any]]:
+        """Each cell's label and what it measured (None where it did not), in input order."""
+        columns = {"aspect_ratio": self.data.aspect_ratio, "width_nm": self.data.width_nm,
+                   **{output: values for output, (values, _) in self.data.extra.items()}}  # fmt: skip
+        shown = {c: v for c, v in columns.items() if c == "aspect_ratio" or np.isfinite(v).any()}
+        return [{"label": label, **{c: (float(v[i]) if math.isfinite(v[i]) else None) for c, v in shown.items()}}
+                for i, label in enumerate(self.data.labels)]  # fmt: skip
+
     def record(self) -> dict[str, Any]:
         out = {"scenario": "population_fit", "converged": self.converged, "message": self.message,
                "cells_count": self.data.cells, "data": self.data.source,
                "population_youngs_modulus_kPa": self.population_modulus(),
                "population_log_sd": self.population_log_sd(),
-               "cells": [{"label": label, "aspect_ratio": float(r), "youngs_modulus_kPa": m}
-                         for label, r, m in zip(self.data.labels, self.data.aspect_ratio, self.cell_moduli())],
+               "cells": [{**row, "youngs_modulus_kPa": m} for row, m in zip(self._cell_rows(), self.cell_moduli())],
                "diagnostics": self.diagnostics, "surrogate": self.surrogate_summary, "settings": self.settings,
                "wall_time_s": self.wall_time_s}  # fmt: skip
         if "poisson_ratio" in self.samples:
@@ -369,9 +432,9 @@ class PopulationFit:
 
     def to_dataframe(self):
         """One row per cell: its data and its modulus's posterior median and 90 % interval."""
-        rows = [{"label": label, "aspect_ratio": float(r), "youngs_modulus_kPa": m["median"],
-                 "youngs_modulus_lo90_kPa": m["lo90"], "youngs_modulus_hi90_kPa": m["hi90"]}
-                for label, r, m in zip(self.data.labels, self.data.aspect_ratio, self.cell_moduli())]  # fmt: skip
+        rows = [{**row, "youngs_modulus_kPa": m["median"], "youngs_modulus_lo90_kPa": m["lo90"],
+                 "youngs_modulus_hi90_kPa": m["hi90"]}
+                for row, m in zip(self._cell_rows(), self.cell_moduli())]  # fmt: skip
         return data_frame(rows)
 
     def plot(self, ax=None):
@@ -407,14 +470,20 @@ class PopulationFit:
         samples = {name: np.asarray(idata.posterior[name]) for name in idata.posterior.data_vars}
         with record_fields(file):
             cells = held["cells"]
-            data = PopulationData(np.array([c["aspect_ratio"] for c in cells]), np.full(len(cells), math.nan),
-                                  np.full(len(cells), math.nan), np.full(len(cells), math.nan), {},
-                                  tuple(str(c["label"]) for c in cells), str(held.get("data", "")))  # fmt: skip
-            predictive = None
+            nan = np.full(len(cells), math.nan)
+
+            def column(name):
+                return np.array([math.nan if c.get(name) is None else float(c[name]) for c in cells])
+
+            extra = {o: (column(o), nan) for o in OBSERVABLE_COLUMNS[2:] if any(c.get(o) is not None for c in cells)}
+            data = PopulationData(column("aspect_ratio"), nan, column("width_nm"), nan, {},
+                                  tuple(str(c["label"]) for c in cells), str(held.get("data", "")), extra)  # fmt: skip
+            predictive, output = None, "aspect_ratio"
             if "posterior_predictive" in idata.groups():
-                predictive = np.asarray(idata.posterior_predictive["aspect_ratio_new_cell"])
+                name = next(iter(idata.posterior_predictive.data_vars))
+                predictive, output = np.asarray(idata.posterior_predictive[name]), name.removesuffix("_new_cell")
             fit = cls(samples, held["diagnostics"], data, held["surrogate"], Parameters.from_dict(held["parameters"]),
-                      held["settings"], float(held["wall_time_s"]), directory, idata, predictive)  # fmt: skip
+                      held["settings"], float(held["wall_time_s"]), directory, idata, predictive, output)  # fmt: skip
         return fit
 
 
@@ -485,9 +554,9 @@ def fit_population(data: PopulationData, surrogate: Surrogate, *, priors: Popula
         log.info("the %s parametrisation did not mix (%s)", name, "; ".join(checked["problems"]))
     _, grouped, diagnostics = best
     diagnostics["attempts"] = attempts
-    predictive = _predictive(grouped, data, surrogate, np.random.default_rng(seed))
+    output, predictive = _predictive(grouped, data, surrogate, np.random.default_rng(seed))
     # the cells by their position in the table (labels may repeat across tables); their labels in population.json
-    idata = az.from_dict(posterior=grouped, posterior_predictive={"aspect_ratio_new_cell": predictive},
+    idata = az.from_dict(posterior=grouped, posterior_predictive={f"{output}_new_cell": predictive},
                          coords={"cell": list(range(data.cells))}, dims={"log_modulus": ["cell"]})  # fmt: skip
     box = surrogate.input_named(MODULUS)
     edge = [label for label, m in zip(data.labels, np.exp(grouped["log_modulus"].reshape(-1, data.cells)).T)
@@ -510,32 +579,37 @@ def fit_population(data: PopulationData, surrogate: Surrogate, *, priors: Popula
                 "fit_poisson_ratio": fit_poisson_ratio, "sampler": "numpyro NUTS, target_accept 0.9",
                 "parametrisation": diagnostics["parametrisation"]}  # fmt: skip
     return PopulationFit(grouped, diagnostics, data, summary, surrogate.parameters, settings, wall, None, idata,
-                         predictive)  # fmt: skip
+                         predictive, output)  # fmt: skip
 
 
 def _predictive(grouped: Mapping[str, np.ndarray], data: PopulationData, surrogate: Surrogate,
-                rng: np.random.Generator) -> np.ndarray:  # fmt: skip
-    """c/a of a new cell per posterior draw: its ln E_s from the draw's truncated normal,
-    the geometry and noise of an observed cell taken at random, the surrogate's error."""
+                rng: np.random.Generator) -> tuple[str, np.ndarray]:  # fmt: skip
+    """The first observable (c/a where measured) of a new cell per posterior draw: its
+    ln E_s from the draw's truncated normal, the geometry and noise of a cell that measured
+    it taken at random, the surrogate's error. Returns the output and the values."""
+    output, _, sds, measured = data.observations()[0]
     box = surrogate.input_named(MODULUS)
     low, high = math.log(box.low), math.log(box.high)
     mu, sigma = grouped["log_population_modulus"], grouped["population_log_sd"]
     log_modulus = truncnorm.rvs((low - mu) / sigma, (high - mu) / sigma, loc=mu, scale=sigma, random_state=rng)
-    cell = rng.integers(0, data.cells, size=mu.shape)
+    pick = rng.integers(0, len(measured), size=mu.shape)
+    cell = measured[pick]
     values = {MODULUS: np.exp(log_modulus), **{n: v[cell] for n, v in data.geometry.items()}}
     if "poisson_ratio" in grouped:
         values[POISSON] = grouped["poisson_ratio"]
-    ratio = np.asarray(surrogate.predict("aspect_ratio", values))
-    scale = np.sqrt(data.aspect_ratio_sd[cell] ** 2 + surrogate.fits["aspect_ratio"].model_error ** 2)
-    return ratio + rng.normal(0.0, 1.0, mu.shape) * scale
+    predicted = np.asarray(surrogate.predict(output, values))
+    scale = np.sqrt(sds[pick] ** 2 + surrogate.fits[output].model_error ** 2)
+    return output, predicted + rng.normal(0.0, 1.0, mu.shape) * scale
 
 
 # --------------------------------------------------------------------------- synthetic populations
 def draw_population(surrogate: Surrogate, cells: int, log_population_modulus: float, population_log_sd: float,
                     aspect_ratio_sd: float, rng: np.random.Generator,
-                    geometry: Mapping[str, np.ndarray] | None = None) -> tuple[PopulationData, np.ndarray]:  # fmt: skip
-    """A population drawn from the model (the truncated normal of ln E_i, c/a through the
-    surrogate, the noise s and the surrogate's error added): its data and the true ln E_i."""
+                    geometry: Mapping[str, np.ndarray] | None = None,
+                    output: str = "aspect_ratio") -> tuple[PopulationData, np.ndarray]:  # fmt: skip
+    """A population drawn from the model (the truncated normal of ln E_i, the observable
+    ``output`` through the surrogate, the noise sd ``aspect_ratio_sd`` (in ``output``'s
+    unit) and the surrogate's error added): its data and the true ln E_i."""
     box = surrogate.input_named(MODULUS)
     low, high = math.log(box.low), math.log(box.high)
     a, b = (low - log_population_modulus) / population_log_sd, (high - log_population_modulus) / population_log_sd
@@ -543,12 +617,13 @@ def draw_population(surrogate: Surrogate, cells: int, log_population_modulus: fl
                                 random_state=rng)  # fmt: skip
     geometry = {n: np.full(cells, surrogate.base_value(n)) for n in surrogate.names
                 if n not in (MODULUS, POISSON)} if geometry is None else dict(geometry)  # fmt: skip
-    ratio = np.asarray(surrogate.predict("aspect_ratio", {MODULUS: np.exp(log_modulus), **geometry}))
-    scale = math.sqrt(aspect_ratio_sd**2 + surrogate.fits["aspect_ratio"].model_error ** 2)
-    observed = ratio + rng.normal(0.0, scale, cells)
-    nan = np.full(cells, math.nan)
-    data = PopulationData(observed, np.full(cells, aspect_ratio_sd), nan, nan, geometry,
-                          tuple(str(i + 1) for i in range(cells)), "synthetic")  # fmt: skip
+    predicted = np.asarray(surrogate.predict(output, {MODULUS: np.exp(log_modulus), **geometry}))
+    scale = math.sqrt(aspect_ratio_sd**2 + surrogate.fits[output].model_error ** 2)
+    observed = (predicted + rng.normal(0.0, scale, cells), np.full(cells, aspect_ratio_sd))
+    nan = (np.full(cells, math.nan), np.full(cells, math.nan))
+    pairs = {"aspect_ratio": nan, THICKNESS: nan, output: observed}
+    data = PopulationData(*pairs.pop("aspect_ratio"), *pairs.pop(THICKNESS), geometry,
+                          tuple(str(i + 1) for i in range(cells)), "synthetic", pairs)  # fmt: skip
     return data, log_modulus
 
 
@@ -579,6 +654,21 @@ def data_box(path: str | Path, fit_poisson_ratio: bool = False) -> list:
             margin = max(0.05 * (high - low), 0.02 * abs(high), 1e-6)
             inputs.append(make_input(name, low - margin, high + margin, GEOMETRY_COUNT))
     return check_inputs(inputs)
+
+
+def data_assay(path: str | Path) -> str | None:
+    """The assay whose number the data of ``path`` carry (None: the engulfment's c/a or
+    width); a table that mixes two is refused (one surrogate solves one scenario)."""
+    with open(path, newline="", encoding="utf-8") as handle:
+        columns = set(next(csv.reader(handle), []))
+    found = {assay for assay, outputs in ASSAY_OUTPUTS.items() if columns & set(outputs)}
+    if columns & {"aspect_ratio", "width_nm"}:
+        found.add(None)
+    if len(found) > 1:
+        names = sorted(a or "engulfment" for a in found)
+        raise ParameterError(f"--population {path}: the table holds observables of {', '.join(names)}; a surrogate "
+                             "solves one of them: give --surrogate, or fit each assay's table on its own")  # fmt: skip
+    return next(iter(found), None)
 
 
 # --------------------------------------------------------------------------- the largest of a population

@@ -6,7 +6,7 @@ parameters, and each cell's modulus enters only its own likelihood. So the poste
 
     p(mu, sigma | y)  oc  p(sigma) * prod_i  int TN(x; mu, sigma, [lo, hi]) L_i(x) dx
 
-with L_i(x) the likelihood of cell i's observations (c/a, and its width where measured)
+with L_i(x) the likelihood of cell i's observations (c/a, its width, an assay's number)
 at ln E_i = x through the surrogate, with the cell's own geometry. mu is uniform over
 [lo, hi], so it adds nothing. The integrals are evaluated on a grid of x, mu and sigma.
 
@@ -94,17 +94,10 @@ def quadrature_posterior(data: PopulationData, surrogate: Surrogate, priors: Pop
     x = np.linspace(low, high, modulus_nodes)
     log_likelihood = np.zeros((data.cells, modulus_nodes))
     values = {MODULUS: np.exp(x)[None, :], **{n: np.asarray(v)[:, None] for n, v in data.geometry.items()}}
-    ratio = np.broadcast_to(np.asarray(surrogate.predict("aspect_ratio", values)), log_likelihood.shape)
-    ratio_scale = np.sqrt(data.aspect_ratio_sd**2 + surrogate.fits["aspect_ratio"].model_error ** 2)[:, None]
-    log_likelihood += norm.logpdf(data.aspect_ratio[:, None], ratio, ratio_scale)
-    measured = np.isfinite(data.width_nm)
-    if measured.any():
-        fit = surrogate.fits["actin_thickness_at_contact_nm"]
-        thickness = np.broadcast_to(np.asarray(surrogate.predict("actin_thickness_at_contact_nm", values)),
-                                    log_likelihood.shape)  # fmt: skip
-        width_scale = np.sqrt(data.width_sd_nm**2 + fit.model_error**2)[:, None]
-        log_likelihood[measured] += norm.logpdf(data.width_nm[measured, None], thickness[measured],
-                                                width_scale[measured])  # fmt: skip
+    for output, observed, sds, cells in data.observations():
+        predicted = np.broadcast_to(np.asarray(surrogate.predict(output, values)), log_likelihood.shape)[cells]
+        scale = np.sqrt(sds**2 + surrogate.fits[output].model_error ** 2)[:, None]
+        log_likelihood[cells] += norm.logpdf(observed[:, None], predicted, scale)
     mean, sd, weights = _bin_weights(low, high, modulus_nodes, mean_nodes, sd_nodes, tuple(sd_range))
     grid_mean, grid_sd = np.meshgrid(mean, sd, indexing="ij")
     # each cell's likelihood scaled by its largest value: the bins' sums stay representable

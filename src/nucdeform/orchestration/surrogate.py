@@ -50,12 +50,17 @@ from .protocol import data_frame, read_table, record_fields
 from .sweeps import SweepError, run_sweep
 
 __all__ = ["DEFAULT_BOX", "SurrogateInput", "PolynomialFit", "Surrogate", "parse_box", "surrogate_design",
-           "build_surrogate", "fit_polynomial", "fit_surrogate", "SURROGATE_OUTPUTS"]  # fmt: skip
+           "build_surrogate", "fit_polynomial", "fit_surrogate", "SURROGATE_OUTPUTS", "ASSAY_OUTPUTS"]  # fmt: skip
 
 log = logging.getLogger(__name__)
 
-# the observables a surrogate learns: the population fit's columns are their data
+# the observables a surrogate learns: the population fit's columns are their data. Of the
+# engulfment, c/a and the actin layer's thickness; of each assay, the number of its curve that
+# a measurement gives (the largest force of an indentation, at its largest depth where the curve
+# rises throughout; the largest aspirated length; the barrier of a transit)
 SURROGATE_OUTPUTS = ("aspect_ratio", "actin_thickness_at_contact_nm")
+ASSAY_OUTPUTS = {"indentation": ("max_force_nN",), "aspiration": ("max_aspirated_length_um",),
+                 "transit": ("entry_force_nN",)}  # fmt: skip
 # the input whose partner moves with it
 LINKED_RADIUS = ("nucleus.outer_radius_um", "nucleus.inner_radius_um")
 MAX_DEGREE = 6
@@ -268,6 +273,8 @@ class Surrogate:
     # points that did not converge (an instability, a nucleus longer than the tube, a failure)
     unusable: list[dict] = field(default_factory=list)
     directory: Path | None = None
+    # the assay whose curves were solved (None: the engulfment)
+    assay: str | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -341,11 +348,12 @@ class Surrogate:
         return rows
 
     def plot(self, ax=None):
-        """Predicted against solved c/a at the validation points."""
-        return surrogate_figure(self.validation_table(), self.fits["aspect_ratio"].model_error, ax=ax)
+        """Predicted against solved at the validation points, of c/a (else the first output)."""
+        output = "aspect_ratio" if "aspect_ratio" in self.fits else next(iter(self.fits))
+        return surrogate_figure(self.validation_table(), output, self.fits[output].model_error, ax=ax)
 
     def record(self) -> dict[str, Any]:
-        return {"scenario": "surrogate", "converged": self.converged, "message": self.message,
+        return {"scenario": "surrogate", "converged": self.converged, "message": self.message, "assay": self.assay,
                 "inputs": [vars(i) for i in self.inputs], "outputs": {n: f.to_json() for n, f in self.fits.items()},
                 "training_points": len(self.training_rows), "validation_points": len(self.validation_rows),
                 "unusable_points": self.unusable}  # fmt: skip
@@ -377,6 +385,9 @@ class Surrogate:
                                      f"{len(inputs)}")  # fmt: skip
             parameters = Parameters.from_dict(held["parameters"])
             unusable = list(held.get("unusable_points", []))
+            assay = held.get("assay")
+            if assay is not None and assay not in ASSAY_OUTPUTS:
+                raise ValueError(f"assay {assay!r} is not one of {tuple(ASSAY_OUTPUTS)}")
         training = read_table(directory / "training.csv", "surrogate's training table")
         if len(training) != held.get("training_points"):
             raise ResultFileError(f"{directory / 'training.csv'} has {len(training)} rows, surrogate.json records "
@@ -384,7 +395,7 @@ class Surrogate:
                                   directory / "training.csv")  # fmt: skip
         validation = [{k: v for k, v in row.items() if not k.endswith("_predicted")}
                       for row in read_table(directory / "validation.csv", "surrogate's validation table")]  # fmt: skip
-        return cls(inputs, fits, parameters, training, validation, unusable, directory)
+        return cls(inputs, fits, parameters, training, validation, unusable, directory, assay)
 
 
 def _unit(name: str) -> str:
@@ -402,8 +413,8 @@ def _write_rows(path: Path, rows: list[dict]) -> None:
 
 
 def fit_surrogate(inputs: Sequence[SurrogateInput], base: Parameters, training: list[dict], validation: list[dict],
-                  outputs: Sequence[str] = SURROGATE_OUTPUTS,
-                  unusable: list[dict] | None = None) -> Surrogate:  # fmt: skip
+                  outputs: Sequence[str] = SURROGATE_OUTPUTS, unusable: list[dict] | None = None,
+                  assay: str | None = None) -> Surrogate:  # fmt: skip
     """The polynomials fitted to the ``training`` rows (name -> value, the outputs among
     them) and checked on the ``validation`` rows."""
     inputs = tuple(inputs)
@@ -424,9 +435,10 @@ def fit_surrogate(inputs: Sequence[SurrogateInput], base: Parameters, training: 
                                 float(np.sqrt(np.mean(error**2))), float(np.max(np.abs(error))),
                                 float(np.sqrt(np.mean((error / solved) ** 2))))  # fmt: skip
         fits[output] = fit
-    if "aspect_ratio" not in fits:
-        raise SweepError("no training point converged: the surrogate has no c/a to learn (see the sweep's reasons)")
-    return Surrogate(inputs, fits, base, list(training), list(validation), list(unusable or []))
+    if not fits:
+        raise SweepError(f"no training point converged: the surrogate has no {', '.join(outputs)} to learn (see the "
+                         "sweep's reasons)")  # fmt: skip
+    return Surrogate(inputs, fits, base, list(training), list(validation), list(unusable or []), assay=assay)
 
 
 def _finite(value) -> bool:
@@ -443,19 +455,25 @@ def build_surrogate(
     workers: int | None = None,
     scheduler: str | None = None,
     on_point: Callable[[dict, int, int], None] | None = None,
+    assay: str | None = None,
 ) -> Surrogate:
     """Solve the box's grid and validation sample (a resumable sweep in
-    ``directory/sweep``), fit the polynomials and write the surrogate to ``directory``."""
+    ``directory/sweep``), fit the polynomials and write the surrogate to ``directory``.
+    ``assay``: each point runs that assay's curve and the surrogate learns
+    :data:`ASSAY_OUTPUTS`; else the engulfment and :data:`SURROGATE_OUTPUTS`."""
     base = Parameters() if parameters is None else parameters
     inputs = check_inputs(inputs)
     if validation_points < 0:
         raise SweepError(f"--validation-points must be >= 0, got {validation_points}")
     directory = Path(directory)
+    if assay is not None and assay not in ASSAY_OUTPUTS:
+        raise SweepError(f"--assay {assay!r}: one of {tuple(ASSAY_OUTPUTS)}")
+    outputs = SURROGATE_OUTPUTS if assay is None else ASSAY_OUTPUTS[assay]
     check_output_folder(directory)
     training, validation = surrogate_design(inputs, base, validation_points, seed)
     try:
         summary = run_sweep(base, (), directory / "sweep", workers=workers, scheduler=scheduler, on_point=on_point,
-                            warm_start=True, design=training + validation)  # fmt: skip
+                            warm_start=assay is None, design=training + validation, assay=assay)  # fmt: skip
     except ParameterError as error:
         raise SweepError(f"the surrogate's box: {error}") from None
     by_point = {_key(row, inputs): row for row in summary.rows}
@@ -472,10 +490,10 @@ def build_surrogate(
             row = by_point.get(_key(point, inputs))
             if row is not None and row["status"] == "converged":
                 out.append({**{i.name: point[i.name] for i in inputs},
-                            **{o: row.get(o) for o in SURROGATE_OUTPUTS}})  # fmt: skip
+                            **{o: row.get(o) for o in outputs}})  # fmt: skip
         return out
 
-    surrogate = fit_surrogate(inputs, base, rows(training), rows(validation), unusable=unusable)
+    surrogate = fit_surrogate(inputs, base, rows(training), rows(validation), outputs, unusable, assay)
     surrogate.save(directory)
     return surrogate
 
