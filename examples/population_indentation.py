@@ -31,7 +31,7 @@ print(f"surrogate: {built.message}")
 # the surrogate against a curve it never saw
 direct = run_indentation(Parameters().with_values({MODULUS: 45.0}))
 predicted = float(built.predict("max_force_nN", {MODULUS: 45.0}))
-print(f"E_s = 45 kPa: max force {direct.summary['max_force_nN']:.4f} nN solved, {predicted:.4f} nN predicted "
+print(f"E_s = 45 kPa: max force {direct.summary['max_force_nN']:.5f} nN solved, {predicted:.5f} nN predicted "
       f"(held-out rms {fit.model_error:.2g} nN)")  # fmt: skip
 
 # 50 cells, E_pop = 40 kPa, sigma_pop = 0.3, each force measured to 5 % of the median cell's

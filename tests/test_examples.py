@@ -149,3 +149,19 @@ def test_population_maximum_reads_the_single_fit_back_from_a_direct_solve(tmp_pa
     moduli = [line["E_pop_kPa"] for line in lines[1:]]
     assert all(b > a for a, b in zip(moduli, moduli[1:]))
     assert (tmp_path / "population_maximum.png").stat().st_size > 10_000
+
+
+@pytest.mark.slow
+def test_population_indentation_recovers_the_population_it_drew(tmp_path):
+    pytest.importorskip("numpyro")
+    out = _run("population_indentation.py", str(tmp_path / "surrogate"), str(tmp_path))
+    # the surrogate against a curve it never saw, solved in the script by run_indentation
+    pattern = r"max force ([0-9.]+) nN solved, ([0-9.]+) nN predicted \(held-out rms ([0-9.e-]+) nN\)"
+    solved, predicted, error = (float(v) for v in re.search(pattern, out).groups())
+    assert predicted == pytest.approx(solved, abs=3 * error + 1e-5)
+    # the sampler against the quadrature, and the truth (40 kPa) inside a generous band
+    nuts, quadrature, sd = (float(v) for v in re.search(
+        r"quadrature ([0-9.]+), NUTS ([0-9.]+) \(sd ([0-9.]+)\)", out).groups())  # fmt: skip
+    assert abs(nuts - quadrature) < 0.2 * sd
+    assert abs(quadrature - np.log(40.0)) < 3 * sd
+    assert (tmp_path / "fit" / "population.json").is_file()
