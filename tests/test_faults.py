@@ -95,3 +95,41 @@ def test_a_killed_solve_leaves_no_folder_that_loads_as_a_result(tmp_path):
     rerun = subprocess.run(COMMAND + ["solve", "--set", "mesh.size_um=0.6", "--out", str(out)], capture_output=True)
     assert rerun.returncode == 0, rerun.stderr
     assert nucdeform.load(out).converged and not list(tmp_path.glob(".solve.partial-*"))
+
+
+def _descendants(pid: int) -> list[int]:
+    out, queue = [], [pid]
+    while queue:
+        children = _children(queue.pop())
+        out += children
+        queue += children
+    return out
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads the process table from /proc (Linux)")
+def test_a_sweep_after_jax_is_loaded_runs_its_pool_from_a_forkserver_and_leaves_no_worker_when_killed(tmp_path):
+    pytest.importorskip("jax")
+    # a session that fitted a population (JAX's threads running) and then sweeps: a forked pool
+    # could deadlock on a lock a JAX thread held, so the workers come from a forkserver
+    out = tmp_path / "sweep"
+    script = ("import sys, jax, jax.numpy as jnp; jnp.ones(3).block_until_ready(); from nucdeform.cli import main; "
+              "sys.exit(main(sys.argv[1:]))")  # fmt: skip
+    argv = [sys.executable, "-c", script, "sweep", "--grid", "nucleus.youngs_modulus_kPa=40,50,60,70,80,90", "--set",
+            "mesh.size_um=0.6", "--workers", "2", "--out", str(out)]  # fmt: skip
+    sweep = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        _wait_for(lambda: list((out / "points").glob(".*.partial-*")) if (out / "points").exists() else [], 90.0)
+        family = [p for p in _descendants(sweep.pid) if _running(p)]
+        # the workers are the forkserver's children, not the sweep's
+        assert len(family) > len(_children(sweep.pid)), "the pool's workers were forked from the sweep itself"
+        os.kill(sweep.pid, signal.SIGKILL)
+        sweep.wait()
+        left = _wait_for(lambda: not any(_running(p) for p in family), 10.0)
+        assert left, f"processes {[p for p in family if _running(p)]} still run after their sweep was killed"
+    finally:
+        if sweep.poll() is None:
+            sweep.kill()
+    rerun = subprocess.run(COMMAND + argv[3:], capture_output=True, text=True, timeout=600)
+    assert rerun.returncode == 0, rerun.stderr
+    with open(out / "sweep.csv", newline="") as handle:
+        assert len(list(csv.DictReader(handle))) == 6

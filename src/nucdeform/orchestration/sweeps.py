@@ -55,8 +55,10 @@ import hashlib
 import itertools
 import json
 import logging
+import multiprocessing
 import os
 import shutil
+import sys
 import threading
 import time
 import traceback
@@ -557,11 +559,18 @@ def _execute(tasks: list[tuple], account: Callable[[dict], None], workers: int |
         for function, args in tasks:
             _account_all(function(*args), account)
     else:
-        pool = ProcessPoolExecutor(
-            max_workers=workers or os.cpu_count(), initializer=_exit_with_parent, initargs=(os.getpid(),)
-        )
+        pool = ProcessPoolExecutor(max_workers=workers or os.cpu_count(), initializer=_exit_with_parent,
+                                   initargs=(os.getpid(),), mp_context=pool_context())  # fmt: skip
         with pool:
             _run_on(pool, tasks, account)
+
+
+def pool_context():
+    """The process pool's start method: fork (the workers start at once), unless JAX is
+    loaded in this process (a population fit earlier in the session). JAX runs threads, and
+    a fork copies their locks held, which can deadlock the workers. Then they start from a
+    fresh server process instead (forkserver), each importing nucdeform anew (~1 s)."""
+    return multiprocessing.get_context("forkserver" if "jax" in sys.modules else None)
 
 
 def check_workers(workers: Any, name: str = "workers") -> None:
@@ -628,15 +637,28 @@ def _exit_with_parent(parent_pid: int) -> None:
     """A pool worker's initializer: the worker exits as soon as the sweep that started it
     is gone (killed, even by SIGKILL, which runs no clean-up of the parent's), so that no
     worker goes on writing into a folder a rerun may already be using. A thread polls the
-    parent's pid twice a second; os._exit ends the worker at once, whatever it runs."""
+    parent's pid twice a second; os._exit ends the worker at once, whatever it runs. A
+    worker started by a forkserver (:func:`pool_context`) has the server as its parent, so
+    the sweep's own pid is watched too."""
+    first = os.getppid()
 
     def watch() -> None:
         while True:
-            if os.getppid() != parent_pid:
+            if os.getppid() != first or not _alive(parent_pid):
                 os._exit(1)
             time.sleep(0.5)
 
     threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def _account_all(result, account: Callable[[dict], None]) -> None:
