@@ -51,6 +51,14 @@ def _wait_for(condition, timeout_s: float, step_s: float = 0.1):
     return condition()
 
 
+def _kill_and_expect_gone(sweep: subprocess.Popen, processes: list[int], timeout_s: float) -> None:
+    """SIGKILL the sweep, as a scheduler would, and expect ``processes`` to exit within the timeout."""
+    os.kill(sweep.pid, signal.SIGKILL)
+    sweep.wait()
+    left = _wait_for(lambda: not any(_running(p) for p in processes), timeout_s)
+    assert left, f"processes {[p for p in processes if _running(p)]} still run after their sweep was killed"
+
+
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads the process table from /proc (Linux)")
 def test_a_killed_sweep_leaves_no_worker_and_a_rerun_completes_it(tmp_path):
     out = tmp_path / "sweep"
@@ -62,10 +70,7 @@ def test_a_killed_sweep_leaves_no_worker_and_a_rerun_completes_it(tmp_path):
         assert len(workers) >= 1, "the sweep started no pool worker"
         # let the workers get into their solves, then kill the parent as a scheduler would
         _wait_for(lambda: list((out / "points").glob(".*.partial-*")) if (out / "points").exists() else [], 30.0)
-        os.kill(sweep.pid, signal.SIGKILL)
-        sweep.wait()
-        left = _wait_for(lambda: not any(_running(p) for p in workers), 5.0)
-        assert left, f"workers {[p for p in workers if _running(p)]} still run after their sweep was killed"
+        _kill_and_expect_gone(sweep, workers, 5.0)
     finally:
         if sweep.poll() is None:
             sweep.kill()
@@ -122,10 +127,7 @@ def test_a_sweep_after_jax_is_loaded_runs_its_pool_from_a_forkserver_and_leaves_
         family = [p for p in _descendants(sweep.pid) if _running(p)]
         # the workers are the forkserver's children, not the sweep's
         assert len(family) > len(_children(sweep.pid)), "the pool's workers were forked from the sweep itself"
-        os.kill(sweep.pid, signal.SIGKILL)
-        sweep.wait()
-        left = _wait_for(lambda: not any(_running(p) for p in family), 10.0)
-        assert left, f"processes {[p for p in family if _running(p)]} still run after their sweep was killed"
+        _kill_and_expect_gone(sweep, family, 10.0)
     finally:
         if sweep.poll() is None:
             sweep.kill()

@@ -82,7 +82,8 @@ def _observable_columns(surrogate: Surrogate) -> dict[str, str]:
 
 
 # every column that is an observable of some surrogate: one the given surrogate did not learn is refused, not ignored
-OBSERVABLE_COLUMNS = ("aspect_ratio", "width_nm") + tuple(o for outputs in ASSAY_OUTPUTS.values() for o in outputs)
+ASSAY_COLUMNS = tuple(o for outputs in ASSAY_OUTPUTS.values() for o in outputs)
+OBSERVABLE_COLUMNS = ("aspect_ratio", "width_nm") + ASSAY_COLUMNS
 R_HAT_MAX = 1.01
 ESS_PER_CHAIN_MIN = 100
 PARAMETRISATIONS = ("centred", "non_centred")
@@ -475,7 +476,7 @@ class PopulationFit:
             def column(name):
                 return np.array([math.nan if c.get(name) is None else float(c[name]) for c in cells])
 
-            extra = {o: (column(o), nan) for o in OBSERVABLE_COLUMNS[2:] if any(c.get(o) is not None for c in cells)}
+            extra = {o: (column(o), nan) for o in ASSAY_COLUMNS if any(c.get(o) is not None for c in cells)}
             data = PopulationData(column("aspect_ratio"), nan, column("width_nm"), nan, {},
                                   tuple(str(c["label"]) for c in cells), str(held.get("data", "")), extra)  # fmt: skip
             predictive, output = None, "aspect_ratio"
