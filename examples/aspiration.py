@@ -8,7 +8,6 @@ The default mesh (0.3 um) takes some minutes on 2 cores.
 """
 
 import json
-import math
 import sys
 import tempfile
 from pathlib import Path
@@ -21,6 +20,7 @@ import numpy as np  # noqa: E402
 
 from nucdeform.model.parameters import Parameters  # noqa: E402
 from nucdeform.orchestration.aspiration import run_aspiration  # noqa: E402
+from nucdeform.orchestration.theret_limit import POISSON_RATIO, homogeneous_sphere_values, theret_slope  # noqa: E402
 from nucdeform.verification.halfspace import halfspace_aspiration, theret_wall_function  # noqa: E402
 
 size_um = float(sys.argv[1]) if len(sys.argv) > 1 else 0.3
@@ -64,10 +64,11 @@ fig.savefig(out / "aspiration_curves.png", dpi=150)
 # and against Theret's law, whose Phi that reference also gives for a sharp wall. The shell is
 # 3 R_p thick with 24 elements through it (R_p / 8 each: with R_p / 2 the FE sat 5-12 % stiff,
 # the tongue's field reaching a few R_p deep), over a tied core; pole elements R_p / 25.
-# R / R_p = 40 takes over 10 minutes here: give it as a third argument ("5,10,20,40")
-nu = 0.49
+# R / R_p = 40 and 80 take 1-2 minutes each here: give them as a third argument ("5,10,20,40,80");
+# `nucdeform verify --case theret_limit` runs them with the sharp lip R_p / 50
+nu = POISSON_RATIO
 sharp_phi = theret_wall_function(0.5)
-theret = 3 * 2.1 / (2 * math.pi) * (1 - nu**2) / 0.75
+theret = theret_slope()
 record["sharp_wall_function"] = sharp_phi
 print(f"Phi of a sharp wall R_p / 2 on the half-space: {sharp_phi:.4f} (Theret et al.: 2.0-2.1)")
 print(f"{'R/R_p':>6s} {'dP/E':>6s} {'L/R_p FE':>9s} {'half-space':>10s} {'FE / ref':>8s} {'slope/Theret':>12s}")
@@ -75,12 +76,7 @@ pressures = [0.01, 0.02, 0.03, 0.04, 0.05]
 ratios = [int(r) for r in sys.argv[3].split(",")] if len(sys.argv) > 3 else [5, 10, 20]
 for ratio in ratios:
     bore = 2.8 / ratio
-    values = {**mesh, "nucleus.youngs_modulus_kPa": 1.0, "nucleus.poisson_ratio": nu, "nucleus.interior": "solid",
-              "nucleus.core_youngs_modulus_kPa": 1.0, "nucleus.core_poisson_ratio": nu,
-              "nucleus.inner_radius_um": 2.8 - 3 * bore, "mesh.nucleus_wall_elements": 24,
-              "pipette.inner_radius_um": bore, "pipette.wall_um": 0.5 * bore, "pipette.lip_radius_um": 0.1 * bore,
-              "mesh.pole_size_um": bore / 25, "pipette.max_pressure_kPa": pressures[-1],
-              "pipette.points": len(pressures)}  # fmt: skip
+    values = {**mesh, **homogeneous_sphere_values(ratio, lip_over_bore=0.1, pressures=pressures)}
     curve = run_aspiration(Parameters().with_values(values))
     if not curve.completed:
         raise SystemExit(f"R/R_p = {ratio}: {curve.message}")

@@ -120,6 +120,35 @@ def test_ldl_solves_the_saddle_system_and_superlu_takes_over_where_it_cannot_piv
     assert (solver.factorisations, solver.superlu_factorisations) == (3, 1)
 
 
+def test_ldl_accepts_an_ill_conditioned_tangent_solved_to_round_off_without_superlu(monkeypatch):
+    """A chain of springs spanning 12 decades (elements of nm beside um ones, nearly
+    incompressible): no solver's residual gets near 1e-10 of b's, but LDL^T's solution has a
+    backward error at round-off, as a pivoted LU's, and SuperLU is not called for it (it
+    took 48 s a system on the aspiration at R/R_p = 40)."""
+    from nucdeform.mechanics import linear
+
+    rng = np.random.default_rng(11)
+    n = 300
+    springs = 10.0 ** rng.uniform(-6.0, 6.0, n)
+    main = springs + np.r_[springs[1:], 0.0]
+    K = sp.diags([main, -springs[1:], -springs[1:]], [0, 1, -1], format="csr")
+    C = sp.csr_matrix((np.ones(2), ([0, 0], [n // 3, 2 * n // 3])), shape=(1, n))
+    rhs, c_rhs = rng.normal(size=n), np.zeros(1)
+    calls, splu = [], linear.spla.splu
+    monkeypatch.setattr(linear.spla, "splu", lambda *a, **k: calls.append(1) or splu(*a, **k))
+    dx, lam = linear.SaddleSolver().solve(K, rhs, C, c_rhs)
+    x, b = np.r_[dx, lam], np.r_[rhs, c_rhs]
+    A = sp.bmat([[K, C.T], [C, None]]).tocsr()
+    residual = b - A @ x
+    assert np.linalg.norm(residual) > linear.LDL_RESIDUAL * np.linalg.norm(b)  # the old test could not pass
+    norm = abs(A).sum(axis=1).max()
+    backward = np.abs(residual).max() / (norm * np.abs(x).max() + np.abs(b).max())
+    assert backward <= linear.LDL_BACKWARD_ERROR and not calls
+    # the same system by SuperLU: the same solution within its conditioning
+    lu = np.concatenate(linear.SaddleSolver("superlu").solve(K, rhs, C, c_rhs))
+    assert np.linalg.norm(lu - x) <= 1e-3 * np.linalg.norm(x)
+
+
 def test_superlu_alone_gives_the_ldl_solution_to_round_off():
     import nucdeform
     from nucdeform.mechanics.linear import SaddleSolver

@@ -95,6 +95,21 @@ def test_bad_pipette_settings_are_refused_by_name(setting, value):
         Parameters().with_values({setting: value}).check_assay("pipette")
 
 
+def test_a_bore_is_refused_below_five_pole_elements_across_its_tongue():
+    # 0.04 um against the default 0.02 um pole elements; the same bore with 8 nm elements
+    # is resolved (R/R_p = 70)
+    with pytest.raises(ParameterError, match=r"pipette\.inner_radius_um.*mesh\.pole_size_um"):
+        Parameters().with_values({"pipette.inner_radius_um": 0.04}).check_assay("pipette")
+    Parameters().with_values(
+        {
+            "pipette.inner_radius_um": 0.04,
+            "pipette.wall_um": 0.02,
+            "pipette.lip_radius_um": 0.004,
+            "mesh.pole_size_um": 0.008,
+        }
+    ).check_assay("pipette")
+
+
 def test_a_suction_whose_plane_meets_the_surface_in_the_bore_is_an_error(monkeypatch):
     # the suction's plane below the whole nucleus: its bottom inside the bore's cylinder is
     # sucked too and the pull is not dP pi R_p^2; that is refused, not returned as a curve
@@ -113,18 +128,14 @@ def test_a_homogeneous_sphere_tends_to_the_half_space_reference_as_its_depth_is_
     material) against the boundary-integral half-space with the sphere's gap, sucked into
     the same pipette (wall R_p / 2, lip R_p / 10): 6 elements through the 3 R_p leave it
     5-12 % stiff, 24 bring it within 2 % from dP / E = 0.02 (measured 0.991)."""
+    from nucdeform.orchestration.theret_limit import homogeneous_sphere_values
     from nucdeform.verification.halfspace import halfspace_aspiration
 
     nu, ratio, bore = 0.49, 10, 0.28
     pressures = [0.01, 0.02, 0.03, 0.04, 0.05]
 
     def fe_over_reference(elements):
-        values = {"nucleus.youngs_modulus_kPa": 1.0, "nucleus.poisson_ratio": nu, "nucleus.interior": "solid",
-                  "nucleus.core_youngs_modulus_kPa": 1.0, "nucleus.core_poisson_ratio": nu,
-                  "nucleus.inner_radius_um": 2.8 - 3 * bore, "mesh.nucleus_wall_elements": elements,
-                  "pipette.inner_radius_um": bore, "pipette.wall_um": 0.5 * bore, "pipette.lip_radius_um": 0.1 * bore,
-                  "mesh.pole_size_um": bore / 25, "pipette.max_pressure_kPa": pressures[-1],
-                  "pipette.points": len(pressures)}  # fmt: skip
+        values = homogeneous_sphere_values(ratio, lip_over_bore=0.1, wall_elements=elements, pressures=pressures)
         curve = run_aspiration(Parameters().with_values(values))
         assert curve.completed, curve.message
         length = (curve.column("aspirated_length_um") - curve.resting_length_um) / bore

@@ -103,3 +103,15 @@ def test_the_engulfment_path_through_a_stiff_tube_tends_to_the_transit():
     entry = (z > transit.column("nucleus_position_um")[0]) & (z <= z[np.argmax(force)] + 1.0)
     assert entry.sum() >= 5
     np.testing.assert_allclose(force[entry], channel(z[entry]), rtol=0.07, atol=0.3)
+
+
+def test_a_nucleus_longer_than_the_channel_stops_where_its_tip_would_leave_the_bore():
+    # a fluid nucleus (92 um^3) needs 13 um of a 1.5 um bore: past the 6.2 um channel's far
+    # end its tip would swell free, a state of no channel of that length. The curve ends at
+    # the last position inside, not passed, and says why
+    parameters = Parameters().with_values({**COARSE, "nucleus.interior": "fluid", "channel.length_um": 6.2})
+    curve = run_transit(parameters)
+    assert not curve.passes and curve.instability is None
+    assert "beyond the channel's far end" in curve.message and "channel.length_um = 6.2" in curve.message
+    assert curve.points and max(p.values["leading_pole_z_um"] for p in curve.points) <= 6.2
+    assert curve.column("nucleus_position_um")[-1] < 6.2 - 2.8

@@ -54,7 +54,9 @@ def test_verify_fails_when_a_check_exceeds_its_bound(capsys, monkeypatch):
     def tight():
         yield suite.Check("made up", "an error", 1e-3, 1e-6)
 
-    monkeypatch.setitem(suite.CASES, "made_up", tight)
+    from nucdeform.orchestration.verification import VERIFICATION_CASES
+
+    monkeypatch.setitem(VERIFICATION_CASES, "made_up", tight)
     assert main(["verify", "--case", "made_up"]) == 1
     assert "FAILED" in capsys.readouterr().out
     assert main(["verify", "--case", "no_such_case"]) == 2

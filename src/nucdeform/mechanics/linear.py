@@ -6,7 +6,7 @@ without constraints).
 in the module): its ``factorisation`` is ``"ldl"``, QDLDL's LDL^T of the regularised
 saddle matrix (AMD-ordered, its symbolic analysis and the matrix's layout reused while
 the pattern holds), refined against the true matrix to round-off, with SuperLU's LU in
-its place where it meets a zero pivot or stays above round-off; or ``"superlu"``,
+its place where it meets a zero pivot or its solution stays above round-off; or ``"superlu"``,
 SuperLU's LU with partial pivoting alone. It counts its factorisations.
 """
 
@@ -34,9 +34,16 @@ ORDERING = "MMD_AT_PLUS_A"
 # O(delta) error, each step by about that share
 LDL_REGULARISATION = 1e-8
 LDL_REFINEMENTS = 3
-# a solve whose residual stays above this share of the right-hand side's after the
-# refinements (or a zero pivot) is done by SuperLU instead
+# a solve is at round-off when its residual is this share of the right-hand side's, or
+# when its normwise backward error ||r|| / (||A|| ||x|| + ||b||) (inf-norms) is below
+# LDL_BACKWARD_ERROR: it then solves exactly a matrix within that share of the true one, as
+# well as a pivoted LU does (SuperLU reaches 1e-16 to 1e-15). The residual alone is not
+# enough: an ill-conditioned tangent (elements of a few nm beside 0.3 um ones, a nearly
+# incompressible solid) leaves even an exact factorisation's residual at 1e-9 of b's,
+# where the backward error is 4e-17. One still above both after the refinements (or a zero
+# pivot) is done by SuperLU instead
 LDL_RESIDUAL = 1e-10
+LDL_BACKWARD_ERROR = 1e-14
 
 
 class SaddleSolver:
@@ -106,6 +113,8 @@ class SaddleSolver:
             self._last = None
             return None
         target = LDL_RESIDUAL * np.linalg.norm(b)
+        matrix_norm = _saddle_norm(K, C)
+        b_norm = np.linalg.norm(b, np.inf)
         x = np.zeros_like(b)
         residual = b
         for _ in range(1 + LDL_REFINEMENTS):
@@ -114,6 +123,9 @@ class SaddleSolver:
                 return None
             residual = b - _saddle_product(K, C, x)
             if np.linalg.norm(residual) <= target:
+                return x
+            scale = matrix_norm * np.linalg.norm(x, np.inf) + b_norm
+            if np.linalg.norm(residual, np.inf) <= LDL_BACKWARD_ERROR * scale:
                 return x
         return None
 
@@ -129,6 +141,16 @@ class SaddleSolver:
             kept = (tuple(a.copy() for a in pattern), _SaddleLayout(K, C))
             self._layout = kept
         return kept[1].fill(K, C)
+
+
+def _saddle_norm(K: sp.csr_matrix, C: sp.csr_matrix | None) -> float:
+    """The inf-norm (largest absolute row sum) of [K C^T; C 0]."""
+    rows = np.asarray(abs(K).sum(axis=1)).ravel()
+    if C is None:
+        return float(rows.max())
+    magnitude = abs(C)
+    rows = rows + np.asarray(magnitude.sum(axis=0)).ravel()
+    return float(max(rows.max(), np.asarray(magnitude.sum(axis=1)).max()))
 
 
 def _saddle_product(K: sp.csr_matrix, C: sp.csr_matrix | None, x: np.ndarray) -> np.ndarray:

@@ -701,11 +701,11 @@ LIMITS: dict[str, Limit] = {
     ),
     "indenter.points": _CURVE_POINTS,
     "pipette.inner_radius_um": Limit(
-        lambda p: 0.02 * _R(p),
+        lambda p: 2.5 * p.mesh.pole_size_um,
         lambda p: 0.9 * _R(p),
-        "(nucleus.outer_radius_um / 50, 0.9 x nucleus.outer_radius_um]",
-        "a bore as wide as the nucleus lets it through; narrower than a fiftieth of it, the mesh no longer "
-        "resolves the tongue",
+        "(2.5 x mesh.pole_size_um, 0.9 x nucleus.outer_radius_um]",
+        "a bore as wide as the nucleus lets it through; the tongue, 2 R_p across, needs at least five of the "
+        "meridian's pole elements across it (a narrower bore needs a smaller mesh.pole_size_um)",
     ),
     "pipette.wall_um": Limit(
         0.0,

@@ -191,6 +191,7 @@ def follow_curve(
     holds: Callable[[float, float], list] | None = None,
     until: Callable[[CurvePoint], str | None] | None = None,
     complete_at_end: bool = True,
+    outside: Callable[[CurvePoint], str | None] | None = None,
 ) -> AssayCurve:
     """Drive ``curve.model`` through the load's ``values`` from 0 (``apply(v)`` sets it),
     each converged solve made a point by ``point_at(v, state)``; ``work(p0, p1)``
@@ -204,7 +205,10 @@ def follow_curve(
     ``holds(v0, v1)``: the linear constraints of a step from v0 to v1 (a hold moved along
     it, its multiplier the force that moves the nucleus). ``until(point)``: a message where
     the curve has reached its end before the last value (the nucleus has passed);
-    ``complete_at_end`` False: reaching the last value without it is not the curve's end."""
+    ``complete_at_end`` False: reaching the last value without it is not the curve's end.
+    ``outside(point)``: a message where a converged state is no longer the assay's (the
+    nucleus has run off the end of a tool): that point is not kept, and the curve ends
+    there, not completed."""
     start = time.perf_counter()
     model, settings = curve.model, curve.parameters.solver
 
@@ -266,6 +270,10 @@ def follow_curve(
             message = (f"no equilibrium beyond {what(v0)} (towards {what(value)}): a limit point or a bifurcation "
                        f"of the loaded nucleus; the solver: {state.message}")  # fmt: skip
             end("no_equilibrium", message, v0, value)
+            break
+        left = None if outside is None else outside(point)
+        if left:
+            curve.stop_reason = left
             break
         curve.snaps.extend(state.snaps)  # the solver's own: a jump past a limit point within the step
         if balance is not None and balance.released:

@@ -20,8 +20,10 @@ nucleus's c/a, its stored energy and the largest contact pressure. Over the path
 entry force (the largest force, the barrier), the entry pressure (the barrier over the
 channel's cross-section pi R_c^2), the work-energy check (int F dz against the stored
 energy) and ``passes``: the path ends when the nucleus's trailing pole has entered the
-bore (beyond the rounding). Where a move finds no equilibrium, or the leading pole
-reaches the channel's far end first, it does not pass: an event says why.
+bore (beyond the rounding). Where a move finds no equilibrium (an event says why), or
+the leading pole would pass the channel's far end first (the tip would then swell free of
+the bore: no longer a channel of that length), it does not pass, and the curve ends at
+the last position inside, its message saying why.
 """
 
 from __future__ import annotations
@@ -151,11 +153,23 @@ def run_transit(
                     f"{point.values['nucleus_position_um']:.3f} um (its trailing pole inside the bore)")  # fmt: skip
         return None
 
+    ran_off = []
+
+    def outside(point: CurvePoint) -> str | None:
+        # past the bore's far end the tip is free to swell: no longer a channel of this length
+        if point.values["leading_pole_z_um"] > channel.length_um:
+            ran_off.append(point)
+            return (f"does not pass within the channel: at position {point.values['nucleus_position_um']:.3f} um "
+                    f"its leading pole would reach z = {point.values['leading_pole_z_um']:.3f} um, beyond the "
+                    f"channel's far end (channel.length_um = {channel.length_um:g}), before its trailing pole "
+                    f"entered the bore; the curve ends at the last position inside")  # fmt: skip
+        return None
+
     follow_curve(curve, moves, lambda d: None, point_at, work, lambda d: f"position {rest + d:.4g} um", on_point,
-                 holds=holds, until=until, complete_at_end=False)  # fmt: skip
+                 holds=holds, until=until, complete_at_end=False, outside=outside)  # fmt: skip
     if max_positions is not None and len(curve.points) == max_positions and not curve.completed:
         curve.stop_reason = f"stopped after the first {max_positions} positions (max_positions)"
-    elif not curve.completed and curve.instability is None and curve.points:
+    elif not curve.completed and curve.instability is None and curve.points and not ran_off:
         curve.stop_reason = (f"does not pass within the channel: the nucleus's leading pole reached "
                              f"z = {curve.points[-1].values['leading_pole_z_um']:.3f} um before its trailing pole "
                              "entered the bore")  # fmt: skip

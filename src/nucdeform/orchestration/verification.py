@@ -17,8 +17,12 @@ from ..model.quantities import Quantities
 from ..validation import ParameterError
 from ..verification.suite import CASES, Check, run
 from .protocol import copy_folder, data_frame, record_fields
+from .theret_limit import theret_limit
 
-__all__ = ["VerificationReport", "run_verification"]
+__all__ = ["VerificationReport", "run_verification", "VERIFICATION_CASES"]
+
+# the suite's cases, and those that run an assay's whole curve (the orchestration's)
+VERIFICATION_CASES = {**CASES, "theret_limit": theret_limit}
 
 CHECK_COLUMNS = ("case", "what", "error", "bound", "passed")
 
@@ -94,7 +98,7 @@ def run_verification(
 ) -> VerificationReport:
     """The named cases of the suite (all by default), ``on_check`` called with each check
     as it is made; an unknown case is refused before any runs."""
-    unknown = [name for name in cases or [] if name not in CASES]
+    unknown = [name for name in cases or [] if name not in VERIFICATION_CASES]
     if unknown:
-        raise ParameterError(f"unknown verification case(s) {unknown}; the cases: {', '.join(CASES)}")
-    return VerificationReport(run(list(cases) if cases else None, on_check=on_check))
+        raise ParameterError(f"unknown verification case(s) {unknown}; the cases: {', '.join(VERIFICATION_CASES)}")
+    return VerificationReport(run(list(cases) if cases else None, on_check=on_check, registry=VERIFICATION_CASES))

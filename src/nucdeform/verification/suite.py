@@ -323,13 +323,16 @@ CASES: dict[str, Callable[[], Iterator[Check]]] = {
 }
 
 
-def run(cases: list[str] | None = None, on_check: Callable[[Check], None] | None = None) -> list[Check]:
-    """Run the named cases (all by default), calling ``on_check`` with each check as it is
-    made; a case that fails to solve is a failed check with an infinite error."""
+def run(cases: list[str] | None = None, on_check: Callable[[Check], None] | None = None,
+        registry: dict[str, Callable[[], Iterator[Check]]] | None = None) -> list[Check]:  # fmt: skip
+    """Run the named cases of ``registry`` (default :data:`CASES`; all by default), calling
+    ``on_check`` with each check as it is made; a case that fails to solve is a failed check
+    with an infinite error."""
+    registry = CASES if registry is None else registry
     checks = []
-    for name in cases or list(CASES):
+    for name in cases or list(registry):
         try:
-            made = list(CASES[name]())
+            made = list(registry[name]())
         except RuntimeError as error:
             made = [Check(name, f"did not run: {error}", math.inf, 0.0)]
         for check in made:
