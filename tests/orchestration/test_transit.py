@@ -103,6 +103,16 @@ def test_the_engulfment_path_through_a_stiff_tube_tends_to_the_transit():
     entry = (z > transit.column("nucleus_position_um")[0]) & (z <= z[np.argmax(force)] + 1.0)
     assert entry.sum() >= 5
     np.testing.assert_allclose(force[entry], channel(z[entry]), rtol=0.07, atol=0.3)
+    # along the whole curve the states agree: the path's stored energy (the tube's included)
+    # against the transit's, within 2 % from the entrance on (measured 0.985-1.001 from
+    # z = -0.85 to 4.35 um). Beyond the barrier the path's force is 5-8 % above dE/dz, and
+    # the transit's is not: the tube's contact makes the force a sawtooth at the node spacing
+    # (docs/assays.md), not another state
+    energy = CubicSpline(transit.column("nucleus_position_um"), transit.column("energy_total_fJ"))
+    inside = (z >= -0.85) & (z <= transit.column("nucleus_position_um")[-1])
+    assert inside.sum() >= 10
+    stored = np.array([path.model.stored_energy(p.x) for p in path.points])
+    np.testing.assert_allclose(stored[inside], energy(z[inside]), rtol=0.02)
 
 
 def test_a_nucleus_longer_than_the_channel_stops_where_its_tip_would_leave_the_bore():
