@@ -81,9 +81,8 @@ def test_the_engulfment_path_through_a_stiff_tube_tends_to_the_transit():
     # rounded 0.5 um), 170 times stiffer than the shell and wide enough (2.8 um wall) that
     # the nucleus bulging outside meets only its end face, as it meets the channel's wall:
     # both held by their volume-weighted mean position, a fluid interior (a hollow shell's
-    # leading cap inverts at the mouth). The entry barrier and the curve up to it agree
-    # within the contacts' ripple at 0.3 um; the tube's deformable contact is segment-to-
-    # segment, the channel's is against its analytic surface
+    # leading cap inverts at the mouth). The tube's deformable contact is segment-to-segment,
+    # the channel's is against its analytic surface; mesh 0.3 um
     from scipy.interpolate import CubicSpline
 
     from nucdeform.orchestration.path import run_engulfment_path
@@ -91,28 +90,43 @@ def test_the_engulfment_path_through_a_stiff_tube_tends_to_the_transit():
     common = {"mesh.size_um": 0.3, "mesh.pole_size_um": 0.1, "nucleus.interior": "fluid"}
     channel_settings = {"channel.radius_um": 1.5, "channel.entrance_radius_um": 0.5, "channel.step_um": 0.2}
     transit = run_transit(Parameters().with_values({**common, **channel_settings}))
-    path = run_engulfment_path(Parameters().with_values({
-        **common, "actin.inner_radius_um": 1.5, "actin.thickness_um": 2.8, "actin.free_edge_radius_um": 0.5,
-        "actin.youngs_modulus_kPa": 1e4, "path.direction": "push_in", "path.hold": "mean_position",
-        "contact.formulation": "segment_to_segment", "path.step_um": 0.4, "path.on_instability": "stop"}))  # fmt: skip
-    assert path.converged and transit.points, (path.message, transit.message)
-    channel = CubicSpline(transit.column("nucleus_position_um"), transit.column("force_nN"))
-    z = np.array([p.z_nuc_um for p in path.points])
-    force = np.array([p.direct_force_nN for p in path.points])
-    assert force.max() == pytest.approx(transit.quantities.entry_force_nN, rel=0.05)  # 39.4 against 38.4 nN
-    entry = (z > transit.column("nucleus_position_um")[0]) & (z <= z[np.argmax(force)] + 1.0)
-    assert entry.sum() >= 5
-    np.testing.assert_allclose(force[entry], channel(z[entry]), rtol=0.07, atol=0.3)
-    # along the whole curve the states agree: the path's stored energy (the tube's included)
-    # against the transit's, within 2 % from the entrance on (measured 0.985-1.001 from
-    # z = -0.85 to 4.35 um). Beyond the barrier the path's force is 5-8 % above dE/dz, and
-    # the transit's is not: the tube's contact makes the force a sawtooth at the node spacing
-    # (docs/assays.md), not another state
-    energy = CubicSpline(transit.column("nucleus_position_um"), transit.column("energy_total_fJ"))
-    inside = (z >= -0.85) & (z <= transit.column("nucleus_position_um")[-1])
-    assert inside.sum() >= 10
-    stored = np.array([path.model.stored_energy(p.x) for p in path.points])
-    np.testing.assert_allclose(stored[inside], energy(z[inside]), rtol=0.02)
+    assert transit.points, transit.message
+    position = transit.column("nucleus_position_um")
+    channel = CubicSpline(position, transit.column("force_nN"))
+    energy = CubicSpline(position, transit.column("energy_total_fJ"))
+
+    def path_through_the_tube(master_spline):
+        path = run_engulfment_path(Parameters().with_values({
+            **common, "actin.inner_radius_um": 1.5, "actin.thickness_um": 2.8, "actin.free_edge_radius_um": 0.5,
+            "actin.youngs_modulus_kPa": 1e4, "path.direction": "push_in", "path.hold": "mean_position",
+            "contact.formulation": "segment_to_segment", "contact.master_spline": master_spline,
+            "path.step_um": 0.4, "path.on_instability": "stop"}))  # fmt: skip
+        assert path.converged, path.message
+        z = np.array([p.z_nuc_um for p in path.points])
+        force = np.array([p.direct_force_nN for p in path.points])
+        stored = np.array([path.model.stored_energy(p.x) for p in path.points])
+        inside = (z >= -0.85) & (z <= position[-1])
+        assert inside.sum() >= 10
+        return z[inside], force[inside], stored[inside], force.max()
+
+    # the nucleus's surface as a C2 cubic B-spline (contact.master_spline): the force along
+    # the whole curve within 4 % of the transit's past the barrier (measured 0.978-1.018),
+    # 6 % + 0.3 nN before it (the barrier 39.1 against 38.4 nN, at z = -0.05 against -0.32)
+    z, force, stored, barrier = path_through_the_tube("b_spline")
+    assert barrier == pytest.approx(transit.quantities.entry_force_nN, rel=0.05)
+    past = z > 0.2
+    assert past.sum() >= 8
+    np.testing.assert_allclose(force[past], channel(z[past]), rtol=0.04)
+    np.testing.assert_allclose(force[~past], channel(z[~past]), rtol=0.06, atol=0.3)
+    np.testing.assert_allclose(stored, energy(z), rtol=0.02)
+    # the default C1 Catmull-Rom surface reaches the same states (the energy within 2 %,
+    # measured 0.985-1.001) and the same barrier (39.4 nN), but past 2.7 um its force stands
+    # 7-15 % above the transit's: its curvature jumps at the nodes make the force a sawtooth
+    # within the node spacing, which each forward move samples on its rising side
+    # (docs/assays.md; issue 28's contact is to remove it)
+    z, force, stored, barrier = path_through_the_tube("catmull_rom")
+    assert barrier == pytest.approx(transit.quantities.entry_force_nN, rel=0.05)
+    np.testing.assert_allclose(stored, energy(z), rtol=0.02)
 
 
 def test_a_nucleus_longer_than_the_channel_stops_where_its_tip_would_leave_the_bore():
