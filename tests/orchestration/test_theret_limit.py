@@ -5,11 +5,12 @@ import pytest
 
 from nucdeform.orchestration.theret_limit import theret_limit
 from nucdeform.orchestration.verification import VERIFICATION_CASES, run_verification
+from nucdeform.validation import ParameterError
 
 
 def test_the_fe_case_is_one_of_verify_s():
     assert VERIFICATION_CASES["theret_limit"] is theret_limit
-    with pytest.raises(Exception, match="theret_limit"):  # named among the cases an unknown one is refused with
+    with pytest.raises(ParameterError, match="theret_limit"):  # named among the cases an unknown one is refused with
         run_verification(["no_such_case"])
 
 
