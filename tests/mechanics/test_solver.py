@@ -140,7 +140,7 @@ def test_ldl_accepts_an_ill_conditioned_tangent_solved_to_round_off_without_supe
     x, b = np.r_[dx, lam], np.r_[rhs, c_rhs]
     A = sp.bmat([[K, C.T], [C, None]]).tocsr()
     residual = b - A @ x
-    assert np.linalg.norm(residual) > linear.LDL_RESIDUAL * np.linalg.norm(b)  # the old test could not pass
+    assert np.linalg.norm(residual) > linear.LDL_RESIDUAL * np.linalg.norm(b)  # the residual criterion alone refuses it
     norm = abs(A).sum(axis=1).max()
     backward = np.abs(residual).max() / (norm * np.abs(x).max() + np.abs(b).max())
     assert backward <= linear.LDL_BACKWARD_ERROR and not calls
