@@ -20,8 +20,9 @@ import numpy as np  # noqa: E402
 
 from nucdeform.model.parameters import Parameters  # noqa: E402
 from nucdeform.orchestration.aspiration import run_aspiration  # noqa: E402
-from nucdeform.orchestration.theret_limit import POISSON_RATIO, homogeneous_sphere_values, theret_slope  # noqa: E402
+from nucdeform.orchestration.theret_limit import POISSON_RATIO, homogeneous_sphere_values  # noqa: E402
 from nucdeform.verification.halfspace import halfspace_aspiration, theret_wall_function  # noqa: E402
+from nucdeform.verification.suite import theret_slope  # noqa: E402
 
 size_um = float(sys.argv[1]) if len(sys.argv) > 1 else 0.3
 out = Path(sys.argv[2] if len(sys.argv) > 2 else tempfile.mkdtemp(prefix="nucdeform-aspiration-"))
@@ -68,7 +69,7 @@ fig.savefig(out / "aspiration_curves.png", dpi=150)
 # `nucdeform verify --case theret_limit` runs them with the sharp lip R_p / 50
 nu = POISSON_RATIO
 sharp_phi = theret_wall_function(0.5)
-theret = theret_slope()
+theret = theret_slope(nu)
 record["sharp_wall_function"] = sharp_phi
 print(f"Phi of a sharp wall R_p / 2 on the half-space: {sharp_phi:.4f} (Theret et al.: 2.0-2.1)")
 print(f"{'R/R_p':>6s} {'dP/E':>6s} {'L/R_p FE':>9s} {'half-space':>10s} {'FE / ref':>8s} {'slope/Theret':>12s}")

@@ -113,8 +113,7 @@ class SaddleSolver:
             self._last = None
             return None
         target = LDL_RESIDUAL * np.linalg.norm(b)
-        matrix_norm = _saddle_norm(K, C)
-        b_norm = np.linalg.norm(b, np.inf)
+        matrix_norm = None  # only where the residual alone does not settle it
         x = np.zeros_like(b)
         residual = b
         for _ in range(1 + LDL_REFINEMENTS):
@@ -124,7 +123,8 @@ class SaddleSolver:
             residual = b - _saddle_product(K, C, x)
             if np.linalg.norm(residual) <= target:
                 return x
-            scale = matrix_norm * np.linalg.norm(x, np.inf) + b_norm
+            matrix_norm = _saddle_norm(K, C) if matrix_norm is None else matrix_norm
+            scale = matrix_norm * np.linalg.norm(x, np.inf) + np.linalg.norm(b, np.inf)
             if np.linalg.norm(residual, np.inf) <= LDL_BACKWARD_ERROR * scale:
                 return x
         return None

@@ -20,14 +20,13 @@ it.
 
 from __future__ import annotations
 
-import math
 from typing import Iterator
 
 import numpy as np
 
 from ..model.parameters import Parameters
 from ..verification.halfspace import halfspace_aspiration
-from ..verification.suite import THERET_WALL_FUNCTION, Check
+from ..verification.suite import Check, theret_slope
 from .aspiration import run_aspiration
 
 __all__ = ["THERET_FE_RATIOS", "homogeneous_sphere_values", "theret_fe_slopes", "theret_limit"]
@@ -54,11 +53,6 @@ def homogeneous_sphere_values(ratio: float, lip_over_bore: float = LIP_OVER_BORE
             "pipette.max_pressure_kPa": pressures[-1], "pipette.points": len(pressures)}  # fmt: skip
 
 
-def theret_slope() -> float:
-    """Theret's d(L / R_p) / d(dP / E) for the sphere's nu."""
-    return 3 * THERET_WALL_FUNCTION * (1 - POISSON_RATIO**2) / (2 * math.pi * 0.75)
-
-
 def theret_fe_slopes(ratios=THERET_FE_RATIOS) -> dict[int, dict]:
     """For each R / R_p: the FE's L / R_p at each dP / E, the reference's, and the FE's
     slope over the last step over Theret's; raises where a curve does not complete."""
@@ -75,7 +69,9 @@ def theret_fe_slopes(ratios=THERET_FE_RATIOS) -> dict[int, dict]:
             "pressure_over_modulus": pressures,
             "length_over_bore": length,
             "reference_length_over_bore": reference.length_over_bore,
-            "slope_over_theret": float((length[-1] - length[-2]) / (pressures[-1] - pressures[-2]) / theret_slope()),
+            "slope_over_theret": float(
+                (length[-1] - length[-2]) / (pressures[-1] - pressures[-2]) / theret_slope(POISSON_RATIO)
+            ),
             "wall_time_s": curve.wall_time_s,
         }
     return out

@@ -271,6 +271,12 @@ def hertz_contact() -> Iterator[Check]:
 THERET_WALL_FUNCTION = 2.1
 
 
+def theret_slope(poisson_ratio: float) -> float:
+    """Theret's d(L / R_p) / d(dP / E), 3 Phi (1 - nu^2) / (2 pi 0.75) with Phi = 2.1 (its
+    compressible form: 3 Phi / (2 pi) at nu = 0.5)."""
+    return 3 * THERET_WALL_FUNCTION * (1 - poisson_ratio**2) / (2 * math.pi * 0.75)
+
+
 def halfspace_aspiration() -> Iterator[Check]:
     """The aspiration's independent reference (:mod:`~nucdeform.verification.halfspace`):
     its ring kernel against a loaded disc's exact displacements (Boussinesq), an infinitely
@@ -301,7 +307,7 @@ def theret_approach(ratios=THERET_APPROACH_RATIOS, lip_over_bore: float = 0.02, 
     """The reference sphere's slope d(L / R_p) / d(dP / E) between dP / E = 0.04 and 0.05,
     over Theret's 3 Phi (1 - nu^2) / (2 pi 0.75) with Phi = 2.1, for a wall R_p / 2 and a
     lip of ``lip_over_bore``, at each R / R_p: Theret's limit as the sphere flattens."""
-    theret = 3 * THERET_WALL_FUNCTION * (1 - poisson_ratio**2) / (2 * math.pi * 0.75)
+    theret = theret_slope(poisson_ratio)
     out = {}
     for ratio in ratios:
         length = halfspace_curve([0.04, 0.05], 0.5, lip_over_bore, ratio, poisson_ratio, panels).length_over_bore
