@@ -168,6 +168,9 @@ CATMULL_ROM_POWERS = 0.5 * np.array([[0.0, 2.0, 0.0, 0.0], [-1.0, 0.0, 1.0, 0.0]
 B_SPLINE_POWERS = np.array([[1.0, 4.0, 1.0, 0.0], [-3.0, 0.0, 3.0, 0.0], [3.0, -6.0, 3.0, 0.0],
                             [-1.0, 3.0, -3.0, 1.0]]) / 6.0  # fmt: skip
 SPLINE_BASES = {"catmull_rom": CATMULL_ROM_POWERS, "b_spline": B_SPLINE_POWERS}
+# how a segment-to-segment contact's multipliers are found: by Uzawa updates of the penalty
+# after the path, or as unknowns of Newton's method (:mod:`nucdeform.mechanics.active_set`)
+MULTIPLIER_METHODS = ("augmented", "active_set")
 # a Newton step on the curve parameter below this has converged: the iteration converges
 # quadratically, so the error left after the step is about its square, 1e-14, round-off
 PROJECTION_STEP_TOLERANCE = 1e-7
@@ -694,8 +697,15 @@ class SegmentContact(AugmentedLagrangianContact):
         weight: float = 1.0,
         state_cache: bool = True,
         points_per_edge: int = 4,
+        multipliers: str = "augmented",
     ):
         super().__init__(slave, slave_boundary, master, penalty_kPa_per_um, smoothing_um, weight, state_cache)
+        if multipliers not in MULTIPLIER_METHODS:
+            raise ValueError(f"multipliers must be one of {MULTIPLIER_METHODS}, got {multipliers!r}")
+        # "active_set": the multipliers are unknowns of Newton's method
+        # (:mod:`nucdeform.mechanics.active_set`), and this term is the Lagrangian's
+        # contact part at the current multipliers, -sum_j lambda_j g~_j
+        self.multiplier_method = multipliers
         xi, w = np.polynomial.legendre.leggauss(int(points_per_edge))
         N, dN = quadratic_edge_functions(xi)  # (3 nodes, q)
         X = slave.mesh.points_rz[self.slave_edges]  # (e, 3, 2)
@@ -728,8 +738,15 @@ class SegmentContact(AugmentedLagrangianContact):
         """gbar_j = g~_j / A_j, each slave node's mean weighted gap (um)."""
         return (self.mortar_weights @ self.state(u_slave, *u_master).gap) / self.areas_um2
 
+    def weighted_gap(self, u_slave, *u_master) -> np.ndarray:
+        """g~_j = sum_q W_jq g(x_q), each slave node's weighted gap (um^3)."""
+        return self.mortar_weights @ self.state(u_slave, *u_master).gap
+
     def pressure_kPa(self, u_slave, *u_master) -> np.ndarray:
-        """The slave nodes' contact pressures, -e'(gbar - lambda/eps) (kPa), per reference area."""
+        """The slave nodes' contact pressures (kPa, per reference area): -e'(gbar - lambda/eps),
+        or the multipliers themselves where they are exact (``multipliers = "active_set"``)."""
+        if self.multiplier_method == "active_set":
+            return self.multipliers_kPa.copy()
         return -self.ramp(self.shifted_gap(self.mean_gap(u_slave, *u_master)), 1)
 
     def penetration_um(self, u_slave, *u_master) -> float:
@@ -742,10 +759,12 @@ class SegmentContact(AugmentedLagrangianContact):
         """The largest violation of the weighted contact conditions (um): a mean weighted
         gap below zero, or above it at a node that carries pressure."""
         gap = self.mean_gap(u_slave, *u_master)
-        pressure = -self.ramp(self.shifted_gap(gap), 1)
+        pressure = self.pressure_kPa(u_slave, *u_master)
         return max(0.0, -float(gap.min()), float(gap[pressure > 0].max(initial=0.0)))
 
     def energy(self, u_slave, *u_master) -> float:
+        if self.multiplier_method == "active_set":
+            return -float(self.multipliers_kPa @ self.weighted_gap(u_slave, *u_master))
         g = self.shifted_gap(self.mean_gap(u_slave, *u_master))
         return float(np.sum(self.areas_um2 * self.ramp(g, 0)))
 
@@ -780,7 +799,15 @@ class SegmentContact(AugmentedLagrangianContact):
 
     def _active(self, u_slave, u_master, second: bool = True):
         """The active slave nodes, their shifted mean gaps, and every quadrature point that
-        one of them weighs: the weights, dg/dX, d2g/dX2 (with ``second``) and global dofs."""
+        one of them weighs: the weights, dg/dX, d2g/dX2 (with ``second``) and global dofs.
+        With exact multipliers the nodes that carry one, with e'(gbar) = -lambda (so that
+        the sums below are those of -sum_j lambda_j g~_j) and e'' = 0."""
+        if self.multiplier_method == "active_set":
+            loaded = np.flatnonzero(self.multipliers_kPa != 0)
+            weights = self.mortar_weights[loaded]
+            points = np.unique(weights.indices)
+            G, H, dofs = self._point_derivatives(u_slave, u_master, points, second)
+            return loaded, None, weights[:, points], G, H, dofs
         shifted = self.shifted_gap(self.mean_gap(u_slave, *u_master))
         active = np.flatnonzero(shifted < self.delta)
         weights = self.mortar_weights[active]  # (active nodes, points)
@@ -788,20 +815,39 @@ class SegmentContact(AugmentedLagrangianContact):
         G, H, dofs = self._point_derivatives(u_slave, u_master, points, second)
         return active, shifted[active], weights[:, points], G, H, dofs
 
+    def _slopes(self, active, g, order: int) -> np.ndarray:
+        """e'(gbar) (order 1) or e''(gbar) (order 2) of the ``active`` nodes; with exact
+        multipliers -lambda and 0."""
+        if self.multiplier_method == "active_set":
+            return -self.multipliers_kPa[active] if order == 1 else np.zeros(len(active))
+        return self.ramp(g, order)
+
+    def constraint_rows(self, u_slave, u_master, nodes: np.ndarray) -> sp.csr_matrix:
+        """dg~_j/dX of the slave ``nodes`` (um^2), rows in the dofs of ``bodies`` stacked."""
+        weights = self.mortar_weights[nodes]
+        points = np.unique(weights.indices)
+        G, _, dofs = self._point_derivatives(u_slave, u_master, points, second=False)
+        gradients = sp.csr_matrix(
+            (G.ravel(), (np.repeat(np.arange(len(G)), G.shape[1]), dofs.ravel())), shape=(len(G), self._ndof())
+        )
+        return (weights[:, points] @ gradients).tocsr()
+
     def gradient(self, u_slave, *u_master) -> list[np.ndarray]:
         active, g, weights, G, _, dofs = self._active(u_slave, u_master, second=False)
-        c = weights.T @ self.ramp(g, 1)  # c_q = sum_j e'(gbar_j) W_jq
+        c = weights.T @ self._slopes(active, g, 1)  # c_q = sum_j e'(gbar_j) W_jq
         out = np.zeros(self._ndof())
         np.add.at(out, dofs.ravel(), (c[:, None] * G).ravel())
         return self._split(out)
 
     def hessian_triplets(self, u_slave, *u_master) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         active, g, weights, G, H, dofs = self._active(u_slave, u_master)
-        c = weights.T @ self.ramp(g, 1)
+        c = weights.T @ self._slopes(active, g, 1)
         K = c[:, None, None] * H
         rows = [np.broadcast_to(dofs[:, :, None], K.shape).ravel()]
         cols = [np.broadcast_to(dofs[:, None, :], K.shape).ravel()]
         values = [K.ravel()]
+        if self.multiplier_method == "active_set":
+            return np.concatenate(rows), np.concatenate(cols), np.concatenate(values)
         # sum_j A_j e''(gbar_j) dgbar_j dgbar_j^T, dgbar_j = sum_q (W_jq / A_j) dg_q/dX
         point_gradients = sp.csr_matrix(
             (G.ravel(), (np.repeat(np.arange(len(G)), G.shape[1]), dofs.ravel())), shape=(len(G), self._ndof())

@@ -57,12 +57,15 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
 import scipy.sparse as sp
 
+from .active_set import active_set_newton, exact_contacts, refuse_energy_newton
+from .corrections import NewtonStep as _Newton
+from .corrections import StepFailure
 from .events import Event, EventKind
 from .linear import SaddleSolver
 from .problem import Assembly, Problem
@@ -164,29 +167,6 @@ class SolveResult:
         }
 
 
-class StepFailure(Exception):
-    """A load step that did not converge (the step is cut and retried).
-
-    ``x`` is Newton's last iterate, ``indefinite_iterations`` how many of its
-    iterations met a tangent that is not positive definite along the Newton
-    direction (the state was losing stability)."""
-
-    def __init__(self, message: str, x: np.ndarray | None = None, indefinite_iterations: int = 0, iterations: int = 0):
-        super().__init__(message)
-        self.x = x
-        self.indefinite_iterations = indefinite_iterations
-        self.iterations = iterations
-
-
-@dataclass
-class _Newton:
-    x: np.ndarray
-    iterations: int
-    residuals: list[float]
-    multipliers: np.ndarray
-    indefinite_iterations: int = 0
-
-
 SHIFTS = [10.0**k for k in range(-6, 3)]
 
 
@@ -239,6 +219,7 @@ def newton(
     tangent's direction that is taken whole is doubled while the energy keeps falling.
     ``linear``: the solver of the Newton systems (a new one of ``solver.linear_solver``
     when None: pass the solve's own, so that its symbolic analysis is reused)."""
+    refuse_energy_newton(problem)
     linear = SaddleSolver(settings.linear_solver) if linear is None else linear
     asm, free = problem.assembly, problem.free_dofs
     C = problem.constraint_matrix() if problem.constraints else None
@@ -534,18 +515,27 @@ def solve(
     relaxation, as the engulfment path's jump): Newton extends the shifted steps it
     takes whole (:func:`newton`'s ``relaxing``). ``linear``: the solver of the Newton
     systems, shared by every step (a new one of ``solver.linear_solver`` when None; a
-    caller that solves the same problem again passes its own, to reuse its analysis)."""
+    caller that solves the same problem again passes its own, to reuse its analysis).
+
+    A problem whose contact's multipliers are exact (``multipliers = "active_set"``,
+    :mod:`.active_set`) is corrected by :func:`~.active_set.active_set_newton` from the
+    zero-order predictor, and its path stops at a limit point (the relaxation past one
+    is an energy descent, not yet written for a saddle point)."""
     linear = SaddleSolver(settings.linear_solver) if linear is None else linear
     x = np.zeros(problem.assembly.ndof) if x0 is None else np.array(x0, dtype=float)
     problem.set_load(0.0)
     x[problem.fixed_dofs] = problem.prescribed(0.0)
     record = _Record(problem, x)
+    corrector = newton
+    if exact_contacts(problem):
+        corrector = active_set_newton
+        settings = replace(settings, relaxation_iterations=0)
     try:
-        first = newton(problem, x, settings, 0.0, linear=linear)
+        first = corrector(problem, x, settings, 0.0, linear=linear)
     except StepFailure as failure:
         return record.finish(False, f"initial state: {failure}")
     record.result.initial_newton_iterations = first.iterations
-    x = follow_load_path(problem, settings, record, first.x, on_step, relaxing, linear)
+    x = follow_load_path(problem, settings, record, first.x, on_step, relaxing, linear, corrector)
     if x is None:
         return record.result
     return augment_to_tolerance(problem, settings, record, x, linear)
@@ -559,11 +549,12 @@ def follow_load_path(
     on_step: Callable[[float, np.ndarray], str | None] | None = None,
     relaxing: bool = False,
     linear: SaddleSolver | None = None,
+    corrector: Callable[..., _Newton] | None = None,
 ) -> np.ndarray | None:
     """The load controller: steps from t = 0 (the equilibrium ``x``) to 1, each predicted
-    and corrected by :func:`newton`, cut on failure and grown on success, relaxed past a
-    limit point where the cuts run out. Returns the state at t = 1, or None where the path
-    ended before it (``record`` says why)."""
+    and corrected by :func:`newton` (or ``corrector``, from the zero-order predictor), cut
+    on failure and grown on success, relaxed past a limit point where the cuts run out.
+    Returns the state at t = 1, or None where the path ended before it (``record`` says why)."""
     result = record.result
     linear = SaddleSolver(settings.linear_solver) if linear is None else linear
     t, dt = 0.0, min(1.0 / settings.initial_steps, settings.max_step_fraction)
@@ -571,8 +562,13 @@ def follow_load_path(
     while t < 1.0 - LOAD_FACTOR_END:
         t_new = min(1.0, t + dt)
         try:
-            trial = _starting_state(problem, x, t_new, linear)
-            step = newton(problem, trial, settings, t_new, relaxing=relaxing, linear=linear)
+            if corrector is None or corrector is newton:
+                trial = _starting_state(problem, x, t_new, linear)
+                step = newton(problem, trial, settings, t_new, relaxing=relaxing, linear=linear)
+            else:
+                problem.set_load(t_new)
+                trial = _zero_order_predictor(problem, x, t_new)
+                step = corrector(problem, trial, settings, t_new, linear=linear)
         except (StepFailure, RuntimeError) as failure:
             result.step_cuts += 1
             result.failed_newton_iterations += getattr(failure, "iterations", 0)

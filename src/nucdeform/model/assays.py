@@ -34,7 +34,7 @@ from ..mechanics.problem import Assembly, LinearConstraint, Problem
 from ..mechanics.tools import RigidPlane, RigidSphere
 from .analysis import shell_shape
 from .nucleus import NucleusBodies, nucleus_bodies
-from .parameters import Parameters
+from .parameters import Parameters, refuse_exact_multipliers
 
 __all__ = ["AssayModel", "build_assay", "build_indentation", "TOOL_REACH_RADII", "centre_touching_fillet_z_um",
            "contact_radius_um"]  # fmt: skip
@@ -148,6 +148,7 @@ def build_assay(
     poles by ``mesh.pole_size_um``, within ``fine_arcs_um`` of them), in contact with each
     rigid tool of ``tools`` (name -> tool); ``poles`` says which pole each tool touches
     (for its contact radius); ``terms``: loads on the nucleus's shell beside the contacts."""
+    refuse_exact_multipliers(parameters, "the assays")
     bodies = nucleus_bodies(parameters, centre_z_um, parameters.mesh.pole_size_um, fine_arcs_um)
     shell, core, fluid = bodies.shell, bodies.core, bodies.fluid
     settings = parameters.contact

@@ -186,7 +186,8 @@ def build_full_engulfment(
 
     holding = volume_mean_axial_displacement(nucleus)
     bonds = [] if core is None else bonded_core(assembly, nucleus, core, fixed)
-    augmentations = [joint_augmentation(contacts, assembly, parameters.contact)]
+    exact = parameters.contact.multipliers == "active_set"  # exact multipliers need no augmentation
+    augmentations = [] if exact else [joint_augmentation(contacts, assembly, parameters.contact)]
     if isinstance(fluid, IncompressibleFluid):
         augmentations.append(fluid.augmentation(assembly, parameters.contact.max_augmentations))
     problem = Problem(assembly, fixed, prescribed, set_load, [holding] + bonds, augmentations)
@@ -205,7 +206,7 @@ def _contacts(parameters: Parameters, nucleus: ElasticBody, actin: ElasticBody, 
         master = SplineSurface(nucleus, "outer", basis=settings.master_spline)
         return [SegmentContact(actin, contact_boundary, master, settings.penalty_kPa_per_um,
                                settings.smoothing_um, 1.0, parameters.solver.state_cache,
-                               settings.points_per_edge)]  # fmt: skip
+                               settings.points_per_edge, settings.multipliers)]  # fmt: skip
     # slave: the tube's inner nodes; master: the spline through the nucleus's outer
     # nodes, convex as seen from the tube, so that the closest point is unique
     two_pass = parameters.contact.passes == 2 and contact_boundary == "inner"

@@ -241,6 +241,10 @@ class ContactSettings:
     ``master_spline``: the curve through the nucleus's outer nodes that the tube
     contacts, ``"catmull_rom"`` (C1, through the nodes) or ``"b_spline"`` (C2, its
     curvature continuous, within about h^2 kappa / 6 of the nodes).
+    ``multipliers``: how the segment-to-segment contact's pressures are found,
+    ``"augmented"`` (default: the penalty along the path, then Uzawa updates to
+    ``penetration_tolerance_nm``) or ``"active_set"`` (exact, as unknowns of Newton's
+    method: :mod:`nucdeform.mechanics.active_set`; the fully engulfed state's solve only).
 
     Examples
     --------
@@ -259,10 +263,18 @@ class ContactSettings:
     formulation: str = "node_to_segment"
     points_per_edge: int = 4
     master_spline: str = "catmull_rom"
+    multipliers: str = "augmented"
 
     def __post_init__(self) -> None:
         p = "contact."
         set_field(self, "formulation", choice(p + "formulation", self.formulation, FORMULATIONS))
+        set_field(self, "multipliers", choice(p + "multipliers", self.multipliers, MULTIPLIER_METHODS))
+        if self.multipliers == "active_set" and self.formulation != "segment_to_segment":
+            raise ParameterError(
+                f"contact.multipliers = 'active_set' needs contact.formulation = 'segment_to_segment', "
+                f"got {self.formulation!r} (the node-to-segment contact's two passes would over-constrain "
+                "exact multipliers)"
+            )
         set_field(self, "master_spline", choice(p + "master_spline", self.master_spline, MASTER_SPLINES))
         points = count(p + "points_per_edge", self.points_per_edge, 2)
         if points > 10:
@@ -290,6 +302,17 @@ COINCIDENCE = ("contact_extent", "contact_force")
 # the contact's formulations and the nucleus's surface as its master (:class:`ContactSettings`)
 FORMULATIONS = ("node_to_segment", "segment_to_segment")
 MASTER_SPLINES = ("catmull_rom", "b_spline")
+MULTIPLIER_METHODS = ("augmented", "active_set")  # as mechanics.contact.MULTIPLIER_METHODS
+
+
+def refuse_exact_multipliers(parameters: "Parameters", what: str) -> None:
+    """Raise where ``what`` (a driver other than the fully engulfed state's solve) is asked
+    for exact contact multipliers, which only that solve has (:mod:`nucdeform.mechanics.active_set`)."""
+    if parameters.contact.multipliers == "active_set":
+        raise ParameterError(
+            f"contact.multipliers = 'active_set' is not available for {what}: only the fully engulfed "
+            "state's solve (nucdeform solve) finds exact multipliers so far; use contact.multipliers = 'augmented'"
+        )
 
 
 @dataclass(frozen=True)
@@ -773,6 +796,8 @@ SECTION_RANGES: dict[str, str] = {
     "contact.formulation": "one of ('node_to_segment', 'segment_to_segment'): the tube's nodes, or its surface",
     "contact.points_per_edge": "an integer 2-10: Gauss points per quadratic edge (segment_to_segment)",
     "contact.master_spline": "one of ('catmull_rom', 'b_spline'): the nucleus's surface C1 through its nodes, or C2",
+    "contact.multipliers": "one of ('augmented', 'active_set'): Uzawa updates of the penalty, or exact (Newton); "
+    "active_set needs contact.formulation = 'segment_to_segment'",
     "solver.assembly": "one of ('vectorised', 'felupe'): the same integrals, FElupe's the reference",
     "solver.state_cache": "true or false: the same results, false recomputes each state's F and projections",
     "segregated.equatorial_semiaxis_min_um": "absent (derived from the cell) or in (actin.inner_radius_um, "

@@ -95,7 +95,7 @@ from ..mechanics.solver import solve
 from ..validation import ComputationError
 from .analysis import SHAPE_QUANTITIES, indirect_force_nN, shell_shape, tube_wall, wall_thickness
 from .engulfment import volume_mean_axial_displacement
-from .parameters import Parameters
+from .parameters import Parameters, refuse_exact_multipliers
 
 __all__ = [
     "spheroid_area_um2",
@@ -222,6 +222,7 @@ class EllipsoidSubproblem:
         self.parameters = parameters
         self.start = start_semiaxes_um
         self.ellipse = RigidEllipse(1.0, 1.0, centre_z_um, side)
+        refuse_exact_multipliers(parameters, "the segregated method")
         settings = parameters.contact
         if settings.formulation == "segment_to_segment":
             self.contact = SegmentContact(body, boundary, self.ellipse, settings.penalty_kPa_per_um,

@@ -1,0 +1,137 @@
+"""Exact contact multipliers by the primal-dual active set (mechanics.active_set): the
+Lagrangian term's derivatives, the constraint rows, and a solve against the penalty with
+its Uzawa updates, an independent route to the same equilibrium."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from setups import check_derivatives
+
+from nucdeform.mechanics.active_set import ACTIVE_SET_PARAMETER_KPA_PER_UM
+from nucdeform.model.engulfment import build_full_engulfment, solve_full_engulfment
+from nucdeform.model.parameters import MeshSettings, Parameters
+from nucdeform.orchestration.engulfment import run_full_engulfment
+from nucdeform.validation import ParameterError
+
+EXACT = {"contact.formulation": "segment_to_segment", "contact.multipliers": "active_set"}
+
+
+@pytest.fixture(scope="module")
+def exact_state():
+    """The coarse model's tube pressed into the nucleus (as tests/mechanics/test_contact.py),
+    with multipliers on some of the tube's nodes."""
+    model = build_full_engulfment(Parameters(mesh=MeshSettings(size_um=0.6)).with_values(EXACT))
+    u_nucleus = 1e-3 * np.random.default_rng(0).standard_normal(model.nucleus.ndof)
+    u_nucleus[2 * model.nucleus.mesh.boundary_nodes("axis") + 1] = 0.0
+    u_actin = np.zeros(model.actin.ndof)
+    u_actin[1::2], u_actin[0::2] = -0.25, 0.05
+    contact = model.contact
+    lam = np.zeros(len(contact.slave_nodes))
+    lam[::3] = np.linspace(0.5, 2.0, len(lam[::3]))
+    contact.multipliers_kPa = lam
+    return model, u_actin, u_nucleus
+
+
+def test_the_lagrangian_term_has_the_exact_residual_and_tangent(exact_state):
+    model, u_actin, u_nucleus = exact_state
+    c = model.contact
+    n = len(u_actin)
+    X = np.concatenate([u_actin, u_nucleus])
+    # its energy is -sum_j lambda_j g~_j, with g~ the weighted gaps
+    assert c.energy(u_actin, u_nucleus) == pytest.approx(-c.multipliers_kPa @ c.weighted_gap(u_actin, u_nucleus))
+    check_derivatives(
+        lambda X: c.energy(X[:n], X[n:]),
+        lambda X: np.concatenate(c.gradient(X[:n], X[n:])),
+        lambda X: sp.bmat(c.hessian(X[:n], X[n:])).tocsr(),
+        X,
+        seed=4,
+        h=1e-7,
+        rel=1e-5,
+    )
+
+
+def test_the_constraint_rows_are_the_weighted_gaps_derivatives(exact_state):
+    model, u_actin, u_nucleus = exact_state
+    c = model.contact
+    nodes = np.flatnonzero(c.mean_gap(u_actin, u_nucleus) < 0.1)
+    assert len(nodes) >= 5
+    B = c.constraint_rows(u_actin, (u_nucleus,), nodes)
+    n = len(u_actin)
+    X = np.concatenate([u_actin, u_nucleus])
+    v = np.random.default_rng(5).standard_normal(len(X))
+    h = 1e-6
+    gap = lambda X: c.weighted_gap(X[:n], X[n:])[nodes]
+    difference = (gap(X + h * v) - gap(X - h * v)) / (2 * h)
+    assert np.allclose(B @ v, difference, rtol=1e-6, atol=1e-9 * np.abs(difference).max())
+
+
+@pytest.fixture(scope="module")
+def both_solves():
+    coarse = Parameters(mesh=MeshSettings(size_um=0.6))
+    exact = run_full_engulfment(coarse.with_values(EXACT))
+    augmented = run_full_engulfment(coarse.with_values({"contact.formulation": "segment_to_segment"}))
+    return exact, augmented
+
+
+def test_exact_multipliers_reach_the_augmented_equilibrium_without_augmentations(both_solves):
+    exact, augmented = both_solves
+    assert exact.converged and augmented.converged
+    assert exact.solve.augmentations == 0 and augmented.solve.augmentations > 0
+    q, r = exact.quantities, augmented.quantities
+    # the Uzawa updates stop at 0.1 nm of violation, on a 0.6 um mesh: the two answers agree
+    # far inside the discretisation error (c/a's is 1e-3, README)
+    assert q["aspect_ratio"] == pytest.approx(r["aspect_ratio"], rel=2e-4)
+    assert q["energy_total_fJ"] == pytest.approx(r["energy_total_fJ"], rel=1e-4)
+    assert q["indirect_force_nN"] == pytest.approx(r["indirect_force_nN"], rel=2e-3)
+    # the exact Lagrangian term stores no energy at the solution (complementarity)
+    assert abs(q["energy_contact_penalty_fJ"]) < 1e-6 < r["energy_contact_penalty_fJ"]
+
+
+def test_the_exact_solution_meets_the_contact_conditions():
+    params = Parameters(mesh=MeshSettings(size_um=0.6)).with_values(EXACT)
+    model, result = solve_full_engulfment(params)
+    assert result.converged
+    c, asm = model.contact, model.assembly
+    u_actin, u_nucleus = asm.term_states(c, result.x)
+    lam, gbar = c.multipliers_kPa, c.mean_gap(u_actin, u_nucleus)
+    loaded = lam > 0
+    assert loaded.sum() >= 10
+    assert lam.min() >= 0.0  # no node pulls
+    assert gbar.min() >= -1e-9  # no weighted overlap (um)
+    assert np.abs(gbar[loaded]).max() <= 1e-9  # a loaded node is closed
+    # and the complementarity the iteration converged on is the one it states
+    cN = ACTIVE_SET_PARAMETER_KPA_PER_UM
+    assert np.abs(lam / cN - np.maximum(0, lam / cN - gbar)).max() <= 1e-9
+    # action = reaction: the contact's forces on the two bodies cancel
+    g_actin, g_nucleus = c.gradient(u_actin, u_nucleus)
+    for component in (0, 1):
+        assert abs(g_actin[component::2].sum()) > 1e-2
+        assert g_actin[component::2].sum() == pytest.approx(-g_nucleus[component::2].sum(), rel=1e-9)
+
+
+def test_exact_multipliers_need_the_segment_contact():
+    with pytest.raises(ParameterError, match="contact.multipliers = 'active_set' needs contact.formulation"):
+        Parameters().with_values({"contact.multipliers": "active_set"})
+    with pytest.raises(ParameterError, match="contact.multipliers"):
+        Parameters().with_values({"contact.multipliers": "exact"})
+
+
+def test_a_solve_that_cannot_take_exact_multipliers_says_so():
+    """The energy-based Newton (paths, assays, a continuation) refuses them by name."""
+    from nucdeform.mechanics.solver import newton
+
+    model = build_full_engulfment(Parameters(mesh=MeshSettings(size_um=0.6)).with_values(EXACT))
+    x = np.zeros(model.assembly.ndof)
+    with pytest.raises(ParameterError, match="contact.multipliers = 'augmented'"):
+        newton(model.problem, x, model.parameters.solver, 0.0)
+
+
+@pytest.mark.parametrize("command", [["path"], ["indent"], ["solve", "--set", "method=segregated"]])
+def test_the_drivers_without_exact_multipliers_refuse_them_by_name(command, tmp_path, capsys):
+    from nucdeform.cli import main
+
+    sets = ["--set", "contact.formulation=segment_to_segment", "--set", "contact.multipliers=active_set"]
+    code = main(command + sets + ["--set", "mesh.size_um=0.6", "--out", str(tmp_path)])
+    assert code != 0
+    assert "contact.multipliers = 'active_set' is not available for" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())  # nothing written
