@@ -1,6 +1,7 @@
 """Benchmark: the contact's formulations side by side in one process, node-to-segment
 (the tube's nodes against the nucleus's spline, two passes) and segment-to-segment
-(mortar: each tube node's weighted gap, integrated over the tube's edges, one pass).
+(mortar: each tube node's weighted gap, integrated over the tube's edges, one pass), the
+latter with its multipliers by Uzawa updates or exact (a primal-dual active set).
 Prints JSON lines: for the paper's case, the solve's wall time (median), Newton
 iterations and augmentations, the quantities, and each quantity's mesh error (the
 relative change when the mesh is halved); with ``--path``, the default engulfment
@@ -24,6 +25,8 @@ from nucdeform.orchestration.path import run_engulfment_path
 FORMULATIONS = {
     "node_to_segment": {"contact.formulation": "node_to_segment"},
     "segment_to_segment": {"contact.formulation": "segment_to_segment"},
+    # the same contact with exact multipliers, found inside Newton (mechanics.active_set)
+    "segment_to_segment_active_set": {"contact.formulation": "segment_to_segment", "contact.multipliers": "active_set"},
 }
 SHOWN = ("aspect_ratio", "actin_thickness_at_contact_nm", "energy_total_fJ", "indirect_force_nN",
          "max_contact_pressure_kPa", "max_penetration_nm")  # fmt: skip

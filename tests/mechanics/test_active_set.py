@@ -116,8 +116,8 @@ def test_exact_multipliers_need_the_segment_contact():
         Parameters().with_values({"contact.multipliers": "exact"})
 
 
-def test_a_solve_that_cannot_take_exact_multipliers_says_so():
-    """The energy-based Newton (paths, assays, a continuation) refuses them by name."""
+def test_the_energy_newton_refuses_exact_multipliers_by_name():
+    """Called directly (as an assay's driver would), the energy-based Newton refuses them."""
     from nucdeform.mechanics.solver import newton
 
     model = build_full_engulfment(Parameters(mesh=MeshSettings(size_um=0.6)).with_values(EXACT))
@@ -126,7 +126,7 @@ def test_a_solve_that_cannot_take_exact_multipliers_says_so():
         newton(model.problem, x, model.parameters.solver, 0.0)
 
 
-@pytest.mark.parametrize("command", [["path"], ["indent"], ["solve", "--set", "method=segregated"]])
+@pytest.mark.parametrize("command", [["indent"], ["solve", "--set", "method=segregated"]])
 def test_the_drivers_without_exact_multipliers_refuse_them_by_name(command, tmp_path, capsys):
     from nucdeform.cli import main
 
@@ -135,3 +135,27 @@ def test_the_drivers_without_exact_multipliers_refuse_them_by_name(command, tmp_
     assert code != 0
     assert "contact.multipliers = 'active_set' is not available for" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())  # nothing written
+
+
+def test_a_continuation_in_the_modulus_reaches_the_direct_solve():
+    """The fits' and sweeps' continuation (continue_full_engulfment) with exact multipliers:
+    from E_s to 1.5 E_s, the same state as the growth path at 1.5 E_s."""
+    from nucdeform.model.engulfment import continue_full_engulfment
+
+    params = Parameters(mesh=MeshSettings(size_um=0.6)).with_values(EXACT)
+    stiffer = params.with_values({"nucleus.youngs_modulus_kPa": 1.5 * params.nucleus.youngs_modulus_kPa})
+    model, first = solve_full_engulfment(params)
+    continued = continue_full_engulfment(model, first.x, stiffer)
+    direct_model, direct = solve_full_engulfment(stiffer)
+    assert continued.converged and direct.converged
+    assert np.abs(continued.x - direct.x).max() < 1e-6  # um
+    assert np.allclose(model.contact.multipliers_kPa, direct_model.contact.multipliers_kPa, atol=1e-6)
+
+
+def test_the_inertia_tells_a_stable_constrained_minimum_from_a_saddle():
+    from nucdeform.mechanics.linear import SaddleSolver
+
+    K = sp.csr_matrix(np.diag([1.0, -1.0]))
+    # on x2 = 0 the energy curves up (one negative pivot, the constraint's); on x1 = 0, down
+    assert SaddleSolver().negative_pivots(K, sp.csr_matrix([[0.0, 1.0]])) == 1
+    assert SaddleSolver().negative_pivots(K, sp.csr_matrix([[1.0, 0.0]])) == 2

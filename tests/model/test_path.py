@@ -179,3 +179,40 @@ def test_the_held_position_moves_by_the_hold_s_steps(pulled):
     assert regular.sum() >= len(moves) - 2 * max(1, len(pulled.snaps))  # the rest: moves past a limit point
     centre = np.array([p.z_nuc_um for p in pulled.points])
     assert np.max(np.abs(np.diff(centre)[regular] + step)) > 1e-3  # the centre does not follow the hold exactly
+
+
+@pytest.fixture(scope="module")
+def pulled_exact():
+    """The same path with the segment-to-segment contact's multipliers exact (mechanics.active_set)."""
+    exact = {"contact.formulation": "segment_to_segment", "contact.multipliers": "active_set"}
+    path = run_engulfment_path(Parameters().with_values({**COARSE_PATH, **exact}))
+    assert path.converged, path.stop_reason
+    return path
+
+
+def test_with_exact_multipliers_the_holding_force_is_the_energy_s_derivative(pulled_exact):
+    """No augmentation tolerance to tighten: the contact stores no energy and does no work."""
+    model, holding = pulled_exact.model, pulled_exact.holding
+    point = max(pulled_exact.points, key=lambda p: abs(p.holding_force_nN))
+    d = float(holding.weights @ point.x[holding.dofs])
+    h = 0.02
+    energies = []
+    for target in (d - h, d + h):
+        moved = move_nucleus(model, holding, point.x, d, target, _settings(pulled_exact))
+        assert moved.converged, moved.message
+        energies.append(sum(model.assembly.body_energies(moved.x)))
+    centre = move_nucleus(model, holding, point.x, d, d, _settings(pulled_exact))
+    assert (energies[1] - energies[0]) / (2 * h) == pytest.approx(centre.multipliers_nN[holding.name], rel=0.01)
+
+
+def test_with_exact_multipliers_the_path_meets_the_augmented_one(pulled_exact):
+    """The same contact with its multipliers by Uzawa updates (to 0.1 nm): the same path
+    (measured: the forces of the common positions within 0.01 nN, f_max 14.392 nN both)."""
+    mortar = {"contact.formulation": "segment_to_segment"}
+    augmented = run_engulfment_path(Parameters().with_values({**COARSE_PATH, **mortar}))
+    assert augmented.converged
+    assert pulled_exact.summary["f_max_nN"] == pytest.approx(augmented.summary["f_max_nN"], rel=5e-3)
+    assert len(pulled_exact.snaps) == len(augmented.snaps)
+    for exact_point, point in zip(pulled_exact.points, augmented.points):
+        if abs(exact_point.z_nuc_um - point.z_nuc_um) < 0.01:  # the same position
+            assert exact_point.direct_force_nN == pytest.approx(point.direct_force_nN, rel=0.01, abs=0.05)

@@ -50,6 +50,8 @@ was measured too: 1, 100 and 1000 kPa/um took 92, 59 and 102 iterations.
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -60,6 +62,8 @@ from .problem import Problem
 from .settings import SolverSettings
 
 __all__ = ["exact_contacts", "active_set_newton", "ACTIVE_SET_PARAMETER_KPA_PER_UM"]
+
+log = logging.getLogger(__name__)
 
 # c of the complementarity function (kPa/um): which nodes a step tries in contact;
 # the answer does not depend on it (measured: 10 takes the fewest iterations, above)
@@ -128,17 +132,35 @@ class _Contacts:
         return blocks, gaps
 
 
+def augmented_view(problem: Problem) -> list:
+    """Turn the problem's exact-multiplier contacts into augmented-Lagrangian penalties at
+    their current multipliers (clipped at zero), for an energy descent; returns them, for
+    :func:`exact_view`. At an exact solution (gbar = 0 where lambda > 0) the penalty's
+    pressure -e'(gbar - lambda/eps) is lambda again: both have the same equilibria there."""
+    contacts = exact_contacts(problem)
+    for c in contacts:
+        c.multipliers_kPa = np.maximum(c.multipliers_kPa, 0.0)
+        c.multiplier_method = "augmented"
+    return contacts
+
+
+def exact_view(problem: Problem, contacts: list, x: np.ndarray) -> None:
+    """Back to exact multipliers, starting from the penalty's pressures at ``x``."""
+    for c in contacts:
+        c.multipliers_kPa = c.pressure_kPa(*problem.assembly.term_states(c, x))
+        c.multiplier_method = "active_set"
+
+
 def active_set_newton(
     problem: Problem,
     x: np.ndarray,
     settings: SolverSettings,
     t: float,
     max_iterations: int | None = None,
-    relaxing: bool = False,
     linear=None,
 ):
     """The primal-dual active set iteration at fixed load factor t (the module's
-    derivation): the same interface as :func:`nucdeform.mechanics.solver.newton`, whose
+    derivation): the interface of :func:`nucdeform.mechanics.solver.newton`, whose
     corrector it replaces where a contact's multipliers are exact. Converged where the
     free residual meets the solver's tolerance and every complementarity residual is
     below COMPLEMENTARITY_TOLERANCE_UM; raises StepFailure (with the last iterate, the
@@ -153,7 +175,8 @@ def active_set_newton(
     max_iterations = settings.max_newton_iterations if max_iterations is None else max_iterations
 
     def measure(state):
-        """(free residual norm, its multipliers, internal force norm, complementarity, merit)."""
+        """(free residual norm, its multipliers, internal force norm, complementarity, its
+        largest, merit, and the gradient without the contacts' part: the Newton step's)."""
         g, internal = asm.gradient_and_internal_force(state)
         g_free, multipliers = g[free], np.zeros(len(problem.constraints))
         if projector is not None:
@@ -163,7 +186,16 @@ def active_set_newton(
         merit = float(g_free @ g_free) + sum(
             float(np.sum((cN * c.areas_um2 * r) ** 2)) for c, (_, r) in zip(contacts.items, comp)
         )
-        return float(np.linalg.norm(g_free)), multipliers, float(np.linalg.norm(internal)), comp, worst, merit
+        without_contacts = g - contacts.contact_gradient(state)
+        return (
+            float(np.linalg.norm(g_free)),
+            multipliers,
+            float(np.linalg.norm(internal)),
+            comp,
+            worst,
+            merit,
+            without_contacts,
+        )
 
     def fail(message, iteration):
         for c, lam in zip(contacts.items, start_multipliers):
@@ -173,18 +205,26 @@ def active_set_newton(
     if not asm.admissible(x):
         raise fail("the start inverts an element (det F <= 0)", 0)
     residuals: list[float] = []
-    norm, multipliers, scale, comp, worst, merit = measure(x)
+    norm, multipliers, scale, comp, worst, merit, g = measure(x)
     for iteration in range(max_iterations + 1):
         residuals.append(norm)
         if norm <= settings.residual_tolerance * scale + settings.absolute_tolerance_nN and (
             worst <= COMPLEMENTARITY_TOLERANCE_UM
         ):
+            unstable = _unstable_directions(problem, contacts, x, comp, C0, linear)
+            if unstable:
+                # the merit function finds saddle points as readily as minima: an
+                # equilibrium that the contact's constraints do not make stable is no answer
+                raise fail(
+                    f"converged to an unstable equilibrium (the tangent has {unstable} direction(s) of negative "
+                    "curvature along the active contact constraints)",
+                    iteration,
+                )
             return NewtonStep(x, iteration, residuals, multipliers, 0)
         if iteration == max_iterations:
             break
         actives = [active for active, _ in comp]
         K = asm.hessian(x, free)
-        g = asm.gradient(x) - contacts.contact_gradient(x)  # the bodies' and loads' alone
         blocks, gaps = contacts.rows(x, actives)
         C = sp.vstack([C0] + blocks).tocsr()
         c_rhs = np.concatenate([np.zeros(C0.shape[0])] + [-gap for gap in gaps])
@@ -209,15 +249,19 @@ def active_set_newton(
                 for c, lam0, lam1 in zip(contacts.items, old, new):
                     c.multipliers_kPa = lam0 + alpha * (lam1 - lam0)
                 measured = measure(trial)
-                if measured[-1] <= (1.0 - ARMIJO * alpha) * merit:
+                if measured[5] <= (1.0 - ARMIJO * alpha) * merit:
                     break
             alpha *= 0.5
             if alpha < MIN_LINE_STEP:
                 for c, lam0 in zip(contacts.items, old):
                     c.multipliers_kPa = lam0
                 raise fail(f"line search failed (residual {norm:.3e} nN, complementarity {worst:.3e} um)", iteration)
+        log.debug(
+            "t = %.6g, iteration %d: residual %.3e nN, complementarity %.3e um, %s active, alpha %.3g",
+            t, iteration, norm, worst, "+".join(str(int(a.sum())) for a in actives), alpha,
+        )  # fmt: skip
         x = trial
-        norm, multipliers, scale, comp, worst, merit = measured
+        norm, multipliers, scale, comp, worst, merit, g = measured
     raise fail(
         f"no convergence in {max_iterations} iterations (residual {residuals[-1]:.3e} nN, "
         f"complementarity {worst:.3e} um)",
@@ -225,10 +269,21 @@ def active_set_newton(
     )
 
 
+def _unstable_directions(problem, contacts, x, comp, C0, linear) -> int:
+    """How many directions of negative curvature the tangent has on the null space of the
+    linear and active contact constraints at the converged x (0: a stable equilibrium;
+    0 too where LDL^T cannot tell, a zero pivot, which a converged Newton step has not met)."""
+    K = problem.assembly.hessian(x, problem.free_dofs)
+    blocks, _ = contacts.rows(x, [active & (c.multipliers_kPa > 0) for c, (active, _) in zip(contacts.items, comp)])
+    C = sp.vstack([C0] + blocks).tocsr()
+    negative = linear.negative_pivots(K, C)
+    return 0 if negative is None else max(0, negative - C.shape[0])
+
+
 def refuse_energy_newton(problem: Problem) -> None:
     """Raise where an energy-based Newton solve meets an exact-multiplier contact."""
     if exact_contacts(problem):
         raise ParameterError(
-            "contact.multipliers = 'active_set' is solved only by the fully engulfed state's growth path "
-            "(nucdeform solve); this solve needs contact.multipliers = 'augmented'"
+            "contact.multipliers = 'active_set' is solved by nucdeform.mechanics.solver.solve (its corrector "
+            "exact_newton); this energy-based Newton solve needs contact.multipliers = 'augmented'"
         )

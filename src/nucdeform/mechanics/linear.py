@@ -95,6 +95,21 @@ class SaddleSolver:
         n = K.shape[0]
         return sol[:n], sol[n:]
 
+    def negative_pivots(self, K_ff: sp.spmatrix, C: sp.spmatrix | None) -> int | None:
+        """The number of negative eigenvalues of [K C^T; C 0], by Sylvester's law of inertia
+        from the signs of LDL^T's D (the zero block regularised by a 1e-8 share, which keeps
+        the inertia where C has full rank); None where LDL^T meets a zero pivot. With C of
+        full rank m, K is positive definite on C's null space (a stable constrained
+        equilibrium) exactly where the count is m (Gould 1985)."""
+        K = sp.csr_matrix(K_ff)
+        K.sort_indices()
+        C = None if C is None or C.shape[0] == 0 else sp.csr_matrix(C)
+        try:
+            factors = qdldl.Solver(self.upper_triangle(K, C), upper=True).factors()
+        except RuntimeError:
+            return None
+        return int(np.sum(factors[1] < 0))
+
     def _ldl_solve(self, K: sp.csr_matrix, C: sp.csr_matrix | None, b: np.ndarray) -> np.ndarray | None:
         """By QDLDL's LDL^T of the regularised matrix and iterative refinement, refactorising
         the last factorisation when the pattern is the same; None where it meets a zero

@@ -63,7 +63,7 @@ from typing import Callable
 import numpy as np
 import scipy.sparse as sp
 
-from .active_set import active_set_newton, exact_contacts, refuse_energy_newton
+from .active_set import active_set_newton, augmented_view, exact_contacts, exact_view, refuse_energy_newton
 from .corrections import NewtonStep as _Newton
 from .corrections import StepFailure
 from .events import Event, EventKind
@@ -301,6 +301,45 @@ def newton(
     )
 
 
+def exact_newton(
+    problem: Problem,
+    x: np.ndarray,
+    settings: SolverSettings,
+    t: float,
+    max_iterations: int | None = None,
+    relaxing: bool = False,
+    linear: SaddleSolver | None = None,
+) -> _Newton:
+    """The corrector where a contact's multipliers are exact: the active-set iteration
+    (:func:`~.active_set.active_set_newton`); where it fails (a saddle point's merit
+    function stalls, an unstable equilibrium, a snap to relax past), an energy descent on
+    the augmented Lagrangian at the current multipliers (:func:`newton`, ``relaxing`` as
+    given: it finds a stable minimum the way the penalty contact does), then the
+    active-set iteration again from there, which makes the multipliers exact and checks
+    the equilibrium's stability. The iterations of both count."""
+    try:
+        return active_set_newton(problem, x, settings, t, max_iterations, linear)
+    except StepFailure as failure:
+        first = failure
+    log.debug("t = %.6g: %s; descending on the augmented Lagrangian", t, first)
+    contacts = augmented_view(problem)
+    try:
+        descent = newton(problem, x, settings, t, max_iterations, relaxing, linear)
+    except StepFailure as failure:
+        exact_view(problem, contacts, x)
+        raise StepFailure(f"{first}; the descent on the augmented Lagrangian: {failure}", failure.x, 0,
+                          first.iterations + failure.iterations) from None  # fmt: skip
+    exact_view(problem, contacts, descent.x)
+    try:
+        polished = active_set_newton(problem, descent.x, settings, t, max_iterations, linear)
+    except StepFailure as failure:
+        raise StepFailure(f"{first}; after the descent on the augmented Lagrangian: {failure}", failure.x, 0,
+                          first.iterations + descent.iterations + failure.iterations) from None  # fmt: skip
+    polished.iterations += first.iterations + descent.iterations
+    polished.residuals = descent.residuals + polished.residuals
+    return polished
+
+
 def _extended_step(energy_of, x, dx, energy, slope, e_whole):
     """The whole step x + dx (energy ``e_whole``) doubled while the energy keeps falling
     and meets Armijo's decrease, up to MAX_EXTENSION times: (state, its energy, alpha)."""
@@ -348,6 +387,22 @@ def _starting_state(problem: Problem, x: np.ndarray, t_new: float, linear: Saddl
     if not asm.admissible(zero_order):
         raise StepFailure(f"t = {t_new:.6g}: both predictors invert an element (det F <= 0)")
     return zero_order
+
+
+def _exact_starting_state(problem: Problem, x: np.ndarray, t_new: float, linear: SaddleSolver) -> np.ndarray:
+    """The active-set corrector's start at t_new: the zero-order predictor (measured on the
+    paper's case: fewer iterations than a tangent predictor with the active gaps held), or
+    where that folds an element :func:`_starting_state` on the augmented Lagrangian."""
+    problem.set_load(t_new)
+    trial = _zero_order_predictor(problem, x, t_new)
+    if problem.assembly.admissible(trial):
+        return trial
+    contacts = augmented_view(problem)
+    try:
+        return _starting_state(problem, x, t_new, linear)
+    finally:
+        for c in contacts:
+            c.multiplier_method = "active_set"  # the multipliers are those of x, unchanged
 
 
 def _zero_order_predictor(problem: Problem, x: np.ndarray, t_new: float) -> np.ndarray:
@@ -519,17 +574,14 @@ def solve(
 
     A problem whose contact's multipliers are exact (``multipliers = "active_set"``,
     :mod:`.active_set`) is corrected by :func:`~.active_set.active_set_newton` from the
-    zero-order predictor, and its path stops at a limit point (the relaxation past one
-    is an energy descent, not yet written for a saddle point)."""
+    zero-order predictor (:func:`exact_newton`); a relaxation past a limit point is made
+    on the augmented Lagrangian at the multipliers reached, then made exact."""
     linear = SaddleSolver(settings.linear_solver) if linear is None else linear
     x = np.zeros(problem.assembly.ndof) if x0 is None else np.array(x0, dtype=float)
     problem.set_load(0.0)
     x[problem.fixed_dofs] = problem.prescribed(0.0)
     record = _Record(problem, x)
-    corrector = newton
-    if exact_contacts(problem):
-        corrector = active_set_newton
-        settings = replace(settings, relaxation_iterations=0)
+    corrector = exact_newton if exact_contacts(problem) else newton
     try:
         first = corrector(problem, x, settings, 0.0, linear=linear)
     except StepFailure as failure:
@@ -566,9 +618,8 @@ def follow_load_path(
                 trial = _starting_state(problem, x, t_new, linear)
                 step = newton(problem, trial, settings, t_new, relaxing=relaxing, linear=linear)
             else:
-                problem.set_load(t_new)
-                trial = _zero_order_predictor(problem, x, t_new)
-                step = corrector(problem, trial, settings, t_new, linear=linear)
+                trial = _exact_starting_state(problem, x, t_new, linear)
+                step = corrector(problem, trial, settings, t_new, relaxing=relaxing, linear=linear)
         except (StepFailure, RuntimeError) as failure:
             result.step_cuts += 1
             result.failed_newton_iterations += getattr(failure, "iterations", 0)
@@ -617,7 +668,7 @@ def _past_the_cuts(
     if settings.relaxation_iterations == 0:
         record.finish(False, stop)
         return None
-    relaxed, event = relax_past_limit(problem, x, t, min(1.0, t + settings.relaxation_step), settings, linear)
+    relaxed, event = _relax(problem, x, t, min(1.0, t + settings.relaxation_step), settings, linear)
     if relaxed is None:
         result.failed_newton_iterations += event.iterations
         if event.kind is EventKind.INSTABILITY:
@@ -640,6 +691,25 @@ def _past_the_cuts(
         )
         return None
     return relaxed, event.load_factor_after, hard_in_a_row
+
+
+def _relax(problem: Problem, x: np.ndarray, t: float, t_new: float, settings: SolverSettings, linear: SaddleSolver):
+    """:func:`relax_past_limit`; with exact contact multipliers, on the augmented Lagrangian
+    at the multipliers reached (an energy descent), then made exact at the relaxed state."""
+    if not exact_contacts(problem):
+        return relax_past_limit(problem, x, t, t_new, settings, linear)
+    contacts = augmented_view(problem)
+    relaxed, event = relax_past_limit(problem, x, t, t_new, settings, linear)
+    exact_view(problem, contacts, x if relaxed is None else relaxed.x)
+    if relaxed is None:
+        return relaxed, event
+    try:
+        polished = exact_newton(problem, relaxed.x, settings, t_new, linear=linear)
+    except StepFailure as failure:
+        message = f"{event.message}; the multipliers made exact there did not converge ({failure})"
+        return None, replace(event, message=message, iterations=event.iterations + failure.iterations)
+    polished.iterations += relaxed.iterations
+    return polished, event
 
 
 def augment_to_tolerance(

@@ -244,7 +244,8 @@ class ContactSettings:
     ``multipliers``: how the segment-to-segment contact's pressures are found,
     ``"augmented"`` (default: the penalty along the path, then Uzawa updates to
     ``penetration_tolerance_nm``) or ``"active_set"`` (exact, as unknowns of Newton's
-    method: :mod:`nucdeform.mechanics.active_set`; the fully engulfed state's solve only).
+    method: :mod:`nucdeform.mechanics.active_set`; the engulfment's solves and path, not
+    yet the assays or the segregated method).
 
     Examples
     --------
@@ -306,12 +307,13 @@ MULTIPLIER_METHODS = ("augmented", "active_set")  # as mechanics.contact.MULTIPL
 
 
 def refuse_exact_multipliers(parameters: "Parameters", what: str) -> None:
-    """Raise where ``what`` (a driver other than the fully engulfed state's solve) is asked
+    """Raise where ``what`` (a driver other than the engulfment's solves) is asked
     for exact contact multipliers, which only that solve has (:mod:`nucdeform.mechanics.active_set`)."""
     if parameters.contact.multipliers == "active_set":
         raise ParameterError(
-            f"contact.multipliers = 'active_set' is not available for {what}: only the fully engulfed "
-            "state's solve (nucdeform solve) finds exact multipliers so far; use contact.multipliers = 'augmented'"
+            f"contact.multipliers = 'active_set' is not available for {what}: only the fully engulfed state's "
+            "solve and the engulfment path (nucdeform solve, path, kinetics, sweep, fit) find exact multipliers so "
+            "far; use contact.multipliers = 'augmented'"
         )
 
 

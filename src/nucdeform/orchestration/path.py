@@ -127,7 +127,7 @@ from ..mechanics.problem import LinearConstraint
 from ..mechanics.solver import SolveResult, solve
 from ..model.analysis import analyse_state
 from ..model.engulfment import HOLD, EngulfmentModel, build_full_engulfment, cap_inversion_um, grown_problem
-from ..model.parameters import Parameters, refuse_exact_multipliers
+from ..model.parameters import Parameters
 from ..model.quantities import PATH_COLUMNS, QUANTITIES, Quantities
 from .protocol import data_frame
 from .results import SavedPath
@@ -504,7 +504,6 @@ def _take_move(path: EngulfmentPath, walk: "_Continuation", z_here: float, move:
 
 def run_engulfment_path(parameters: Parameters, on_point: Callable[[PathPoint], None] | None = None) -> EngulfmentPath:
     """Follow the engulfment path (``parameters.path``); see the module docstring."""
-    refuse_exact_multipliers(parameters, "the engulfment path")
     start = time.perf_counter()
     settings = parameters.path
     nuc, middle = parameters.nucleus, 0.5 * parameters.actin.length_um
