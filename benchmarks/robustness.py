@@ -15,7 +15,7 @@ instability or failed, the reason, wall time, Newton iterations) and a
 summary line (counts, median and worst time, and their ratios to the
 paper's case).
 
-    python benchmarks/robustness.py [--cells 64] [--seed 13] [--workers 1]
+    python benchmarks/robustness.py [--cells 64] [--seed 13] [--workers 1] [--set NAME=VALUE ...]
 """
 
 from __future__ import annotations
@@ -65,8 +65,8 @@ def cells(count: int, seed: int) -> list[dict[str, float]]:
     return [{k: round(v, 4) for k, v in cell(u).items()} for u in sampler.random(count)]
 
 
-def solve(index: int, values: dict[str, float]) -> dict:
-    params = Parameters().with_values(values)
+def solve(index: int, values: dict[str, float], settings: dict[str, str] | None = None) -> dict:
+    params = Parameters().with_values({**(settings or {}), **values})
     start = time.perf_counter()
     result = run_full_engulfment(params)
     wall = time.perf_counter() - start
@@ -92,14 +92,16 @@ def main() -> None:
     parser.add_argument("--cells", type=int, default=64, help="number of cells (a power of 2 keeps Sobol balanced)")
     parser.add_argument("--seed", type=int, default=13)
     parser.add_argument("--workers", type=int, default=1, help="cells solved at once (1: times undisturbed)")
+    parser.add_argument("--set", action="append", default=[], help="NAME=VALUE for every cell (e.g. the contact's)")
     args = parser.parse_args()
-    paper = solve(-1, {})
+    settings = dict(item.split("=", 1) for item in args.set)
+    paper = solve(-1, {}, settings)
     paper["benchmark"] = "robustness_paper_case"
     print(json.dumps(paper), flush=True)
     sample = cells(args.cells, args.seed)
     rows = []
     with ProcessPoolExecutor(args.workers) as pool:
-        for row in pool.map(solve, range(len(sample)), sample):
+        for row in pool.map(solve, range(len(sample)), sample, [settings] * len(sample)):
             print(json.dumps(row), flush=True)
             rows.append(row)
     times = [r["wall_time_s"] for r in rows]
@@ -111,6 +113,7 @@ def main() -> None:
                 "cells": len(rows),
                 "seed": args.seed,
                 "workers": args.workers,
+                "settings": settings,
                 **{
                     status: sum(r["status"] == status for r in rows)
                     for status in ("converged", "instability", "failed")

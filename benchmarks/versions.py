@@ -4,7 +4,7 @@ source tree this script sits in), one after the other, each in its own processes
 wall time of each is printed with the ratio (only where both runs converged or
 completed), one JSON line per workload.
 
-    python benchmarks/versions.py [--before eb648e2] [--only solve,path] [--repeat 3]
+    python benchmarks/versions.py [--before eb648e2] [--only solve,path] [--repeat 3] [--after-set NAME=VALUE ...]
 
 ``--before`` is a git revision of this repository (default: eb648e2, the last commit
 before issue 15's speed work, with the same model: two contact passes), checked out into
@@ -48,14 +48,15 @@ WORKLOADS = {
 REPEATED = {"solve"}  # short enough to take the median of --repeat runs
 
 
-def _run(tree: Path, workload: str, out: Path) -> tuple[float, str]:
+def _run(tree: Path, workload: str, out: Path, sets: list[str] = ()) -> tuple[float, str]:
     """Wall time (s) and printed output of one run of ``workload`` by the source tree
-    ``tree``; raises where it fails."""
+    ``tree``, with ``sets`` (NAME=VALUE) added to its command; raises where it fails."""
     env = dict(os.environ, PYTHONPATH=str(tree / "src"), MPLBACKEND="Agg")
     if workload == "tests":
         command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider"]
     else:
-        command = [sys.executable, "-m", "nucdeform.cli", *WORKLOADS[workload], "--out", str(out)]
+        sets = [arg for item in sets for arg in ("--set", item)]
+        command = [sys.executable, "-m", "nucdeform.cli", *WORKLOADS[workload], *sets, "--out", str(out)]
     start = time.perf_counter()
     done = subprocess.run(command, cwd=tree, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - start
@@ -84,12 +85,12 @@ def _outcome(workload: str, out: Path, printed: str) -> dict:
     return reached
 
 
-def _measure(tree: Path, workload: str, repeat: int) -> dict:
+def _measure(tree: Path, workload: str, repeat: int, sets: list[str] = ()) -> dict:
     walls, outcomes = [], []
     for _ in range(repeat if workload in REPEATED else 1):
         with tempfile.TemporaryDirectory() as scratch:
             out = Path(scratch) / "out"
-            wall, printed = _run(tree, workload, out)
+            wall, printed = _run(tree, workload, out, sets)
             walls.append(wall)
             outcomes.append(_outcome(workload, out, printed))
     result = {"wall_s": round(statistics.median(walls), 2), "walls_s": [round(w, 2) for w in walls]}
@@ -116,6 +117,13 @@ def main():
     parser.add_argument("--before", default="eb648e2")
     parser.add_argument("--only", default=",".join(WORKLOADS))
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument(
+        "--after-set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a setting for this version's runs only (its new options against the old defaults)",
+    )
     args = parser.parse_args()
     chosen = args.only.split(",")
     unknown = sorted(set(chosen) - set(WORKLOADS))
@@ -124,10 +132,11 @@ def main():
     with tempfile.TemporaryDirectory() as scratch:
         before = _tree(args.before, Path(scratch))
         for workload in chosen:
-            line = {"benchmark": "versions", "workload": workload, "before": args.before}
-            for label, tree in (("before", before), ("after", HERE)):
+            line = {"benchmark": "versions", "workload": workload, "before": args.before,
+                    "after_settings": args.after_set}  # fmt: skip
+            for label, tree, sets in (("before", before, []), ("after", HERE, args.after_set)):
                 try:
-                    line[label] = _measure(tree, workload, args.repeat)
+                    line[label] = _measure(tree, workload, args.repeat, sets)
                 except RuntimeError as error:
                     line[label] = {"failed": str(error)}
             runs = (line["before"], line["after"])

@@ -159,3 +159,19 @@ def test_the_inertia_tells_a_stable_constrained_minimum_from_a_saddle():
     # on x2 = 0 the energy curves up (one negative pivot, the constraint's); on x1 = 0, down
     assert SaddleSolver().negative_pivots(K, sp.csr_matrix([[0.0, 1.0]])) == 1
     assert SaddleSolver().negative_pivots(K, sp.csr_matrix([[1.0, 0.0]])) == 2
+
+
+@pytest.mark.parametrize(
+    "interior",
+    [{"nucleus.interior": "fluid"}, {"nucleus.interior": "solid"}],
+    ids=["incompressible_fluid", "solid_core"],
+)
+def test_exact_multipliers_with_an_interior_reach_the_augmented_equilibrium(interior):
+    """An incompressible fluid keeps its own augmentation (the volume's), re-solved by the
+    exact corrector; a solid core adds its bonds as linear constraints beside the contact's."""
+    coarse = Parameters(mesh=MeshSettings(size_um=0.6)).with_values(interior)
+    exact = run_full_engulfment(coarse.with_values(EXACT))
+    augmented = run_full_engulfment(coarse.with_values({"contact.formulation": "segment_to_segment"}))
+    assert exact.converged and augmented.converged
+    assert exact.quantities["aspect_ratio"] == pytest.approx(augmented.quantities["aspect_ratio"], rel=2e-4)
+    assert exact.quantities["energy_total_fJ"] == pytest.approx(augmented.quantities["energy_total_fJ"], rel=1e-4)

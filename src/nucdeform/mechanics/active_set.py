@@ -177,7 +177,15 @@ def active_set_newton(
     def measure(state):
         """(free residual norm, its multipliers, internal force norm, complementarity, its
         largest, merit, and the gradient without the contacts' part: the Newton step's)."""
-        g, internal = asm.gradient_and_internal_force(state)
+        # dE/dx by its parts, so that the contacts' part is assembled once: the Newton step
+        # takes the rest, the residual both
+        internal = asm.internal_force(state)
+        without_contacts = internal.copy()
+        for term in asm.terms:
+            if term not in contacts.items:
+                for body, part in zip(term.bodies, term.gradient(*asm.term_states(term, state))):
+                    without_contacts[asm.slice(body)] += part
+        g = without_contacts + contacts.contact_gradient(state)
         g_free, multipliers = g[free], np.zeros(len(problem.constraints))
         if projector is not None:
             g_free, multipliers = projector.project(g_free)

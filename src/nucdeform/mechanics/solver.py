@@ -747,7 +747,7 @@ def augment_to_tolerance(
             for aug in augmentations:
                 aug.update(x, relaxation)
             try:
-                step = newton(problem, x, settings, 1.0, linear=linear)
+                step = (exact_newton if exact_contacts(problem) else newton)(problem, x, settings, 1.0, linear=linear)
                 break
             except StepFailure as failure:
                 for aug in augmentations:
