@@ -89,23 +89,28 @@ def _settings(path):
 
 
 def test_holding_force_equals_the_derivative_of_the_energy(pulled):
-    model, holding = pulled.model, pulled.holding
-    augmentation = model.problem.augmentations[0]  # the contact's
+    augmentation = pulled.model.problem.augmentations[0]  # the contact's
     tolerance, augmentation.tolerance_um = augmentation.tolerance_um, 1e-6  # the contact does no work
     try:
-        point = max(pulled.points, key=lambda p: abs(p.holding_force_nN))
-        d = float(holding.weights @ point.x[holding.dofs])
-        h = 0.02
-        energies = []
-        for target in (d - h, d + h):
-            moved = move_nucleus(model, holding, point.x, d, target, _settings(pulled))
-            assert moved.converged, moved.message
-            energies.append(sum(model.assembly.body_energies(moved.x)))
-        centre = move_nucleus(model, holding, point.x, d, d, _settings(pulled))
-        force = centre.multipliers_nN[holding.name]
+        derivative, force = _energy_derivative_and_force(pulled)
     finally:
         augmentation.tolerance_um = tolerance
-    assert (energies[1] - energies[0]) / (2 * h) == pytest.approx(force, rel=0.01, abs=0.01)
+    assert derivative == pytest.approx(force, rel=0.01, abs=0.01)
+
+
+def _energy_derivative_and_force(path, h=0.02):
+    """At the path's largest force: dE/dd by central differences of the hold (+-h um) and
+    the holding force there (nN)."""
+    model, holding = path.model, path.holding
+    point = max(path.points, key=lambda p: abs(p.holding_force_nN))
+    d = float(holding.weights @ point.x[holding.dofs])
+    energies = []
+    for target in (d - h, d + h):
+        moved = move_nucleus(model, holding, point.x, d, target, _settings(path))
+        assert moved.converged, moved.message
+        energies.append(sum(model.assembly.body_energies(moved.x)))
+    centre = move_nucleus(model, holding, point.x, d, d, _settings(path))
+    return (energies[1] - energies[0]) / (2 * h), centre.multipliers_nN[holding.name]
 
 
 @pytest.mark.parametrize("where", ["inside", "partly_engulfed"])
@@ -192,17 +197,8 @@ def pulled_exact():
 
 def test_with_exact_multipliers_the_holding_force_is_the_energy_s_derivative(pulled_exact):
     """No augmentation tolerance to tighten: the contact stores no energy and does no work."""
-    model, holding = pulled_exact.model, pulled_exact.holding
-    point = max(pulled_exact.points, key=lambda p: abs(p.holding_force_nN))
-    d = float(holding.weights @ point.x[holding.dofs])
-    h = 0.02
-    energies = []
-    for target in (d - h, d + h):
-        moved = move_nucleus(model, holding, point.x, d, target, _settings(pulled_exact))
-        assert moved.converged, moved.message
-        energies.append(sum(model.assembly.body_energies(moved.x)))
-    centre = move_nucleus(model, holding, point.x, d, d, _settings(pulled_exact))
-    assert (energies[1] - energies[0]) / (2 * h) == pytest.approx(centre.multipliers_nN[holding.name], rel=0.01)
+    derivative, force = _energy_derivative_and_force(pulled_exact)
+    assert derivative == pytest.approx(force, rel=0.01)
 
 
 def test_with_exact_multipliers_the_path_meets_the_augmented_one(pulled_exact):
