@@ -126,7 +126,10 @@ def test_a_sweep_killed_with_sigkill_resumes_without_losing_or_repeating_a_point
     deadline = time.time() + 120
     done = []
     while time.time() < deadline and not done:
-        done = [p for p in (out / "points").glob("*/point.json")] if (out / "points").exists() else []
+        # a point is written in a hidden ".<key>.partial-<pid>" folder and renamed when whole:
+        # only the renamed ones are done (pathlib's glob matches the hidden ones too)
+        points = (out / "points").glob("*/point.json") if (out / "points").exists() else []
+        done = [p for p in points if not p.parent.name.startswith(".")]
         time.sleep(0.05)
     os.killpg(process.pid, signal.SIGKILL)
     process.wait()

@@ -42,10 +42,20 @@ damped by a backtracking line search on
 R_free the free residual with the linear constraints' multipliers taken out, and a trial
 point with det F <= 0 anywhere is rejected. Both parts are forces (nN).
 
-Why (measured on the paper's case, segment-to-segment, 4 growth steps, in a prototype
-of this module): 55 Newton iterations against 78 for the penalty with its Uzawa updates,
-the same state within 0.2 nm and the same energy within 5e-6. The choice c = 10 kPa/um
-was measured too: 1, 100 and 1000 kPa/um took 92, 59 and 102 iterations.
+Where this iteration fails (a snap to relax past, a line search that stalls), the
+solver's corrector (:func:`nucdeform.mechanics.solver.exact_newton`) descends on the
+augmented Lagrangian at the multipliers reached, an energy, and then runs this iteration
+again from there. A converged state is checked for stability on the active constraints
+by the inertia of its saddle matrix (:meth:`~.linear.SaddleSolver.negative_pivots`): the
+merit function finds saddle points as readily as minima.
+
+Why (measured on the paper's case, segment-to-segment, benchmarks/contact_formulations.py):
+51 Newton iterations against 78 for the penalty with its Uzawa updates (35 with
+``solver.initial_steps = 4`` and ``solver.max_step_fraction = 0.5``), the same c/a to
+1e-5 and the same energy to 5e-6. The choice c = 10 kPa/um was measured in a prototype
+of this module (4 load steps): 1, 100 and 1000 kPa/um took 92, 59 and 102 iterations
+against 55. A line search on the merit with Armijo's condition took fewer iterations
+than a non-monotone one (51 against 58) or none (52 and 91 more in failed steps).
 """
 
 from __future__ import annotations
@@ -194,7 +204,6 @@ def active_set_newton(
         merit = float(g_free @ g_free) + sum(
             float(np.sum((cN * c.areas_um2 * r) ** 2)) for c, (_, r) in zip(contacts.items, comp)
         )
-        without_contacts = g - contacts.contact_gradient(state)
         return (
             float(np.linalg.norm(g_free)),
             multipliers,
