@@ -55,7 +55,7 @@ Why (measured on the paper's case, segment-to-segment, benchmarks/contact_formul
 1e-5 and the same energy to 5e-6. The choice c = 10 kPa/um was measured in a prototype
 of this module (4 load steps): 1, 100 and 1000 kPa/um took 92, 59 and 102 iterations
 against 55. A line search on the merit with Armijo's condition took fewer iterations
-than a non-monotone one (51 against 58) or none (52 and 91 more in failed steps).
+than a non-monotone one (51 against 63) or none (56, and 91 more in failed steps).
 """
 
 from __future__ import annotations
