@@ -27,6 +27,12 @@ FORMULATIONS = {
     "segment_to_segment": {"contact.formulation": "segment_to_segment"},
     # the same contact with exact multipliers, found inside Newton (mechanics.active_set)
     "segment_to_segment_active_set": {"contact.formulation": "segment_to_segment", "contact.multipliers": "active_set"},
+    # and against the nucleus's surface as a C2 B-spline (contact.master_spline)
+    "segment_to_segment_active_set_b_spline": {
+        "contact.formulation": "segment_to_segment",
+        "contact.multipliers": "active_set",
+        "contact.master_spline": "b_spline",
+    },
 }
 SHOWN = ("aspect_ratio", "actin_thickness_at_contact_nm", "energy_total_fJ", "indirect_force_nN",
          "max_contact_pressure_kPa", "max_penetration_nm")  # fmt: skip

@@ -175,3 +175,20 @@ def test_exact_multipliers_with_an_interior_reach_the_augmented_equilibrium(inte
     assert exact.converged and augmented.converged
     assert exact.quantities["aspect_ratio"] == pytest.approx(augmented.quantities["aspect_ratio"], rel=2e-4)
     assert exact.quantities["energy_total_fJ"] == pytest.approx(augmented.quantities["energy_total_fJ"], rel=1e-4)
+
+
+@pytest.mark.slow
+def test_an_unstable_exact_state_past_a_limit_point_ends_as_an_instability():
+    """A thin shell (78 nm) squeezed into a tube of 0.30 x its radius (the robustness box's
+    cell 36, benchmarks/robustness.py): past the limit point near growth factor 0.956 the
+    relaxed state, made exact, has directions of negative curvature on its contact
+    constraints. That is reported as an instability, with the reason, not as a state and
+    not as a failure of the solver (19 s)."""
+    cell = {"nucleus.outer_radius_um": 3.8194, "nucleus.inner_radius_um": 3.7417, "actin.inner_radius_um": 1.148,
+            "actin.thickness_um": 0.883, "actin.length_um": 16.8052, "actin.youngs_modulus_kPa": 6.4646,
+            "actin.poisson_ratio": 0.2378, "nucleus.youngs_modulus_kPa": 51.1462,
+            "nucleus.poisson_ratio": 0.2931}  # fmt: skip
+    result = run_full_engulfment(Parameters().with_values({**cell, **EXACT, "contact.master_spline": "b_spline"}))
+    assert not result.converged
+    assert result.solve.instability is not None
+    assert "unstable" in result.solve.message and "negative curvature" in result.solve.message

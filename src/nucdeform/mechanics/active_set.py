@@ -214,10 +214,12 @@ def active_set_newton(
             without_contacts,
         )
 
-    def fail(message, iteration):
+    def fail(message, iteration, unstable=0):
         for c, lam in zip(contacts.items, start_multipliers):
             c.multipliers_kPa = lam.copy()
-        return StepFailure(f"t = {t:.6g}, iteration {iteration}: {message} (active-set contact)", x, 0, iteration)
+        # ``indefinite_iterations``: the unstable directions of an equilibrium that was reached
+        text = f"t = {t:.6g}, iteration {iteration}: {message} (active-set contact)"
+        return StepFailure(text, x, unstable, iteration)
 
     if not asm.admissible(x):
         raise fail("the start inverts an element (det F <= 0)", 0)
@@ -236,6 +238,7 @@ def active_set_newton(
                     f"converged to an unstable equilibrium (the tangent has {unstable} direction(s) of negative "
                     "curvature along the active contact constraints)",
                     iteration,
+                    unstable,
                 )
             return NewtonStep(x, iteration, residuals, multipliers, 0)
         if iteration == max_iterations:
@@ -286,12 +289,23 @@ def active_set_newton(
     )
 
 
+def _touching(contact, problem, x) -> np.ndarray:
+    """The nodes that hold the state: loaded (lambda > 0), or closed without load (gbar at
+    zero within COMPLEMENTARITY_TOLERANCE_UM, a weakly active constraint)."""
+    u_slave, *u_master = problem.assembly.term_states(contact, x)
+    closed = contact.mean_gap(u_slave, *u_master) <= COMPLEMENTARITY_TOLERANCE_UM
+    return (contact.multipliers_kPa > 0) | closed
+
+
 def _unstable_directions(problem, contacts, x, comp, C0, linear) -> int:
     """How many directions of negative curvature the tangent has on the null space of the
-    linear and active contact constraints at the converged x (0: a stable equilibrium;
-    0 too where LDL^T cannot tell, a zero pivot, which a converged Newton step has not met)."""
+    linear constraints and the touching nodes' gaps at the converged x (0: a stable
+    equilibrium; 0 too where LDL^T cannot tell, a zero pivot, which a converged Newton step
+    has not met). A weakly active node counts as holding: the test is on the subspace
+    that keeps every touching node closed (measured: with the loaded nodes alone, a cell
+    of the robustness box whose augmented-Lagrangian minimum is stable was called unstable)."""
     K = problem.assembly.hessian(x, problem.free_dofs)
-    blocks, _ = contacts.rows(x, [active & (c.multipliers_kPa > 0) for c, (active, _) in zip(contacts.items, comp)])
+    blocks, _ = contacts.rows(x, [_touching(c, problem, x) for c in contacts.items])
     C = sp.vstack([C0] + blocks).tocsr()
     negative = linear.negative_pivots(K, C)
     return 0 if negative is None else max(0, negative - C.shape[0])

@@ -333,7 +333,8 @@ def exact_newton(
     try:
         polished = active_set_newton(problem, descent.x, settings, t, max_iterations, linear)
     except StepFailure as failure:
-        raise StepFailure(f"{first}; after the descent on the augmented Lagrangian: {failure}", failure.x, 0,
+        raise StepFailure(f"{first}; after the descent on the augmented Lagrangian: {failure}", failure.x,
+                          failure.indefinite_iterations,
                           first.iterations + descent.iterations + failure.iterations) from None  # fmt: skip
     polished.iterations += first.iterations + descent.iterations
     polished.residuals = descent.residuals + polished.residuals
@@ -706,8 +707,17 @@ def _relax(problem: Problem, x: np.ndarray, t: float, t_new: float, settings: So
     try:
         polished = exact_newton(problem, relaxed.x, settings, t_new, linear=linear)
     except StepFailure as failure:
+        iterations = event.iterations + failure.iterations
+        if failure.indefinite_iterations > 0:
+            # the relaxed state, made exact, is an unstable equilibrium: past the limit point
+            # the exact contact has no stable state nearby
+            message = (
+                f"instability at load factor {t:.6g}: past it the equilibrium with exact contact multipliers is "
+                f"unstable ({failure}). The last converged state is kept"
+            )
+            return None, replace(event, kind=EventKind.INSTABILITY, message=message, iterations=iterations)
         message = f"{event.message}; the multipliers made exact there did not converge ({failure})"
-        return None, replace(event, message=message, iterations=event.iterations + failure.iterations)
+        return None, replace(event, message=message, iterations=iterations)
     polished.iterations += relaxed.iterations
     return polished, event
 
