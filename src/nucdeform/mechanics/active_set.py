@@ -230,7 +230,7 @@ def active_set_newton(
         if norm <= settings.residual_tolerance * scale + settings.absolute_tolerance_nN and (
             worst <= COMPLEMENTARITY_TOLERANCE_UM
         ):
-            unstable = _unstable_directions(problem, contacts, x, comp, C0, linear)
+            unstable = _unstable_directions(problem, contacts, x, C0, linear)
             if unstable:
                 # the merit function finds saddle points as readily as minima: an
                 # equilibrium that the contact's constraints do not make stable is no answer
@@ -297,7 +297,7 @@ def _touching(contact, problem, x) -> np.ndarray:
     return (contact.multipliers_kPa > 0) | closed
 
 
-def _unstable_directions(problem, contacts, x, comp, C0, linear) -> int:
+def _unstable_directions(problem, contacts, x, C0, linear) -> int:
     """How many directions of negative curvature the tangent has on the null space of the
     linear constraints and the touching nodes' gaps at the converged x (0: a stable
     equilibrium; 0 too where LDL^T cannot tell, a zero pivot, which a converged Newton step

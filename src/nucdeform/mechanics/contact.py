@@ -107,6 +107,7 @@ import scipy.sparse as sp
 from .bodies import ElasticBody
 from .geometry import BodyMesh, EdgeQuadrature, node_dofs, quadratic_edge_functions
 from .problem import Augmentation
+from .settings import MULTIPLIER_METHODS
 
 __all__ = [
     "AugmentedLagrangianContact",
@@ -168,9 +169,6 @@ CATMULL_ROM_POWERS = 0.5 * np.array([[0.0, 2.0, 0.0, 0.0], [-1.0, 0.0, 1.0, 0.0]
 B_SPLINE_POWERS = np.array([[1.0, 4.0, 1.0, 0.0], [-3.0, 0.0, 3.0, 0.0], [3.0, -6.0, 3.0, 0.0],
                             [-1.0, 3.0, -3.0, 1.0]]) / 6.0  # fmt: skip
 SPLINE_BASES = {"catmull_rom": CATMULL_ROM_POWERS, "b_spline": B_SPLINE_POWERS}
-# how a segment-to-segment contact's multipliers are found: by Uzawa updates of the penalty
-# after the path, or as unknowns of Newton's method (:mod:`nucdeform.mechanics.active_set`)
-MULTIPLIER_METHODS = ("augmented", "active_set")
 # a Newton step on the curve parameter below this has converged: the iteration converges
 # quadratically, so the error left after the step is about its square, 1e-14, round-off
 PROJECTION_STEP_TOLERANCE = 1e-7

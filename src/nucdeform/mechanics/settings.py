@@ -9,13 +9,16 @@ from dataclasses import dataclass
 
 from ..validation import ParameterError, boolean, choice, count, in_range, positive, set_field
 
-__all__ = ["SolverSettings", "LINEAR_SOLVERS", "ASSEMBLIES"]
+__all__ = ["SolverSettings", "LINEAR_SOLVERS", "ASSEMBLIES", "MULTIPLIER_METHODS"]
 
 # the factorisations of the Newton systems (:class:`nucdeform.mechanics.linear.SaddleSolver`)
 LINEAR_SOLVERS = ("ldl", "superlu")
 # the bodies' assemblies (:class:`nucdeform.mechanics.bodies.ElasticBody`; listed here so
 # that reading parameters needs no FElupe)
 ASSEMBLIES = ("vectorised", "felupe")
+# how a segment-to-segment contact's multipliers are found: by Uzawa updates of the penalty
+# after the path, or as unknowns of Newton's method (:mod:`nucdeform.mechanics.active_set`)
+MULTIPLIER_METHODS = ("augmented", "active_set")
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from ..mechanics.geometry import core_nodes, fine_zone_half_length_um, graded_coordinates
-from ..mechanics.settings import SolverSettings
+from ..mechanics.settings import MULTIPLIER_METHODS, SolverSettings
 from ..validation import (
     InputFileError,
     ParameterError,
@@ -303,7 +303,6 @@ COINCIDENCE = ("contact_extent", "contact_force")
 # the contact's formulations and the nucleus's surface as its master (:class:`ContactSettings`)
 FORMULATIONS = ("node_to_segment", "segment_to_segment")
 MASTER_SPLINES = ("catmull_rom", "b_spline")
-MULTIPLIER_METHODS = ("augmented", "active_set")  # as mechanics.contact.MULTIPLIER_METHODS
 
 
 def refuse_exact_multipliers(parameters: "Parameters", what: str) -> None:
