@@ -245,7 +245,9 @@ class ContactSettings:
     ``"augmented"`` (default: the penalty along the path, then Uzawa updates to
     ``penetration_tolerance_nm``) or ``"active_set"`` (exact, as unknowns of Newton's
     method: :mod:`nucdeform.mechanics.active_set`; the engulfment's solves and path, not
-    yet the assays or the segregated method).
+    yet the assays or the segregated method). With exact multipliers
+    ``penetration_tolerance_nm`` is not used, and ``penalty_kPa_per_um`` only by the
+    fallback's descent on the augmented Lagrangian.
 
     Examples
     --------
