@@ -90,7 +90,10 @@ def _settings(path):
 
 def test_holding_force_equals_the_derivative_of_the_energy(pulled):
     augmentation = pulled.model.problem.augmentations[0]  # the contact's
-    tolerance, augmentation.tolerance_um = augmentation.tolerance_um, 1e-6  # the contact does no work
+    # the contact does no work to within its violation: 1e-5 um x ~2 kPa x ~50 um^2 of
+    # contact is 1e-3 fJ, 0.05 nN over the 0.04 um difference, 0.4 % of the force (the
+    # two-pass node-to-segment contact stalls near 1e-5 um at the largest force)
+    tolerance, augmentation.tolerance_um = augmentation.tolerance_um, 1e-5
     try:
         derivative, force = _energy_derivative_and_force(pulled)
     finally:
@@ -181,9 +184,35 @@ def test_the_held_position_moves_by_the_hold_s_steps(pulled):
     step = pulled.parameters.path.step_um
     assert np.all(moves < 0)  # pulled out towards the free edge
     regular = np.isclose(moves, -step, atol=1e-9)
-    assert regular.sum() >= len(moves) - 2 * max(1, len(pulled.snaps))  # the rest: moves past a limit point
+    # the rest: moves bisected towards a snap (step / 2^k) and moves past a limit point
+    halves = np.log2(-step / moves[~regular])
+    bisected = np.isclose(halves, np.round(halves), atol=1e-6)
+    assert (~bisected).sum() <= 2 * max(1, len(pulled.snaps))
     centre = np.array([p.z_nuc_um for p in pulled.points])
     assert np.max(np.abs(np.diff(centre)[regular] + step)) > 1e-3  # the centre does not follow the hold exactly
+
+
+@pytest.fixture(scope="module")
+def pulled_mortar():
+    """The same path with the segment-to-segment contact (multipliers by Uzawa updates)."""
+    path = run_engulfment_path(Parameters().with_values({**COARSE_PATH, "contact.formulation": "segment_to_segment"}))
+    assert path.converged, path.stop_reason
+    return path
+
+
+def test_a_snap_inside_a_long_move_is_bisected_and_recorded(pulled, pulled_mortar):
+    """With the mortar contact a 0.5 um move reaches the branch past the snap without a
+    limit point on the way (measured: the force -0.11 -> 13.17 nN in one move, once passed
+    as a branch). Bisected, the snap is recorded, located to path.jump_step_um, where the
+    node-to-segment contact's path meets its limit point."""
+    assert len(pulled_mortar.snaps) == 1
+    snap = pulled_mortar.snaps[0]
+    assert snap["cause"] == "jump within a move"
+    holds = [p.hold_z_um for p in pulled_mortar.points]
+    before = int(np.argmin(np.abs(np.array([p.z_nuc_um for p in pulled_mortar.points]) - snap["z_before_um"])))
+    assert holds[before] - holds[before + 1] == pytest.approx(pulled_mortar.parameters.path.jump_step_um, abs=1e-9)
+    assert snap["holding_force_after_nN"] > snap["holding_force_before_nN"] + 5.0
+    assert snap["z_before_um"] == pytest.approx(pulled.snaps[0]["z_before_um"], abs=0.15)
 
 
 @pytest.fixture(scope="module")
@@ -201,12 +230,10 @@ def test_with_exact_multipliers_the_holding_force_is_the_energy_s_derivative(pul
     assert derivative == pytest.approx(force, rel=0.01)
 
 
-def test_with_exact_multipliers_the_path_meets_the_augmented_one(pulled_exact):
+def test_with_exact_multipliers_the_path_meets_the_augmented_one(pulled_exact, pulled_mortar):
     """The same contact with its multipliers by Uzawa updates (to 0.1 nm): the same path
     (measured: the forces of the common positions within 0.01 nN, f_max 14.392 nN both)."""
-    mortar = {"contact.formulation": "segment_to_segment"}
-    augmented = run_engulfment_path(Parameters().with_values({**COARSE_PATH, **mortar}))
-    assert augmented.converged
+    augmented = pulled_mortar
     assert pulled_exact.summary["f_max_nN"] == pytest.approx(augmented.summary["f_max_nN"], rel=5e-3)
     assert len(pulled_exact.snaps) == len(augmented.snaps)
     for exact_point, point in zip(pulled_exact.points, augmented.points):

@@ -71,14 +71,19 @@ line search, contact augmentation). An instability is detected when
   point: no nearby equilibrium), or
 - a move changes the nucleus's shape by more than it does on a branch:
   some node moves by more than ``SHAPE_JUMP_UM`` beyond the hold's
-  translation, and elastic energy is released that the hold did not
-  supply: on a branch E_1 - E_0 = int f dd, which the trapezoid (f_0 +
-  f_1)/2 (d_1 - d_0) gives to O(move^3); an imbalance above
-  ``ENERGY_IMBALANCE`` times the work plus 0.5 fJ says the continuation
-  passed a limit point and landed on another branch. (Measured at 60 kPa,
-  steps of 0.2 and 0.5 um: on the branches at most 0.38 um and 0.27 fJ,
-  both from the contact's node-spacing ripple, and at 150 kPa on the coarse
-  mesh 0.25 um with 0.54 fJ; at the snap 0.94-1.02 um and 3.2-6.1 fJ.)
+  translation. Such a move is a snap inside it or a steep stretch of the
+  branch, and the two ends alone cannot tell which: the move is halved
+  (bisecting from the last state towards its far end) down to
+  ``path.jump_step_um``. A move that still jumps there is a snap within a
+  move, recorded like one past a limit point and located to within
+  ``path.jump_step_um``; one that no longer jumps was on the branch, and the
+  path goes on at ``path.step_um`` once past the far end. (Measured: on the
+  branches at most 0.38 um at 60 kPa with steps of 0.2 and 0.5 um, 0.55 um
+  on the 0.6 um mesh with the mortar contact and steps of 0.5 um; at the
+  snap 0.94-1.02 um. An earlier test on the energy the hold's work does not
+  supply, by the trapezoid (f_0 + f_1)/2 (d_1 - d_0), let that coarse
+  path's snap through: the force jumps by 13 nN inside the move, so the
+  trapezoid's work is no measure of the work done.)
 
 With ``path.on_instability = "jump"`` (default), past a limit point the hold
 is moved on by ``path.jump_step_um`` and the state relaxed by Newton's
@@ -139,17 +144,14 @@ __all__ = [
     "filaments",
     "move_nucleus",
     "SHAPE_JUMP_UM",
-    "ENERGY_IMBALANCE",
 ]
 
 log = logging.getLogger(__name__)
 
-# a move that moves some node by more than this beyond the hold's translation (um), and
-# releases more elastic energy than this share of the hold's work plus 0.5 fJ, left its
-# branch: on the branches at most 0.38 um and 0.27 fJ, at the snap about 1 um and 3-6 fJ
-# (the module docstring says where that was measured)
+# a move that moves some node by more than this beyond the hold's translation (um) is
+# bisected; at path.jump_step_um it left its branch: on the branches at most 0.55 um
+# with moves of 0.5 um, at the snap about 1 um (the module docstring says where)
 SHAPE_JUMP_UM = 0.5
-ENERGY_IMBALANCE = 0.1
 # Newton's budget for one move of the hold: contact sliding over the tube's edge takes
 # 20-80 iterations, and a cut wastes those already made
 PATH_NEWTON_ITERATIONS = 100
@@ -299,14 +301,6 @@ def _shape_change_um(change: np.ndarray, translation_um: float) -> float:
     return float(np.hypot(change[0::2] - translation_um, change[1::2]).max())  # (u_z, u_r) per node
 
 
-def _left_the_branch(shape_change_um: float, energy_change_fJ: float, work_fJ: float) -> bool:
-    """A move jumped to another branch: the shape changed by more than SHAPE_JUMP_UM and
-    the elastic energy changed by what the hold's work does not account for (on a branch
-    E_1 - E_0 = int f dd, which the trapezoid gives to O(move^3))."""
-    imbalance = abs(energy_change_fJ - work_fJ)
-    return shape_change_um > SHAPE_JUMP_UM and imbalance > ENERGY_IMBALANCE * abs(work_fJ) + 0.5
-
-
 def _snap(
     model: EngulfmentModel, before: tuple[np.ndarray, float], after: SolveResult, how: str, holding: LinearConstraint
 ) -> Event:
@@ -392,6 +386,8 @@ class _Continuation:
         self.energy = self.model.stored_energy(self.x)
         self.moved_so_far = 0.0
         self.nucleus = self.model.assembly.slice(self.model.nucleus)
+        # the next move (um) and, while a move that jumped is bisected, how far it reached
+        self.move_um, self.bisecting_to = self.settings.step_um, None
 
     def _solve_move(self, x, d0: float, d1: float, settings, relaxing: bool = False) -> SolveResult:
         moved = move_nucleus(self.model, self.holding, x, d0, d1, settings, relaxing)
@@ -418,29 +414,42 @@ class _Continuation:
         # a relaxation that stays on the branch was a hard step, not a snap
         return relaxed, d1, snap if snap.largest_jump_um > SHAPE_JUMP_UM else None, ""
 
-    def left_the_branch(self, moved: SolveResult, d1: float) -> tuple[str, float, float] | None:
-        """Why ``moved`` is on another branch than the state (None where it is not), with
-        its holding force and energy."""
-        force = moved.multipliers_nN[HOLD]
-        energy = self.model.stored_energy(moved.x)
-        d0 = self.displacement
-        jump = _shape_change_um(moved.x[self.nucleus] - self.x[self.nucleus], d1 - d0)
-        work = 0.5 * (self.force + force) * (d1 - d0)
-        if not _left_the_branch(jump, energy - self.energy, work):
+    def shape_change_um(self, moved: SolveResult, d1: float) -> float:
+        """The largest move of a node of the nucleus from the state to ``moved`` beyond the
+        hold's move to ``d1`` (um)."""
+        return _shape_change_um(moved.x[self.nucleus] - self.x[self.nucleus], d1 - self.displacement)
+
+    def bisect(self, move: float) -> None:
+        """A move of ``move`` (um) jumped more than a branch does: halve the moves until the
+        far end of the first such move is passed or a snap is found there."""
+        if self.bisecting_to is None:
+            self.bisecting_to = self.moved_so_far + move
+        self.move_um = max(0.5 * move, self.settings.jump_step_um)
+
+    def end_bisection(self) -> None:
+        self.move_um, self.bisecting_to = self.settings.step_um, None
+
+    def left_the_branch(self, moved: SolveResult, d1: float) -> str | None:
+        """Why ``moved`` is on another branch than the state (None where it is not): a node
+        of the nucleus jumped by more than SHAPE_JUMP_UM (a move bisected down to
+        ``path.jump_step_um``: :meth:`bisect`)."""
+        jump = self.shape_change_um(moved, d1)
+        if jump <= SHAPE_JUMP_UM:
             return None
+        energy = self.model.stored_energy(moved.x)
+        work = 0.5 * (self.force + moved.multipliers_nN[HOLD]) * (d1 - self.displacement)
         z_here = _z_nuc(self.model, self.x)
         return (
-            (
-                f"snap-through between z_nuc = {z_here:.3f} and {z_here + self.direction * abs(d1 - d0):.3f} um: a "
-                f"node of the nucleus moved {jump:.3f} um beyond the hold's move of {abs(d1 - d0):.3f} um, and the "
-                f"elastic energy changed by {energy - self.energy:.3f} fJ where the hold did {work:.3f} fJ of work"
-            ),
-            force,
-            energy,
+            f"snap-through between z_nuc = {z_here:.3f} and {z_here + self.direction * abs(d1 - self.displacement):.3f}"
+            f" um: a node of the nucleus moved {jump:.3f} um beyond the hold's move of "
+            f"{abs(d1 - self.displacement):.3f} um, and the elastic energy changed by {energy - self.energy:.3f} fJ "
+            f"where the hold did {work:.3f} fJ of work"
         )
 
     def accept(self, moved: SolveResult, d1: float) -> None:
         self.moved_so_far += abs(d1 - self.displacement)
+        if self.bisecting_to is not None and self.moved_so_far >= self.bisecting_to - 1e-9:
+            self.end_bisection()
         self.x, self.displacement = moved.x, d1
         self.force = moved.multipliers_nN[HOLD]
         self.energy = self.model.stored_energy(moved.x)
@@ -467,12 +476,18 @@ def _starting_state(path: EngulfmentPath) -> tuple[SolveResult, str]:
 
 def _take_move(path: EngulfmentPath, walk: "_Continuation", z_here: float, move: float, push_in: bool):
     """One move of the hold by ``move`` (um): past a limit point by a jump (a snap,
-    recorded), a jump within the move recorded as one; returns (the moved state, its
-    first derivative, a stop reason or "") where the path must stop (an instability with
-    ``path.on_instability = "stop"``, a state that does not settle, an inverted cap)."""
+    recorded); a move that jumps more than a branch does is bisected
+    (:meth:`_Continuation.bisect`) and at ``path.jump_step_um`` recorded as a snap within
+    a move. Returns (the moved state, or None where the move is to be retried shorter;
+    the hold's new value; the reason where the path must stop, else ""): it stops at an
+    instability with ``path.on_instability = "stop"``, a state that does not settle, an
+    inverted cap."""
     model, settings = path.model, path.parameters.path
     z_next = z_here + walk.direction * move
     moved, d1 = walk.advance(move)
+    if moved.converged and move > settings.jump_step_um and walk.shape_change_um(moved, d1) > SHAPE_JUMP_UM:
+        walk.bisect(move)
+        return None, d1, ""
     snapped = False
     if not moved.converged:
         where = (
@@ -486,6 +501,7 @@ def _take_move(path: EngulfmentPath, walk: "_Continuation", z_here: float, move:
             return moved, d1, f"{where}; {unsettled}"
         if snap is not None:
             snapped = True
+            walk.end_bisection()
             path.snaps.append(snap)
             log.warning("snap-through at z_nuc = %.3f um -> %.3f um, %.2f fJ released",
                         snap.details["z_before_um"], snap.details["z_after_um"],
@@ -493,9 +509,10 @@ def _take_move(path: EngulfmentPath, walk: "_Continuation", z_here: float, move:
     branch_change = None if snapped else walk.left_the_branch(moved, d1)
     if branch_change is not None:
         if settings.on_instability == "stop":
-            return moved, d1, branch_change[0]
+            return moved, d1, branch_change
+        walk.end_bisection()
         path.snaps.append(_snap(model, (walk.x, walk.force), moved, "jump within a move", walk.holding))
-        log.warning("%s", branch_change[0])
+        log.warning("%s", branch_change)
     if _leading_pole_inverted(model, moved.x, moving_up=push_in):
         return moved, d1, (f"the shell's leading cap inverted between z_nuc = {z_here:.3f} and "
                            f"{z_next:.3f} um (its pole pushed in behind its neighbours)")  # fmt: skip
@@ -540,11 +557,13 @@ def run_engulfment_path(parameters: Parameters, on_point: Callable[[PathPoint], 
             else:
                 path.stop_reason = f"moved to z_nuc = {z_here:.3f} um and the nucleus still touches the tube"
             break
-        move = min(settings.step_um, travel - walk.moved_so_far)
+        move = min(walk.move_um, travel - walk.moved_so_far)
         moved, d1, stop = _take_move(path, walk, z_here, move, push_in)
         if stop:
             path.stop_reason = stop
             break
+        if moved is None:
+            continue  # the move jumped more than a branch does: retried shorter
         walk.accept(moved, d1)
         point = _point(model, walk.x, walk.force, moved.total_newton_iterations, path.holding)
         if point is None and not push_in:
