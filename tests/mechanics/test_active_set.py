@@ -192,3 +192,22 @@ def test_an_unstable_exact_state_past_a_limit_point_ends_as_an_instability():
     assert not result.converged
     assert result.solve.instability is not None
     assert "unstable" in result.solve.message and "negative curvature" in result.solve.message
+
+
+@pytest.mark.slow
+def test_no_exact_equilibrium_beside_an_unstable_relaxed_one_ends_as_an_instability():
+    """A thinner shell (64 nm, E_s 135 kPa) in a tube of 0.22 x its radius (the robustness
+    box's cell 12): near growth factor 0.984 no step converges and the active-set iteration
+    does not converge from the augmented Lagrangian's relaxed state either, whose tangent
+    with every touching node held has a direction of negative curvature. That is an
+    instability, as the penalty contact with Uzawa updates also reports for this cell
+    (measured there at growth factor 0.915), not a failure of the solver (15 s + 30 s)."""
+    cell = {"nucleus.outer_radius_um": 3.6696, "nucleus.inner_radius_um": 3.6059, "actin.inner_radius_um": 0.8239,
+            "actin.thickness_um": 0.935, "actin.length_um": 16.1464, "actin.youngs_modulus_kPa": 22.2411,
+            "actin.poisson_ratio": 0.3412, "nucleus.youngs_modulus_kPa": 135.3436,
+            "nucleus.poisson_ratio": 0.3712}  # fmt: skip
+    exact = run_full_engulfment(Parameters().with_values({**cell, **EXACT}))
+    assert not exact.converged and exact.solve.instability is not None
+    assert "negative curvature" in exact.solve.message and "touching node held" in exact.solve.message
+    penalty = run_full_engulfment(Parameters().with_values({**cell, "contact.formulation": "segment_to_segment"}))
+    assert not penalty.converged and penalty.solve.instability is not None

@@ -297,6 +297,12 @@ def _touching(contact, problem, x) -> np.ndarray:
     return (contact.multipliers_kPa > 0) | closed
 
 
+def unstable_directions(problem: Problem, x: np.ndarray, linear: SaddleSolver) -> int:
+    """:func:`_unstable_directions` at ``x`` with the contacts' current multipliers."""
+    C0 = problem.constraint_matrix() if problem.constraints else sp.csr_matrix((0, len(problem.free_dofs)))
+    return _unstable_directions(problem, _Contacts(problem), x, C0, linear)
+
+
 def _unstable_directions(problem, contacts, x, C0, linear) -> int:
     """How many directions of negative curvature the tangent has on the null space of the
     linear constraints and the touching nodes' gaps at the converged x (0: a stable

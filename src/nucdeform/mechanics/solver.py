@@ -63,7 +63,14 @@ from typing import Callable
 import numpy as np
 import scipy.sparse as sp
 
-from .active_set import active_set_newton, augmented_view, exact_contacts, exact_view, refuse_energy_newton
+from .active_set import (
+    active_set_newton,
+    augmented_view,
+    exact_contacts,
+    exact_view,
+    refuse_energy_newton,
+    unstable_directions,
+)
 from .corrections import NewtonStep as _Newton
 from .corrections import StepFailure
 from .events import Event, EventKind
@@ -704,6 +711,7 @@ def _relax(problem: Problem, x: np.ndarray, t: float, t_new: float, settings: So
     exact_view(problem, contacts, x if relaxed is None else relaxed.x)
     if relaxed is None:
         return relaxed, event
+    relaxed_multipliers = [c.multipliers_kPa.copy() for c in contacts]
     try:
         polished = exact_newton(problem, relaxed.x, settings, t_new, linear=linear)
     except StepFailure as failure:
@@ -714,6 +722,21 @@ def _relax(problem: Problem, x: np.ndarray, t: float, t_new: float, settings: So
             message = (
                 f"instability at load factor {t:.6g}: past it the equilibrium with exact contact multipliers is "
                 f"unstable ({failure}). The last converged state is kept"
+            )
+            return None, replace(event, kind=EventKind.INSTABILITY, message=message, iterations=iterations)
+        for c, multipliers in zip(contacts, relaxed_multipliers):
+            c.multipliers_kPa = multipliers
+        unstable = unstable_directions(problem, relaxed.x, linear)
+        if unstable > 0:
+            # no exact equilibrium found, and the augmented Lagrangian's, held at every
+            # touching node, is not stable: the branch has lost stability here (measured on
+            # the robustness box's cell 12, a thin stiff shell that the penalty contact
+            # also reports unstable: 1 such direction)
+            message = (
+                f"instability at load factor {t:.6g}: no equilibrium within the step cuts, and the state relaxed "
+                f"to on the augmented Lagrangian ({event.message}) has {unstable} direction(s) of negative "
+                "curvature with every touching node held closed; the multipliers made exact there did not "
+                f"converge ({failure}). The last converged state is kept"
             )
             return None, replace(event, kind=EventKind.INSTABILITY, message=message, iterations=iterations)
         message = f"{event.message}; the multipliers made exact there did not converge ({failure})"
