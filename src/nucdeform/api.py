@@ -16,30 +16,43 @@ validated before anything is meshed, with the same errors as the CLI.
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .model.parameters import Parameters
-from .orchestration.assay_curves import AssayCurve
-from .orchestration.assays import assay_named, check_curve_mesh
 from .orchestration.engulfment import check_mesh, run_method
-from .orchestration.fitting import FitResult, Observation, SweepTable, fit_observation
-from .orchestration.loading import load
-from .orchestration.measurement import NucleiMeasurement, measure_images
-from .orchestration.path import EngulfmentPath, run_engulfment_path
-from .orchestration.population import (
-    PopulationFit,
-    PopulationPriors,
-    data_assay,
-    data_box,
-    fit_population,
-    read_population,
-)
-from .orchestration.results import FullEngulfmentResult, SegregatedResult
-from .orchestration.surrogate import Surrogate, build_surrogate, check_inputs, make_input
-from .orchestration.sweeps import SweepSummary, run_sweep
 from .validation import ParameterError, ParameterTypeError
+
+if TYPE_CHECKING:
+    from .orchestration.assay_curves import AssayCurve
+    from .orchestration.fitting import FitResult
+    from .orchestration.loading import load
+    from .orchestration.measurement import NucleiMeasurement, measure_images
+    from .orchestration.path import EngulfmentPath
+    from .orchestration.population import PopulationFit
+    from .orchestration.results import FullEngulfmentResult, SegregatedResult
+    from .orchestration.surrogate import Surrogate
+    from .orchestration.sweeps import SweepSummary
+
+# each driver's module is imported where it is first called (measured: importing every
+# driver here, scipy.stats and scipy.interpolate with them, took ~1 s of `nucdeform solve`)
+_LAZY = {
+    "load": "nucdeform.orchestration.loading",
+    "measure_images": "nucdeform.orchestration.measurement",
+    "NucleiMeasurement": "nucdeform.orchestration.measurement",
+    "FitResult": "nucdeform.orchestration.fitting",
+    "Surrogate": "nucdeform.orchestration.surrogate",
+    "PopulationFit": "nucdeform.orchestration.population",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'nucdeform.api' has no attribute {name!r}")
+
 
 __all__ = ["solve", "engulfment_path", "assay", "sweep", "fit", "FitResult", "measure_nuclei", "measure_images",
            "NucleiMeasurement", "parameters_with", "load", "surrogate", "Surrogate", "fit_cells",
@@ -180,6 +193,8 @@ def engulfment_path(
     >>> round(path.summary["f_max_nN"])                             # doctest: +SKIP
     14
     """
+    from .orchestration.path import run_engulfment_path
+
     return run_engulfment_path(parameters_with(parameters, overrides, **keyword_overrides), on_point=on_point)
 
 
@@ -221,6 +236,8 @@ def assay(
     >>> round(curve.summary["hertz_modulus_kPa"], 2)                       # doctest: +SKIP
     0.17
     """
+    from .orchestration.assays import assay_named, check_curve_mesh
+
     runner = assay_named(name, "assay").run
     curve = runner(parameters_with(parameters, overrides, **keyword_overrides), on_point=on_point)
     if check_mesh_error and curve.converged:
@@ -274,6 +291,8 @@ def sweep(
     >>> [row["status"] for row in s.rows]                                              # doctest: +SKIP
     ['converged', 'converged']
     """
+    from .orchestration.sweeps import run_sweep
+
     base = parameters_with(parameters, overrides, **keyword_overrides)
     grid_list = [(name, list(values)) for name, values in grids.items()]
     for name, values in grid_list:
@@ -330,6 +349,8 @@ def fit(
     >>> fit(2.0, 0.2, from_sweep="sweep").youngs_modulus_kPa  # doctest: +SKIP
     56.2...
     """
+    from .orchestration.fitting import Observation, SweepTable, fit_observation
+
     if from_sweep is not None and parameters is None:  # the sweep's cell, the overrides on top
         parameters = SweepTable.base_parameters(from_sweep)
     base = parameters_with(parameters, overrides, **keyword_overrides)
@@ -380,6 +401,8 @@ def surrogate(
     >>> float(s.predict("aspect_ratio", {"nucleus.youngs_modulus_kPa": 60.0}))  # doctest: +SKIP
     1.93...
     """
+    from .orchestration.surrogate import build_surrogate, check_inputs, make_input
+
     base = parameters_with(parameters, overrides, **keyword_overrides)
     inputs = check_inputs([make_input(name, *spec) for name, spec in box.items()])
     return build_surrogate(inputs, directory, base, validation_points=validation_points, seed=seed, workers=workers,
@@ -422,6 +445,9 @@ def fit_cells(
         ``converged`` only when the chains mixed; ``population_modulus()``,
         ``population_log_sd()``, ``cell_moduli()``.
     """
+    from .orchestration.population import PopulationPriors, data_assay, data_box, fit_population, read_population
+    from .orchestration.surrogate import Surrogate, build_surrogate
+
     if surrogate is None:
         if surrogate_directory is None:
             raise ParameterError("fit_cells without a surrogate needs surrogate_directory (where to build one)")
