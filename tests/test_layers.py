@@ -58,8 +58,12 @@ def test_no_module_imports_from_a_higher_layer(path, dotted):
         assert LAYERS[layer] <= own, f"{dotted} (layer {own}) imports {target} (layer {LAYERS[layer]}), line {line}"
 
 
+# the top layer (the command line and the Python API) loads each driver where it is first
+# called, so that a command does not import what another needs (scipy.stats, the population fit)
 @pytest.mark.parametrize(
-    "path, dotted", [m for m in _modules() if _layer(m[1]) != "cli"], ids=lambda v: v if isinstance(v, str) else ""
+    "path, dotted",
+    [m for m in _modules() if _layer(m[1]) not in ("cli", "api")],
+    ids=lambda v: v if isinstance(v, str) else "",
 )
 def test_the_library_imports_at_module_level_except_optional_dependencies(path, dotted):
     for target, node, at_top in _imports(path, dotted):
