@@ -7,7 +7,7 @@ import pytest
 
 import nucdeform
 from nucdeform.model.parameters import Parameters
-from nucdeform.orchestration.path import filaments, move_nucleus, run_engulfment_path
+from nucdeform.orchestration.path import BISECTIONS_PER_STEP, filaments, move_nucleus, run_engulfment_path
 
 COARSE_PATH = {"mesh.size_um": 0.6, "path.step_um": 0.5}
 
@@ -90,10 +90,7 @@ def _settings(path):
 
 def test_holding_force_equals_the_derivative_of_the_energy(pulled):
     augmentation = pulled.model.problem.augmentations[0]  # the contact's
-    # the contact does no work to within its violation: 1e-5 um x ~2 kPa x ~50 um^2 of
-    # contact is 1e-3 fJ, 0.05 nN over the 0.04 um difference, 0.4 % of the force (the
-    # two-pass node-to-segment contact stalls near 1e-5 um at the largest force)
-    tolerance, augmentation.tolerance_um = augmentation.tolerance_um, 1e-5
+    tolerance, augmentation.tolerance_um = augmentation.tolerance_um, 1e-6  # the contact does no work
     try:
         derivative, force = _energy_derivative_and_force(pulled)
     finally:
@@ -202,17 +199,20 @@ def pulled_mortar():
 
 def test_a_snap_inside_a_long_move_is_bisected_and_recorded(pulled, pulled_mortar):
     """With the mortar contact a 0.5 um move reaches the branch past the snap without a
-    limit point on the way (measured: the force -0.11 -> 13.17 nN in one move, once passed
-    as a branch). Bisected, the snap is recorded, located to path.jump_step_um, where the
-    node-to-segment contact's path meets its limit point."""
+    limit point on the way, and the trapezoid's work balances its energy change
+    (measured: the force -0.11 -> 13.17 nN in one move, once passed as a branch). Its
+    shape jumps, so it is bisected: the snap is recorded within a shorter move, where the
+    node-to-segment contact's path meets its snap."""
     assert len(pulled_mortar.snaps) == 1
     snap = pulled_mortar.snaps[0]
     assert snap["cause"] == "jump within a move"
-    holds = [p.hold_z_um for p in pulled_mortar.points]
-    before = int(np.argmin(np.abs(np.array([p.z_nuc_um for p in pulled_mortar.points]) - snap["z_before_um"])))
-    assert holds[before] - holds[before + 1] == pytest.approx(pulled_mortar.parameters.path.jump_step_um, abs=1e-9)
     assert snap["holding_force_after_nN"] > snap["holding_force_before_nN"] + 5.0
-    assert snap["z_before_um"] == pytest.approx(pulled.snaps[0]["z_before_um"], abs=0.15)
+    z = np.array([p.z_nuc_um for p in pulled_mortar.points])
+    holds = np.array([p.hold_z_um for p in pulled_mortar.points])
+    before = int(np.argmin(np.abs(z - snap["z_before_um"])))
+    step = pulled_mortar.parameters.path.step_um
+    assert step / BISECTIONS_PER_STEP - 1e-9 <= holds[before] - holds[before + 1] <= step / 2 + 1e-9
+    assert snap["z_before_um"] == pytest.approx(pulled.snaps[0]["z_before_um"], abs=step)
 
 
 @pytest.fixture(scope="module")

@@ -71,19 +71,24 @@ line search, contact augmentation). An instability is detected when
   point: no nearby equilibrium), or
 - a move changes the nucleus's shape by more than it does on a branch:
   some node moves by more than ``SHAPE_JUMP_UM`` beyond the hold's
-  translation. Such a move is a snap inside it or a steep stretch of the
-  branch, and the two ends alone cannot tell which: the move is halved
-  (bisecting from the last state towards its far end) down to
-  ``path.jump_step_um``. A move that still jumps there is a snap within a
-  move, recorded like one past a limit point and located to within
-  ``path.jump_step_um``; one that no longer jumps was on the branch, and the
-  path goes on at ``path.step_um`` once past the far end. (Measured: on the
-  branches at most 0.38 um at 60 kPa with steps of 0.2 and 0.5 um, 0.55 um
-  on the 0.6 um mesh with the mortar contact and steps of 0.5 um; at the
-  snap 0.94-1.02 um. An earlier test on the energy the hold's work does not
-  supply, by the trapezoid (f_0 + f_1)/2 (d_1 - d_0), let that coarse
-  path's snap through: the force jumps by 13 nN inside the move, so the
-  trapezoid's work is no measure of the work done.)
+  translation, and elastic energy is released that the hold did not supply
+  (on a branch E_1 - E_0 = int f dd, which the trapezoid (f_0 + f_1)/2
+  (d_1 - d_0) gives to O(move^3); an imbalance above ``ENERGY_IMBALANCE``
+  times the work plus 0.5 fJ): a snap within the move. A move that jumps in
+  shape but balances its energy is either a snap inside it, past which the
+  force jumps so far that the trapezoid is no measure of the work, or a
+  steep stretch of the branch. The ends cannot tell which, so the move is
+  halved (bisecting from the last state towards its far end) down to
+  ``path.step_um`` / ``BISECTIONS_PER_STEP`` (at least ``path.jump_step_um``):
+  a move that still jumps there is a snap within a move, located to within
+  that move; one that no longer jumps was on the branch, and the path goes
+  on at ``path.step_um`` once past the far end. (Measured at 60 kPa, steps
+  of 0.2 and 0.5 um: on the branches at most 0.38 um and 0.27 fJ, both from
+  the contact's node-spacing ripple, and at 150 kPa on the coarse mesh
+  0.25 um with 0.54 fJ; at the snap 0.94-1.02 um and 3.2-6.1 fJ. On the
+  0.6 um mesh with the mortar contact and moves of 0.5 um: 0.55 um on a
+  branch, and a snap with 0.95 um and 0.57 fJ, the force -0.11 -> 13.17 nN
+  inside the move, which the energy alone let through as a branch.)
 
 With ``path.on_instability = "jump"`` (default), past a limit point the hold
 is moved on by ``path.jump_step_um`` and the state relaxed by Newton's
@@ -144,14 +149,20 @@ __all__ = [
     "filaments",
     "move_nucleus",
     "SHAPE_JUMP_UM",
+    "ENERGY_IMBALANCE",
+    "BISECTIONS_PER_STEP",
 ]
 
 log = logging.getLogger(__name__)
 
-# a move that moves some node by more than this beyond the hold's translation (um) is
-# bisected; at path.jump_step_um it left its branch: on the branches at most 0.55 um
-# with moves of 0.5 um, at the snap about 1 um (the module docstring says where)
+# a move that moves some node by more than this beyond the hold's translation (um), and
+# releases more elastic energy than this share of the hold's work plus 0.5 fJ, left its
+# branch; one that only jumps is bisected, and at path.step_um / BISECTIONS_PER_STEP it
+# left its branch: on the branches at most 0.55 um with moves of 0.5 um (so ~0.07 um at
+# an eighth of it), at the snap about 1 um (the module docstring says where)
 SHAPE_JUMP_UM = 0.5
+ENERGY_IMBALANCE = 0.1
+BISECTIONS_PER_STEP = 8
 # Newton's budget for one move of the hold: contact sliding over the tube's edge takes
 # 20-80 iterations, and a cut wastes those already made
 PATH_NEWTON_ITERATIONS = 100
@@ -388,6 +399,7 @@ class _Continuation:
         self.nucleus = self.model.assembly.slice(self.model.nucleus)
         # the next move (um) and, while a move that jumped is bisected, how far it reached
         self.move_um, self.bisecting_to = self.settings.step_um, None
+        self.finest_move_um = max(self.settings.step_um / BISECTIONS_PER_STEP, self.settings.jump_step_um)
 
     def _solve_move(self, x, d0: float, d1: float, settings, relaxing: bool = False) -> SolveResult:
         moved = move_nucleus(self.model, self.holding, x, d0, d1, settings, relaxing)
@@ -424,20 +436,25 @@ class _Continuation:
         far end of the first such move is passed or a snap is found there."""
         if self.bisecting_to is None:
             self.bisecting_to = self.moved_so_far + move
-        self.move_um = max(0.5 * move, self.settings.jump_step_um)
+        self.move_um = max(0.5 * move, self.finest_move_um)
 
     def end_bisection(self) -> None:
         self.move_um, self.bisecting_to = self.settings.step_um, None
 
-    def left_the_branch(self, moved: SolveResult, d1: float) -> str | None:
-        """Why ``moved`` is on another branch than the state (None where it is not): a node
-        of the nucleus jumped by more than SHAPE_JUMP_UM (a move bisected down to
-        ``path.jump_step_um``: :meth:`bisect`)."""
+    def left_the_branch(self, moved: SolveResult, d1: float, move: float) -> str | None:
+        """Why ``moved``, a move of ``move`` (um), is on another branch than the state: a
+        node of the nucleus jumped by more than SHAPE_JUMP_UM, and the elastic energy
+        changed by what the hold's work does not account for or the move is the finest a
+        bisection takes (:meth:`bisect`). None where it is not; "bisect" where it jumped
+        and the energy balance cannot tell (a longer move)."""
         jump = self.shape_change_um(moved, d1)
         if jump <= SHAPE_JUMP_UM:
             return None
         energy = self.model.stored_energy(moved.x)
         work = 0.5 * (self.force + moved.multipliers_nN[HOLD]) * (d1 - self.displacement)
+        imbalanced = abs(energy - self.energy - work) > ENERGY_IMBALANCE * abs(work) + 0.5
+        if not imbalanced and move > self.finest_move_um:
+            return "bisect"
         z_here = _z_nuc(self.model, self.x)
         return (
             f"snap-through between z_nuc = {z_here:.3f} and {z_here + self.direction * abs(d1 - self.displacement):.3f}"
@@ -476,18 +493,14 @@ def _starting_state(path: EngulfmentPath) -> tuple[SolveResult, str]:
 
 def _take_move(path: EngulfmentPath, walk: "_Continuation", z_here: float, move: float, push_in: bool):
     """One move of the hold by ``move`` (um): past a limit point by a jump (a snap,
-    recorded); a move that jumps more than a branch does is bisected
-    (:meth:`_Continuation.bisect`) and at ``path.jump_step_um`` recorded as a snap within
-    a move. Returns (the moved state, or None where the move is to be retried shorter;
-    the hold's new value; the reason where the path must stop, else ""): it stops at an
-    instability with ``path.on_instability = "stop"``, a state that does not settle, an
-    inverted cap."""
+    recorded); a move to another branch recorded as a snap within a move, or, where
+    its energy balance cannot tell, bisected (:meth:`_Continuation.bisect`). Returns
+    (the moved state, or None where the move is to be retried shorter; the hold's new
+    value; the reason where the path must stop, else ""): it stops at an instability
+    with ``path.on_instability = "stop"``, a state that does not settle, an inverted cap."""
     model, settings = path.model, path.parameters.path
     z_next = z_here + walk.direction * move
     moved, d1 = walk.advance(move)
-    if moved.converged and move > settings.jump_step_um and walk.shape_change_um(moved, d1) > SHAPE_JUMP_UM:
-        walk.bisect(move)
-        return None, d1, ""
     snapped = False
     if not moved.converged:
         where = (
@@ -506,7 +519,10 @@ def _take_move(path: EngulfmentPath, walk: "_Continuation", z_here: float, move:
             log.warning("snap-through at z_nuc = %.3f um -> %.3f um, %.2f fJ released",
                         snap.details["z_before_um"], snap.details["z_after_um"],
                         snap.details["energy_released_fJ"])  # fmt: skip
-    branch_change = None if snapped else walk.left_the_branch(moved, d1)
+    branch_change = None if snapped else walk.left_the_branch(moved, d1, move)
+    if branch_change == "bisect":
+        walk.bisect(move)
+        return None, d1, ""
     if branch_change is not None:
         if settings.on_instability == "stop":
             return moved, d1, branch_change
