@@ -83,6 +83,10 @@ ACTIVE_SET_PARAMETER_KPA_PER_UM = 10.0
 COMPLEMENTARITY_TOLERANCE_UM = 1e-9
 ARMIJO = 1e-4
 MIN_LINE_STEP = 1e-4
+# where the line search stalls the iteration goes on with whole steps; an equilibrium they
+# reach farther than this from where they began (um, any dof) is another branch's, which
+# the load controller's cuts and relaxation are for (its own threshold for a jump)
+UNDAMPED_MOVE_UM = 0.05
 
 
 def exact_contacts(problem: Problem) -> list:
@@ -168,13 +172,18 @@ def active_set_newton(
     t: float,
     max_iterations: int | None = None,
     linear=None,
+    whole_steps_on_stall: bool = False,
 ):
     """The primal-dual active set iteration at fixed load factor t (the module's
     derivation): the interface of :func:`nucdeform.mechanics.solver.newton`, whose
     corrector it replaces where a contact's multipliers are exact. Converged where the
     free residual meets the solver's tolerance and every complementarity residual is
     below COMPLEMENTARITY_TOLERANCE_UM; raises StepFailure (with the last iterate, the
-    contacts' multipliers restored to their values at the call) otherwise."""
+    contacts' multipliers restored to their values at the call) otherwise.
+    ``whole_steps_on_stall``: where the line search stalls, whole steps from the start
+    (with a budget of their own) before giving up; for the state of a relaxation past a
+    limit point, whose alternative is the end of the path (measured on the default path:
+    in its ordinary steps they converged in none of 5 stalls and cost 190 iterations)."""
     linear = SaddleSolver(settings.linear_solver) if linear is None else linear
     asm, free = problem.assembly, problem.free_dofs
     contacts = _Contacts(problem)
@@ -225,7 +234,10 @@ def active_set_newton(
         raise fail("the start inverts an element (det F <= 0)", 0)
     residuals: list[float] = []
     norm, multipliers, scale, comp, worst, merit, g = measure(x)
-    for iteration in range(max_iterations + 1):
+    undamped_from, stalled = None, (np.nan, np.nan)  # where whole steps began, once the line search stalled
+    start = x.copy()
+    iteration, limit = 0, max_iterations
+    while True:
         residuals.append(norm)
         if norm <= settings.residual_tolerance * scale + settings.absolute_tolerance_nN and (
             worst <= COMPLEMENTARITY_TOLERANCE_UM
@@ -240,8 +252,16 @@ def active_set_newton(
                     iteration,
                     unstable,
                 )
+            if undamped_from is not None:
+                moved = float(np.abs(x - undamped_from).max())
+                if moved > UNDAMPED_MOVE_UM:
+                    raise fail(
+                        f"line search failed (residual {stalled[0]:.3e} nN, complementarity {stalled[1]:.3e} um), "
+                        f"and whole steps from the start reached an equilibrium {moved:.3f} um away (another branch's)",
+                        iteration,
+                    )
             return NewtonStep(x, iteration, residuals, multipliers, 0)
-        if iteration == max_iterations:
+        if iteration == limit:
             break
         actives = [active for active, _ in comp]
         K = asm.hessian(x, free)
@@ -269,10 +289,24 @@ def active_set_newton(
                 for c, lam0, lam1 in zip(contacts.items, old, new):
                     c.multipliers_kPa = lam0 + alpha * (lam1 - lam0)
                 measured = measure(trial)
-                if measured[5] <= (1.0 - ARMIJO * alpha) * merit:
+                if undamped_from is not None or measured[5] <= (1.0 - ARMIJO * alpha) * merit:
                     break
             alpha *= 0.5
             if alpha < MIN_LINE_STEP:
+                if undamped_from is None and whole_steps_on_stall:
+                    # the merit falls only along tiny steps (measured on the robustness box's
+                    # cell 58: a soft tangent on the contact, whose whole steps push the
+                    # neighbours of the active set into the master): whole steps from the
+                    # start, which let the active set follow, as the plain semi-smooth
+                    # Newton does (measured there: from the stalled iterate they do not
+                    # converge in 40 iterations, from the start in 20)
+                    undamped_from, stalled = start.copy(), (norm, worst)
+                    for c, lam0 in zip(contacts.items, start_multipliers):
+                        c.multipliers_kPa = lam0.copy()
+                    limit = iteration + max_iterations  # a budget of their own
+                    trial = start.copy()
+                    measured = measure(trial)
+                    break
                 for c, lam0 in zip(contacts.items, old):
                     c.multipliers_kPa = lam0
                 raise fail(f"line search failed (residual {norm:.3e} nN, complementarity {worst:.3e} um)", iteration)
@@ -282,10 +316,15 @@ def active_set_newton(
         )  # fmt: skip
         x = trial
         norm, multipliers, scale, comp, worst, merit, g = measured
+        iteration += 1
+    stall = "" if undamped_from is None else (
+        f"; its line search stalled at residual {stalled[0]:.3e} nN, complementarity {stalled[1]:.3e} um, "
+        "and whole steps from the start did not converge either"
+    )  # fmt: skip
     raise fail(
-        f"no convergence in {max_iterations} iterations (residual {residuals[-1]:.3e} nN, "
-        f"complementarity {worst:.3e} um)",
-        max_iterations,
+        f"no convergence in {limit} iterations (residual {residuals[-1]:.3e} nN, "
+        f"complementarity {worst:.3e} um){stall}",
+        limit,
     )
 
 

@@ -316,6 +316,7 @@ def exact_newton(
     max_iterations: int | None = None,
     relaxing: bool = False,
     linear: SaddleSolver | None = None,
+    whole_steps_on_stall: bool = False,
 ) -> _Newton:
     """The corrector where a contact's multipliers are exact: the active-set iteration
     (:func:`~.active_set.active_set_newton`); where it fails (a saddle point's merit
@@ -323,9 +324,13 @@ def exact_newton(
     the augmented Lagrangian at the current multipliers (:func:`newton`, ``relaxing`` as
     given: it finds a stable minimum the way the penalty contact does), then the
     active-set iteration again from there, which makes the multipliers exact and checks
-    the equilibrium's stability. The iterations of both count."""
+    the equilibrium's stability. The iterations of both count. A failure carries the
+    unstable directions of an exact equilibrium that either attempt reached (none found
+    stable: past a limit point the exact contact's equilibrium there is unstable).
+    ``whole_steps_on_stall``: as for :func:`~.active_set.active_set_newton` (a relaxed
+    state past a limit point, :func:`_relax`)."""
     try:
-        return active_set_newton(problem, x, settings, t, max_iterations, linear)
+        return active_set_newton(problem, x, settings, t, max_iterations, linear, whole_steps_on_stall)
     except StepFailure as failure:
         first = failure
     log.debug("t = %.6g: %s; descending on the augmented Lagrangian", t, first)
@@ -334,14 +339,14 @@ def exact_newton(
         descent = newton(problem, x, settings, t, max_iterations, relaxing, linear)
     except StepFailure as failure:
         exact_view(problem, contacts, x)
-        raise StepFailure(f"{first}; the descent on the augmented Lagrangian: {failure}", failure.x, 0,
-                          first.iterations + failure.iterations) from None  # fmt: skip
+        raise StepFailure(f"{first}; the descent on the augmented Lagrangian: {failure}", failure.x,
+                          first.indefinite_iterations, first.iterations + failure.iterations) from None  # fmt: skip
     exact_view(problem, contacts, descent.x)
     try:
-        polished = active_set_newton(problem, descent.x, settings, t, max_iterations, linear)
+        polished = active_set_newton(problem, descent.x, settings, t, max_iterations, linear, whole_steps_on_stall)
     except StepFailure as failure:
         raise StepFailure(f"{first}; after the descent on the augmented Lagrangian: {failure}", failure.x,
-                          failure.indefinite_iterations,
+                          max(first.indefinite_iterations, failure.indefinite_iterations),
                           first.iterations + descent.iterations + failure.iterations) from None  # fmt: skip
     polished.iterations += first.iterations + descent.iterations
     polished.residuals = descent.residuals + polished.residuals
@@ -713,7 +718,7 @@ def _relax(problem: Problem, x: np.ndarray, t: float, t_new: float, settings: So
         return relaxed, event
     relaxed_multipliers = [c.multipliers_kPa.copy() for c in contacts]
     try:
-        polished = exact_newton(problem, relaxed.x, settings, t_new, linear=linear)
+        polished = exact_newton(problem, relaxed.x, settings, t_new, linear=linear, whole_steps_on_stall=True)
     except StepFailure as failure:
         iterations = event.iterations + failure.iterations
         if failure.indefinite_iterations > 0:
