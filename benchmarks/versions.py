@@ -17,6 +17,8 @@ targets):
 - ``segregated``: ``nucdeform solve --set method=segregated``, the paper's point;
 - ``path``: ``nucdeform path --no-fields``, the default engulfment path (and whether it
   completed, its positions and f_max);
+- ``push_in``: the same with ``path.direction = push_in``, the path ``nucdeform kinetics``
+  follows;
 - ``sweep``: ``nucdeform sweep``, the Fig 5 grid (8 x 4), 2 workers, warm-started;
 - ``reproduce``: ``nucdeform reproduce`` (the paper's every figure and table);
 - ``tests``: each version's own default test suite, ``python -m pytest -q``.
@@ -41,6 +43,7 @@ WORKLOADS = {
     "solve": ["solve"],
     "segregated": ["solve", "--set", "method=segregated"],
     "path": ["path", "--no-fields"],
+    "push_in": ["path", "--no-fields", "--set", "path.direction=push_in"],
     "sweep": ["sweep", *FIG5, "--workers", "2", "--warm-start"],
     "reproduce": ["reproduce"],
     "tests": None,  # the version's own suite
@@ -73,11 +76,13 @@ def _outcome(workload: str, out: Path, printed: str) -> dict:
     exits 0 with them). The sweep exits non-zero where a point fails."""
     if workload == "reproduce":
         return {"failed_points": sum(int(n) for n in re.findall(r"(\d+) failed", printed))}
-    if workload not in ("solve", "segregated", "path"):
+    if workload not in ("solve", "segregated", "path", "push_in"):
         return {}
     result = json.loads((out / "result.json").read_text())
-    if workload == "path":
-        return {k: result.get(k) for k in ("completed", "positions", "f_max_nN")}
+    if workload in ("path", "push_in"):
+        reached = {k: result.get(k) for k in ("completed", "positions", "f_max_nN")}
+        reached["newton_iterations"] = result.get("solver", {}).get("newton_iterations")
+        return reached
     reached = {"converged": result["converged"]}
     if workload == "solve":
         solver = result["solver"]
