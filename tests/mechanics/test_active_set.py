@@ -211,3 +211,19 @@ def test_no_exact_equilibrium_beside_an_unstable_relaxed_one_ends_as_an_instabil
     assert "negative curvature" in exact.solve.message and "touching node held" in exact.solve.message
     penalty = run_full_engulfment(Parameters().with_values({**cell, "contact.formulation": "segment_to_segment"}))
     assert not penalty.converged and penalty.solve.instability is not None
+
+
+@pytest.mark.slow
+def test_a_stalled_relaxation_made_exact_by_whole_steps_is_checked_for_stability():
+    """The robustness box's cell 58 against the C2 master (shell 84 nm, E_s 107 kPa): past
+    a hard step near growth factor 0.944 the damped iteration stalls 0.6 nm from
+    complementarity; whole steps from the relaxed state reach an exact equilibrium with
+    negative curvature on its contact constraints, so the path ends as an instability with
+    that reason, not as a failure of the solver (~40 s)."""
+    cell = {"nucleus.outer_radius_um": 2.9693, "nucleus.inner_radius_um": 2.8852, "actin.inner_radius_um": 0.8039,
+            "actin.thickness_um": 0.3713, "actin.length_um": 13.065, "actin.youngs_modulus_kPa": 14.703,
+            "actin.poisson_ratio": 0.2795, "nucleus.youngs_modulus_kPa": 107.256,
+            "nucleus.poisson_ratio": 0.2839}  # fmt: skip
+    result = run_full_engulfment(Parameters().with_values({**cell, **EXACT, "contact.master_spline": "b_spline"}))
+    assert not result.converged and result.solve.instability is not None
+    assert "unstable equilibrium" in result.solve.message and "negative curvature" in result.solve.message

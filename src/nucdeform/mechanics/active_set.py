@@ -45,7 +45,11 @@ point with det F <= 0 anywhere is rejected. Both parts are forces (nN).
 Where this iteration fails (a snap to relax past, a line search that stalls), the
 solver's corrector (:func:`nucdeform.mechanics.solver.exact_newton`) descends on the
 augmented Lagrangian at the multipliers reached, an energy, and then runs this iteration
-again from there. A converged state is checked for stability on the active constraints
+again from there. For the state of a relaxation past a limit point, whose alternative is the end of the
+path, a stalled line search is followed by whole steps from the start (the plain
+semi-smooth Newton, which lets the active set follow); an equilibrium they reach is
+checked like any, and one farther than UNDAMPED_MOVE_UM from the start is refused as
+another branch's. A converged state is checked for stability on the active constraints
 by the inertia of its saddle matrix (:meth:`~.linear.SaddleSolver.negative_pivots`): the
 merit function finds saddle points as readily as minima.
 
