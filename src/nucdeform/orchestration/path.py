@@ -441,25 +441,33 @@ class _Continuation:
     def end_bisection(self) -> None:
         self.move_um, self.bisecting_to = self.settings.step_um, None
 
-    def left_the_branch(self, moved: SolveResult, d1: float, move: float) -> str | None:
-        """Why ``moved``, a move of ``move`` (um), is on another branch than the state: a
-        node of the nucleus jumped by more than SHAPE_JUMP_UM, and the elastic energy
-        changed by what the hold's work does not account for or the move is the finest a
-        bisection takes (:meth:`bisect`). None where it is not; "bisect" where it jumped
-        and the energy balance cannot tell (a longer move)."""
+    def _balance(self, moved: SolveResult, d1: float) -> tuple[float, float, float, bool]:
+        """The move to ``moved``: its shape change (um), elastic energy change and the hold's
+        trapezoid work (fJ), and whether the energy change is more than the work accounts for."""
         jump = self.shape_change_um(moved, d1)
-        if jump <= SHAPE_JUMP_UM:
-            return None
-        energy = self.model.stored_energy(moved.x)
+        change = self.model.stored_energy(moved.x) - self.energy
         work = 0.5 * (self.force + moved.multipliers_nN[HOLD]) * (d1 - self.displacement)
-        imbalanced = abs(energy - self.energy - work) > ENERGY_IMBALANCE * abs(work) + 0.5
-        if not imbalanced and move > self.finest_move_um:
-            return "bisect"
+        return jump, change, work, abs(change - work) > ENERGY_IMBALANCE * abs(work) + 0.5
+
+    def needs_bisection(self, moved: SolveResult, d1: float, move: float) -> bool:
+        """``moved``, a move of ``move`` (um), jumped more than a branch does while its energy
+        balances: the ends cannot tell a snap inside it from a steep branch (:meth:`bisect`)."""
+        jump, _, _, imbalanced = self._balance(moved, d1)
+        return jump > SHAPE_JUMP_UM and not imbalanced and move > self.finest_move_um
+
+    def left_the_branch(self, moved: SolveResult, d1: float, move: float) -> str | None:
+        """Why ``moved``, a move of ``move`` (um), is on another branch than the state (None
+        where it is not): a node of the nucleus jumped by more than SHAPE_JUMP_UM, and the
+        elastic energy changed by what the hold's work does not account for, or the move is
+        the finest a bisection takes."""
+        jump, change, work, imbalanced = self._balance(moved, d1)
+        if jump <= SHAPE_JUMP_UM or not (imbalanced or move <= self.finest_move_um):
+            return None
         z_here = _z_nuc(self.model, self.x)
         return (
             f"snap-through between z_nuc = {z_here:.3f} and {z_here + self.direction * abs(d1 - self.displacement):.3f}"
             f" um: a node of the nucleus moved {jump:.3f} um beyond the hold's move of "
-            f"{abs(d1 - self.displacement):.3f} um, and the elastic energy changed by {energy - self.energy:.3f} fJ "
+            f"{abs(d1 - self.displacement):.3f} um, and the elastic energy changed by {change:.3f} fJ "
             f"where the hold did {work:.3f} fJ of work"
         )
 
@@ -519,10 +527,10 @@ def _take_move(path: EngulfmentPath, walk: "_Continuation", z_here: float, move:
             log.warning("snap-through at z_nuc = %.3f um -> %.3f um, %.2f fJ released",
                         snap.details["z_before_um"], snap.details["z_after_um"],
                         snap.details["energy_released_fJ"])  # fmt: skip
-    branch_change = None if snapped else walk.left_the_branch(moved, d1, move)
-    if branch_change == "bisect":
+    if not snapped and walk.needs_bisection(moved, d1, move):
         walk.bisect(move)
         return None, d1, ""
+    branch_change = None if snapped else walk.left_the_branch(moved, d1, move)
     if branch_change is not None:
         if settings.on_instability == "stop":
             return moved, d1, branch_change
