@@ -192,7 +192,7 @@ def active_set_newton(
     asm, free = problem.assembly, problem.free_dofs
     contacts = _Contacts(problem)
     start_multipliers = [c.multipliers_kPa.copy() for c in contacts.items]
-    C0 = problem.constraint_matrix() if problem.constraints else sp.csr_matrix((0, len(free)))
+    C0 = _linear_constraints(problem)
     projector = linear.constraint_projector(C0) if problem.constraints else None
     cN = ACTIVE_SET_PARAMETER_KPA_PER_UM
     max_iterations = settings.max_newton_iterations if max_iterations is None else max_iterations
@@ -238,8 +238,8 @@ def active_set_newton(
         raise fail("the start inverts an element (det F <= 0)", 0)
     residuals: list[float] = []
     norm, multipliers, scale, comp, worst, merit, g = measure(x)
-    undamped_from, stalled = None, (np.nan, np.nan)  # where whole steps began, once the line search stalled
     start = x.copy()
+    undamped, stalled = False, (np.nan, np.nan)  # whole steps from the start, once the line search stalled
     iteration, limit = 0, max_iterations
     while True:
         residuals.append(norm)
@@ -256,8 +256,8 @@ def active_set_newton(
                     iteration,
                     unstable,
                 )
-            if undamped_from is not None:
-                moved = float(np.abs(x - undamped_from).max())
+            if undamped:
+                moved = float(np.abs(x - start).max())
                 if moved > UNDAMPED_MOVE_UM:
                     raise fail(
                         f"line search failed (residual {stalled[0]:.3e} nN, complementarity {stalled[1]:.3e} um), "
@@ -293,18 +293,18 @@ def active_set_newton(
                 for c, lam0, lam1 in zip(contacts.items, old, new):
                     c.multipliers_kPa = lam0 + alpha * (lam1 - lam0)
                 measured = measure(trial)
-                if undamped_from is not None or measured[5] <= (1.0 - ARMIJO * alpha) * merit:
+                if undamped or measured[5] <= (1.0 - ARMIJO * alpha) * merit:
                     break
             alpha *= 0.5
             if alpha < MIN_LINE_STEP:
-                if undamped_from is None and whole_steps_on_stall:
+                if not undamped and whole_steps_on_stall:
                     # the merit falls only along tiny steps (measured on the robustness box's
                     # cell 58: a soft tangent on the contact, whose whole steps push the
                     # neighbours of the active set into the master): whole steps from the
                     # start, which let the active set follow, as the plain semi-smooth
                     # Newton does (measured there: from the stalled iterate they do not
                     # converge in 40 iterations, from the start in 20)
-                    undamped_from, stalled = start.copy(), (norm, worst)
+                    undamped, stalled = True, (norm, worst)
                     for c, lam0 in zip(contacts.items, start_multipliers):
                         c.multipliers_kPa = lam0.copy()
                     limit = iteration + max_iterations  # a budget of their own
@@ -321,7 +321,7 @@ def active_set_newton(
         x = trial
         norm, multipliers, scale, comp, worst, merit, g = measured
         iteration += 1
-    stall = "" if undamped_from is None else (
+    stall = "" if not undamped else (
         f"; its line search stalled at residual {stalled[0]:.3e} nN, complementarity {stalled[1]:.3e} um, "
         "and whole steps from the start did not converge either"
     )  # fmt: skip
@@ -340,10 +340,14 @@ def _touching(contact, problem, x) -> np.ndarray:
     return (contact.multipliers_kPa > 0) | closed
 
 
+def _linear_constraints(problem: Problem) -> sp.csr_matrix:
+    """The problem's linear constraints in its free dofs (no rows where it has none)."""
+    return problem.constraint_matrix() if problem.constraints else sp.csr_matrix((0, len(problem.free_dofs)))
+
+
 def unstable_directions(problem: Problem, x: np.ndarray, linear: SaddleSolver) -> int:
     """:func:`_unstable_directions` at ``x`` with the contacts' current multipliers."""
-    C0 = problem.constraint_matrix() if problem.constraints else sp.csr_matrix((0, len(problem.free_dofs)))
-    return _unstable_directions(problem, _Contacts(problem), x, C0, linear)
+    return _unstable_directions(problem, _Contacts(problem), x, _linear_constraints(problem), linear)
 
 
 def _unstable_directions(problem, contacts, x, C0, linear) -> int:

@@ -441,7 +441,7 @@ class _Continuation:
     def end_bisection(self) -> None:
         self.move_um, self.bisecting_to = self.settings.step_um, None
 
-    def _balance(self, moved: SolveResult, d1: float) -> tuple[float, float, float, bool]:
+    def balance(self, moved: SolveResult, d1: float) -> tuple[float, float, float, bool]:
         """The move to ``moved``: its shape change (um), elastic energy change and the hold's
         trapezoid work (fJ), and whether the energy change is more than the work accounts for."""
         jump = self.shape_change_um(moved, d1)
@@ -449,18 +449,19 @@ class _Continuation:
         work = 0.5 * (self.force + moved.multipliers_nN[HOLD]) * (d1 - self.displacement)
         return jump, change, work, abs(change - work) > ENERGY_IMBALANCE * abs(work) + 0.5
 
-    def needs_bisection(self, moved: SolveResult, d1: float, move: float) -> bool:
-        """``moved``, a move of ``move`` (um), jumped more than a branch does while its energy
-        balances: the ends cannot tell a snap inside it from a steep branch (:meth:`bisect`)."""
-        jump, _, _, imbalanced = self._balance(moved, d1)
+    def needs_bisection(self, balance: tuple[float, float, float, bool], move: float) -> bool:
+        """A move of ``move`` (um) with ``balance`` (:meth:`balance`) jumped more than a branch
+        does while its energy balances: the ends cannot tell a snap inside it from a steep
+        branch (:meth:`bisect`)."""
+        jump, _, _, imbalanced = balance
         return jump > SHAPE_JUMP_UM and not imbalanced and move > self.finest_move_um
 
-    def left_the_branch(self, moved: SolveResult, d1: float, move: float) -> str | None:
-        """Why ``moved``, a move of ``move`` (um), is on another branch than the state (None
-        where it is not): a node of the nucleus jumped by more than SHAPE_JUMP_UM, and the
-        elastic energy changed by what the hold's work does not account for, or the move is
-        the finest a bisection takes."""
-        jump, change, work, imbalanced = self._balance(moved, d1)
+    def left_the_branch(self, d1: float, balance: tuple[float, float, float, bool], move: float) -> str | None:
+        """Why the move of ``move`` (um) to the hold's value ``d1``, with ``balance``
+        (:meth:`balance`), is on another branch than the state (None where it is not): a node
+        of the nucleus jumped by more than SHAPE_JUMP_UM, and the elastic energy changed by
+        what the hold's work does not account for, or the move is the finest a bisection takes."""
+        jump, change, work, imbalanced = balance
         if jump <= SHAPE_JUMP_UM or not (imbalanced or move <= self.finest_move_um):
             return None
         z_here = _z_nuc(self.model, self.x)
@@ -527,10 +528,11 @@ def _take_move(path: EngulfmentPath, walk: "_Continuation", z_here: float, move:
             log.warning("snap-through at z_nuc = %.3f um -> %.3f um, %.2f fJ released",
                         snap.details["z_before_um"], snap.details["z_after_um"],
                         snap.details["energy_released_fJ"])  # fmt: skip
-    if not snapped and walk.needs_bisection(moved, d1, move):
+    balance = None if snapped else walk.balance(moved, d1)
+    if balance is not None and walk.needs_bisection(balance, move):
         walk.bisect(move)
         return None, d1, ""
-    branch_change = None if snapped else walk.left_the_branch(moved, d1, move)
+    branch_change = None if balance is None else walk.left_the_branch(d1, balance, move)
     if branch_change is not None:
         if settings.on_instability == "stop":
             return moved, d1, branch_change
