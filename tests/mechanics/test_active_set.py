@@ -126,7 +126,7 @@ def test_the_energy_newton_refuses_exact_multipliers_by_name():
         newton(model.problem, x, model.parameters.solver, 0.0)
 
 
-@pytest.mark.parametrize("command", [["indent"], ["solve", "--set", "method=segregated"]])
+@pytest.mark.parametrize("command", [["transit"], ["solve", "--set", "method=segregated"]])
 def test_the_drivers_without_exact_multipliers_refuse_them_by_name(command, tmp_path, capsys):
     from nucdeform.cli import main
 

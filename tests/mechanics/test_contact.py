@@ -308,3 +308,32 @@ def test_contact_on_the_b_spline_master_has_the_exact_residual_and_tangent(penet
     model = build_full_engulfment(params)
     assert model.contact.master.basis == "b_spline"
     _check_contact_derivatives(model.contact, u_actin, u_nucleus, seed=3)
+
+
+# ---------------------------------------------------------------- the weights at the axis
+def test_the_mortar_weights_give_the_axis_nodes_a_mean_gap():
+    """In the measure 2 pi r ds, the shape function of an edge's end on the axis
+    integrates to zero (int_0^1 s (1 - s) (1 - 2 s) ds = 0 on a straight edge): the pole's
+    mean gap g~/A would be undefined. The weights' basis gives it a share of the middle
+    function, and keeps the partition of unity."""
+    from nucdeform.mechanics.contact import SegmentContact, tributary_areas
+    from nucdeform.mechanics.tools import RigidPlane
+
+    body = _shell(0.6)  # outer poles at z = 8.8 and 3.2 um, on the axis
+    clearance = 0.02
+    plane = RigidPlane(8.8 + clearance, side="below")
+    contact = SegmentContact(body, "outer", plane, 100.0)
+    u = np.zeros(body.ndof)
+    # the nodes' areas still sum to the surface of revolution's (the partition of unity;
+    # 4 Gauss points on the curved edges against the nodal areas' 3)
+    nodal = tributary_areas(body.mesh.points_rz, contact.slave_edges)[contact.slave_nodes]
+    assert contact.areas_um2.sum() == pytest.approx(nodal.sum(), rel=1e-7)
+    pole, neighbour = contact.areas_um2[0], contact.areas_um2[1]
+    assert nodal[0] < 1e-3 * nodal[1]  # the shape function's own weight: none, but for the edge's curvature
+    assert pole > 0.1 * neighbour
+    # the plane 20 nm above the pole: the pole's mean gap is the clearance plus the sphere's
+    # drop r^2 / (2 R) averaged over the pole's weight s N^(s) (s = r / h on the first edge,
+    # h its outer end's radius): <s^2> = int s^3 N^ / int s N^ = (1/100) / (1/15) = 0.15
+    h = body.mesh.points_rz[contact.slave_edges[0][2], 0]
+    gap = contact.mean_gap(u)
+    assert gap[0] == pytest.approx(clearance + 0.15 * h**2 / (2 * 2.8), rel=0.02)

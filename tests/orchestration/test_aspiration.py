@@ -32,8 +32,15 @@ def test_the_resting_nucleus_touches_the_inner_lip():
     assert math.hypot(Rp + rho, rho - z) == pytest.approx(R + rho, rel=1e-12)  # the fillet's circle, externally
 
 
-def test_the_pipette_holds_the_nucleus_against_the_suction_and_the_work_is_stored():
-    parameters = Parameters().with_values({**COARSE, "pipette.max_pressure_kPa": 2.0, "pipette.points": 4})
+CONTACTS = {
+    "node_to_segment": {},
+    "mortar_exact": {"contact.formulation": "segment_to_segment", "contact.multipliers": "active_set"},
+}
+
+
+@pytest.mark.parametrize("contact", CONTACTS.values(), ids=CONTACTS.keys())
+def test_the_pipette_holds_the_nucleus_against_the_suction_and_the_work_is_stored(contact):
+    parameters = Parameters().with_values({**COARSE, "pipette.max_pressure_kPa": 2.0, "pipette.points": 4, **contact})
     curve = run_aspiration(parameters)
     assert curve.completed, curve.message
     for point in curve.points:

@@ -83,9 +83,17 @@ def test_a_homogeneous_sphere_tends_to_hertz_as_the_contact_shrinks():
     assert curve.points[0].values["contact_radius_top_um"] == pytest.approx(math.sqrt(star * d_top), rel=0.05)
 
 
-def test_the_indenter_and_the_substrate_carry_the_same_force_and_the_work_is_stored():
-    # the paper's empty shell: no hold, so the substrate's reaction is the indenter's force
-    parameters = Parameters().with_values({"indenter.max_depth_um": 0.6, "indenter.points": 8})
+CONTACTS = {
+    "node_to_segment": {},
+    "mortar_exact": {"contact.formulation": "segment_to_segment", "contact.multipliers": "active_set"},
+}
+
+
+@pytest.mark.parametrize("contact", CONTACTS.values(), ids=CONTACTS.keys())
+def test_the_indenter_and_the_substrate_carry_the_same_force_and_the_work_is_stored(contact):
+    # the paper's empty shell: no hold, so the substrate's reaction is the indenter's force;
+    # with exact multipliers the pole's node carries its share (the weights at the axis)
+    parameters = Parameters().with_values({"indenter.max_depth_um": 0.6, "indenter.points": 8, **contact})
     curve = run_indentation(parameters)
     assert curve.completed, curve.message
     for point in curve.points:

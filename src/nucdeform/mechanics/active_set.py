@@ -239,7 +239,8 @@ def active_set_newton(
     residuals: list[float] = []
     norm, multipliers, scale, comp, worst, merit, g = measure(x)
     start = x.copy()
-    undamped, stalled = False, (np.nan, np.nan)  # whole steps from the start, once the line search stalled
+    # whole steps: the problem's choice, or from the start once the line search stalled
+    undamped, stalled = problem.contact_steps == "whole", None
     iteration, limit = 0, max_iterations
     while True:
         residuals.append(norm)
@@ -260,8 +261,8 @@ def active_set_newton(
                 moved = float(np.abs(x - start).max())
                 if moved > UNDAMPED_MOVE_UM:
                     raise fail(
-                        f"line search failed (residual {stalled[0]:.3e} nN, complementarity {stalled[1]:.3e} um), "
-                        f"and whole steps from the start reached an equilibrium {moved:.3f} um away (another branch's)",
+                        _stalled(stalled, "and ")
+                        + f"whole steps from the start reached an equilibrium {moved:.3f} um away (another branch's)",
                         iteration,
                     )
             return NewtonStep(x, iteration, residuals, multipliers, 0)
@@ -321,7 +322,7 @@ def active_set_newton(
         x = trial
         norm, multipliers, scale, comp, worst, merit, g = measured
         iteration += 1
-    stall = "" if not undamped else (
+    stall = "" if stalled is None else (
         f"; its line search stalled at residual {stalled[0]:.3e} nN, complementarity {stalled[1]:.3e} um, "
         "and whole steps from the start did not converge either"
     )  # fmt: skip
@@ -330,6 +331,13 @@ def active_set_newton(
         f"complementarity {worst:.3e} um){stall}",
         limit,
     )
+
+
+def _stalled(stalled, joint: str) -> str:
+    """The words for a stalled line search (residual, complementarity), if there was one."""
+    if stalled is None:
+        return ""
+    return f"line search failed (residual {stalled[0]:.3e} nN, complementarity {stalled[1]:.3e} um), {joint}"
 
 
 def _touching(contact, problem, x) -> np.ndarray:

@@ -646,6 +646,33 @@ def contact_force_nN(contacts, assembly, x: np.ndarray, body: ElasticBody) -> np
     return force
 
 
+# the share of an axis edge's middle function that each end takes in the weights'
+# basis (Wohlmuth, Popp, Gee and Wall 2012 modify quadratic bases by the same 1/5)
+AXIS_EDGE_SHARE = 0.2
+
+
+def _multiplier_basis(N: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """The functions N^_j(xi_q) (e, q, 3) that weigh each slave edge's gaps: the edge's
+    shape functions N (3, q), except on an edge with an end on the axis (r = 0 at X[e, 0]
+    or X[e, 2], (e, 3, 2) reference (r, z)). There, in the measure 2 pi r ds, the axis
+    node's weight int N_end r ds vanishes (exactly, on a straight edge: int_0^1 s (1 - s)
+    (1 - 2 s) ds = 0), so its mean gap g~/A is undefined and its constraint empty. Each
+    end takes a share AXIS_EDGE_SHARE of the middle function,
+
+        N^_end = N_end + share N_mid,   N^_mid = (1 - 2 share) N_mid,
+
+    which keeps the partition of unity (sum_j g~_j is still the integral of the gap) and
+    gives the axis node the weight share x int N_mid r ds > 0."""
+    basis = np.broadcast_to(N.T, (len(X), N.shape[1], 3)).copy()
+    length = np.linalg.norm(X[:, 2] - X[:, 0], axis=1)
+    on_axis = np.minimum(np.abs(X[:, 0, 0]), np.abs(X[:, 2, 0])) < 1e-9 * length
+    share = AXIS_EDGE_SHARE * N[1].T
+    basis[on_axis, :, 0] += share
+    basis[on_axis, :, 2] += share
+    basis[on_axis, :, 1] *= 1 - 2 * AXIS_EDGE_SHARE
+    return basis
+
+
 class SegmentContact(AugmentedLagrangianContact):
     """Segment-to-segment (mortar) contact of a slave boundary's surface with a master
     surface: the constraint on each slave node is its *weighted* gap, integrated over the
@@ -719,7 +746,8 @@ class SegmentContact(AugmentedLagrangianContact):
         position[self.slave_nodes] = np.arange(len(self.slave_nodes))  # mesh node -> row of W
         rows = position[self.point_nodes].ravel()
         cols = np.repeat(np.arange(len(point_areas)), 3)
-        values = (self.point_weights * point_areas[:, None]).ravel()
+        multiplier_basis = _multiplier_basis(N, X)  # (e, q, 3)
+        values = (multiplier_basis.reshape(-1, 3) * point_areas[:, None]).ravel()
         self.mortar_weights = sp.csr_matrix((values, (rows, cols)), shape=(len(self.slave_nodes), len(point_areas)))
         self.areas_um2 = np.asarray(self.mortar_weights.sum(axis=1)).ravel()  # = the nodes' tributary areas
 

@@ -206,12 +206,19 @@ class Augmentation:
     name: str = "contact"
 
 
+CONTACT_STEPS = ("damped", "whole")
+
+
 @dataclass
 class Problem:
     """What to minimise and under which conditions, as functions of the load factor t.
 
     ``set_load(t)`` updates loads and growth inside the assembly's bodies and
     terms; ``prescribed(t)`` returns the values of ``fixed_dofs``.
+    ``contact_steps``: how the active-set iteration of exact contact multipliers steps
+    (:func:`~.active_set.active_set_newton`): ``"damped"`` by a line search on its merit
+    function, or ``"whole"`` (the plain semi-smooth Newton, which lets the active set
+    follow the load); the model that builds the problem chooses, by measurement.
     """
 
     assembly: Assembly
@@ -220,8 +227,11 @@ class Problem:
     set_load: Callable[[float], None] = lambda t: None
     constraints: list[LinearConstraint] = field(default_factory=list)
     augmentation: Augmentation | Sequence[Augmentation] | None = None
+    contact_steps: str = "damped"
 
     def __post_init__(self) -> None:
+        if self.contact_steps not in CONTACT_STEPS:
+            raise ValueError(f"contact_steps must be one of {CONTACT_STEPS}, got {self.contact_steps!r}")
         self.fixed_dofs = np.asarray(self.fixed_dofs, dtype=int)
         mask = np.ones(self.assembly.ndof, dtype=bool)
         mask[self.fixed_dofs] = False

@@ -34,7 +34,7 @@ from ..mechanics.problem import Assembly, LinearConstraint, Problem
 from ..mechanics.tools import RigidPlane, RigidSphere
 from .analysis import shell_shape
 from .nucleus import NucleusBodies, nucleus_bodies
-from .parameters import Parameters, refuse_exact_multipliers
+from .parameters import Parameters
 
 __all__ = ["AssayModel", "build_assay", "build_indentation", "TOOL_REACH_RADII", "centre_touching_fillet_z_um",
            "contact_radius_um"]  # fmt: skip
@@ -72,8 +72,12 @@ class AssayModel:
         ``constraints`` (a hold) beside the core's bonds."""
         fixed = self.fixed_dofs
         zeros = np.zeros(len(fixed))
+        # exact multipliers step whole (measured with the mortar contact: the indentation
+        # curve in 849 Newton iterations against 1020 with the damped steps, which stall as
+        # the contact at the refined pole grows node by node; the aspiration curve to the
+        # same draw-in, where the damped steps stop short of it)
         return Problem(self.assembly, fixed, lambda t: zeros, set_load, list(constraints) + self.bonds,
-                       self.augmentations)  # fmt: skip
+                       self.augmentations, contact_steps="whole")  # fmt: skip
 
     def nucleus_state(self, x: np.ndarray) -> np.ndarray:
         return x[self.assembly.slice(self.nucleus)]
@@ -148,7 +152,6 @@ def build_assay(
     poles by ``mesh.pole_size_um``, within ``fine_arcs_um`` of them), in contact with each
     rigid tool of ``tools`` (name -> tool); ``poles`` says which pole each tool touches
     (for its contact radius); ``terms``: loads on the nucleus's shell beside the contacts."""
-    refuse_exact_multipliers(parameters, "the assays")
     bodies = nucleus_bodies(parameters, centre_z_um, parameters.mesh.pole_size_um, fine_arcs_um)
     shell, core, fluid = bodies.shell, bodies.core, bodies.fluid
     settings = parameters.contact
@@ -156,7 +159,9 @@ def build_assay(
     common = (settings.penalty_kPa_per_um, settings.smoothing_um, 1.0, parameters.solver.state_cache)
     for name, tool in tools.items():
         if settings.formulation == "segment_to_segment":
-            contacts[name] = SegmentContact(shell, "outer", tool, *common, settings.points_per_edge)
+            contacts[name] = SegmentContact(
+                shell, "outer", tool, *common, settings.points_per_edge, settings.multipliers
+            )
         else:
             contacts[name] = AugmentedLagrangianContact(shell, "outer", tool, *common)
     loads = [term(shell) for term in terms]
@@ -167,7 +172,8 @@ def build_assay(
         fixed.append(assembly.slice(core).start + core.mesh.dofs("axis", "r"))
     fixed_dofs = np.unique(np.concatenate(fixed))
     bonds = [] if core is None else bonded_core(assembly, shell, core, fixed_dofs)
-    augmentations = [joint_augmentation(list(contacts.values()), assembly, settings)]
+    exact = settings.multipliers == "active_set"  # exact multipliers need no augmentation
+    augmentations = [] if exact else [joint_augmentation(list(contacts.values()), assembly, settings)]
     if isinstance(fluid, IncompressibleFluid):
         augmentations.append(fluid.augmentation(assembly, settings.max_augmentations))
     return AssayModel(parameters, bodies, dict(tools), contacts, assembly, fixed_dofs, bonds, augmentations,

@@ -244,8 +244,8 @@ class ContactSettings:
     ``multipliers``: how the segment-to-segment contact's pressures are found,
     ``"augmented"`` (default: the penalty along the path, then Uzawa updates to
     ``penetration_tolerance_nm``) or ``"active_set"`` (exact, as unknowns of Newton's
-    method: :mod:`nucdeform.mechanics.active_set`; the engulfment's solves and path, not
-    yet the assays or the segregated method). With exact multipliers
+    method: :mod:`nucdeform.mechanics.active_set`; the engulfment's solves and path,
+    indentation and aspiration, not yet the transit or the segregated method). With exact multipliers
     ``penetration_tolerance_nm`` is not used, and ``penalty_kPa_per_um`` only by the
     fallback's descent on the augmented Lagrangian.
 
@@ -313,8 +313,8 @@ def refuse_exact_multipliers(parameters: "Parameters", what: str) -> None:
     if parameters.contact.multipliers == "active_set":
         raise ParameterError(
             f"contact.multipliers = 'active_set' is not available for {what}: only the fully engulfed state's "
-            "solve and the engulfment path (nucdeform solve, path, kinetics, sweep, fit) find exact multipliers so "
-            "far; use contact.multipliers = 'augmented'"
+            "solve, the engulfment path (nucdeform solve, path, kinetics, sweep, fit), indentation and aspiration "
+            "find exact multipliers so far; use contact.multipliers = 'augmented'"
         )
 
 
@@ -967,6 +967,11 @@ class Parameters:
                 f"method = {self.method!r} is the engulfment's contact-ellipsoid approximation: the assays press "
                 "the nucleus with rigid tools in one coupled solve (method = 'coupled')"
             )
+        if section == "channel":
+            # measured with exact multipliers (the mortar contact, the default channel): the
+            # curve ends at 0.475 um on an equilibrium unstable on its contact constraints,
+            # where the penalty contact records snaps and goes on to 2.475 um; not yet understood
+            refuse_exact_multipliers(self, "the transit assay")
         for name, limit in LIMITS.items():
             if name.split(".")[0] == section:
                 problem = limit.problem(name, self.get(name), self)
