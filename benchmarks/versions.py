@@ -5,6 +5,7 @@ wall time of each is printed with the ratio (only where both runs converged or
 completed), one JSON line per workload.
 
     python benchmarks/versions.py [--before eb648e2] [--only solve,path] [--repeat 3] [--after-set NAME=VALUE ...]
+                                  [--before-set NAME=VALUE ...]
 
 ``--before`` is a git revision of this repository (default: eb648e2, the last commit
 before issue 15's speed work, with the same model: two contact passes), checked out into
@@ -19,6 +20,8 @@ targets):
   completed, its positions and f_max);
 - ``push_in``: the same with ``path.direction = push_in``, the path ``nucdeform kinetics``
   follows;
+- ``indent``: ``nucdeform indent``, the default indentation curve (whether it completed,
+  its maximum force and Newton iterations);
 - ``sweep``: ``nucdeform sweep``, the Fig 5 grid (8 x 4), 2 workers, warm-started;
 - ``reproduce``: ``nucdeform reproduce`` (the paper's every figure and table);
 - ``tests``: each version's own default test suite, ``python -m pytest -q``.
@@ -44,6 +47,7 @@ WORKLOADS = {
     "segregated": ["solve", "--set", "method=segregated"],
     "path": ["path", "--no-fields"],
     "push_in": ["path", "--no-fields", "--set", "path.direction=push_in"],
+    "indent": ["indent"],
     "sweep": ["sweep", *FIG5, "--workers", "2", "--warm-start"],
     "reproduce": ["reproduce"],
     "tests": None,  # the version's own suite
@@ -76,9 +80,13 @@ def _outcome(workload: str, out: Path, printed: str) -> dict:
     exits 0 with them). The sweep exits non-zero where a point fails."""
     if workload == "reproduce":
         return {"failed_points": sum(int(n) for n in re.findall(r"(\d+) failed", printed))}
-    if workload not in ("solve", "segregated", "path", "push_in"):
+    if workload not in ("solve", "segregated", "path", "push_in", "indent"):
         return {}
     result = json.loads((out / "result.json").read_text())
+    if workload == "indent":
+        reached = {k: result.get(k) for k in ("completed", "max_force_nN")}
+        reached["newton_iterations"] = result["solver"]["newton_iterations"]
+        return reached
     if workload in ("path", "push_in"):
         reached = {k: result.get(k) for k in ("completed", "positions", "f_max_nN")}
         reached["newton_iterations"] = result.get("solver", {}).get("newton_iterations")
@@ -129,6 +137,13 @@ def main():
         metavar="NAME=VALUE",
         help="a setting for this version's runs only (its new options against the old defaults)",
     )
+    parser.add_argument(
+        "--before-set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a setting for the version before's runs only (an option both versions have)",
+    )
     args = parser.parse_args()
     chosen = args.only.split(",")
     unknown = sorted(set(chosen) - set(WORKLOADS))
@@ -138,8 +153,8 @@ def main():
         before = _tree(args.before, Path(scratch))
         for workload in chosen:
             line = {"benchmark": "versions", "workload": workload, "before": args.before,
-                    "after_settings": args.after_set}  # fmt: skip
-            for label, tree, sets in (("before", before, []), ("after", HERE, args.after_set)):
+                    "before_settings": args.before_set, "after_settings": args.after_set}  # fmt: skip
+            for label, tree, sets in (("before", before, args.before_set), ("after", HERE, args.after_set)):
                 try:
                     line[label] = _measure(tree, workload, args.repeat, sets)
                 except RuntimeError as error:
