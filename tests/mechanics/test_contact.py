@@ -337,3 +337,33 @@ def test_the_mortar_weights_give_the_axis_nodes_a_mean_gap():
     h = body.mesh.points_rz[contact.slave_edges[0][2], 0]
     gap = contact.mean_gap(u)
     assert gap[0] == pytest.approx(clearance + 0.15 * h**2 / (2 * 2.8), rel=0.02)
+
+
+def test_a_mortar_contact_s_kept_derivatives_serve_their_own_state_and_points_only():
+    """The gap derivatives of each quadrature point are kept per state and computed once:
+    asked for in any order, over overlapping sets of nodes, they are those of a contact that
+    keeps nothing (solver.state_cache = false)."""
+    from nucdeform.mechanics.contact import SegmentContact, SplineSurface
+
+    shell, tube = _shell(0.6), _shell(0.6)
+
+    def pair(state_cache):
+        contact = SegmentContact(tube, "outer", SplineSurface(shell, "outer"), 100.0, state_cache=state_cache,
+                                 multipliers="active_set")  # fmt: skip
+        contact.multipliers_kPa = np.where(np.arange(len(contact.slave_nodes)) % 3 == 0, 2.0, 0.0)
+        return contact
+
+    kept, fresh = pair(True), pair(False)
+    rng = np.random.default_rng(7)
+    states = [(0.05 * rng.normal(size=tube.ndof), 0.05 * rng.normal(size=shell.ndof)) for _ in range(3)]
+    n = len(kept.slave_nodes)
+    sets = [np.arange(0, n, 2), np.arange(1, n, 3), np.arange(n)]
+    for state in states + states[::-1]:
+        for nodes in sets:
+            assert (kept.constraint_rows(*state[:1], state[1:], nodes)
+                    != fresh.constraint_rows(*state[:1], state[1:], nodes)).nnz == 0  # fmt: skip
+        for k in (0, 1):
+            assert np.array_equal(kept.gradient(*state)[k], fresh.gradient(*state)[k])
+        h1, h2 = kept.hessian(*state), fresh.hessian(*state)
+        assert all((h1[i][j] != h2[i][j]).nnz == 0 for i in (0, 1) for j in (0, 1))
+    assert len(fresh._projections) == 0 and len(kept._projections) > 0

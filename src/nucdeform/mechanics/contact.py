@@ -160,6 +160,8 @@ class Projection:
 
 # projections kept per contact (the states of one Newton iteration and its line search)
 PROJECTIONS_KEPT = 4
+# sets of slave nodes whose weights a mortar contact keeps (loaded, active: two per contact)
+WEIGHT_SETS_KEPT = 4
 # the Catmull-Rom basis as polynomials: b_q(t) = sum_k CATMULL_ROM_POWERS[k, q] t^k
 CATMULL_ROM_POWERS = 0.5 * np.array([[0.0, 2.0, 0.0, 0.0], [-1.0, 0.0, 1.0, 0.0], [2.0, -5.0, 4.0, -1.0],
                                      [-1.0, 3.0, -3.0, 1.0]])  # fmt: skip
@@ -430,6 +432,20 @@ def _gap_derivatives(p: np.ndarray, pr: Projection):
     return G, H
 
 
+class _Kept:
+    """One state's projection of the slave points, and the gap derivatives of those
+    points found so far at that state (each point's once: the residual, the constraint
+    rows and the tangent of one iterate ask for overlapping sets of points)."""
+
+    def __init__(self, points: np.ndarray, projection: Projection):
+        self.points, self.projection = points, projection
+        # per point: dg/dX, its dofs and d2g/dX2, allocated at the first request, and
+        # which points have them
+        self.G = self.dofs = self.H = None
+        self.have_first = np.zeros(len(points), dtype=bool)
+        self.have_second = np.zeros(len(points), dtype=bool)
+
+
 class AugmentedLagrangianContact:
     """Contact of a slave boundary's nodes with a master surface (:class:`SplineSurface`
     or :class:`RigidEllipse`), by an augmented-Lagrangian penalty.
@@ -488,6 +504,11 @@ class AugmentedLagrangianContact:
         its displacements (a deformable one) or its shape (a rigid one, changed between
         solves), so the last few projections are kept by both: the energy, the gradient
         and the tangent at one state share one projection."""
+        entry = self._entry(u_slave, u_master)
+        return entry.points, entry.projection
+
+    def _entry(self, u_slave: np.ndarray, u_master) -> "_Kept":
+        """The kept projection of this state (computed and kept where it is not)."""
         key = (np.asarray(u_slave).tobytes(),) + tuple(np.asarray(u).tobytes() for u in u_master)
         if not self.master.bodies:  # a rigid master: its shape, changed between solves
             key += (self.master.shape,)
@@ -495,7 +516,7 @@ class AugmentedLagrangianContact:
             if cached_key == key:
                 return value
         points = self.projected_points(u_slave)
-        value = (points, self.master.project(points, *u_master))
+        value = _Kept(points, self.master.project(points, *u_master))
         self._projections = ([(key, value)] + self._projections)[: self.projections_kept]
         return value
 
@@ -750,6 +771,7 @@ class SegmentContact(AugmentedLagrangianContact):
         values = (multiplier_basis.reshape(-1, 3) * point_areas[:, None]).ravel()
         self.mortar_weights = sp.csr_matrix((values, (rows, cols)), shape=(len(self.slave_nodes), len(point_areas)))
         self.areas_um2 = np.asarray(self.mortar_weights.sum(axis=1)).ravel()  # = the nodes' tributary areas
+        self._weight_sets: list = []
 
     def projected_points(self, u_slave: np.ndarray) -> np.ndarray:
         """The deformed quadrature points (e q, 2), (r, z), whose gaps the energy takes."""
@@ -796,8 +818,30 @@ class SegmentContact(AugmentedLagrangianContact):
 
     def _point_derivatives(self, u_slave, u_master, points: np.ndarray, second: bool = True):
         """dg/dX and (with ``second``) d2g/dX2 of the quadrature points ``points`` in their
-        local dofs (the edge's three nodes, then the master's), and those dofs' global numbers."""
-        p, pr = self._projected(u_slave, u_master)
+        local dofs (the edge's three nodes, then the master's), and those dofs' global
+        numbers; each point's computed once per kept state."""
+        entry = self._entry(u_slave, u_master)
+        points = np.asarray(points, dtype=int)
+        missing = points[~(entry.have_second if second else entry.have_first)[points]]
+        if len(missing) or len(points) == 0:
+            G, H, dofs = self._derivatives_at(entry, missing, second)
+            if len(points) == 0:
+                return G, H, dofs
+            if entry.G is None:
+                n = len(entry.points)
+                entry.G, entry.dofs = np.empty((n, G.shape[1])), np.empty((n, G.shape[1]), dtype=dofs.dtype)
+            entry.G[missing], entry.dofs[missing] = G, dofs
+            entry.have_first[missing] = True
+            if second:
+                if entry.H is None:
+                    entry.H = np.empty((len(entry.points),) + H.shape[1:])
+                entry.H[missing] = H
+                entry.have_second[missing] = True
+        return entry.G[points], (entry.H[points] if second else None), entry.dofs[points]
+
+    def _derivatives_at(self, entry: "_Kept", points: np.ndarray, second: bool):
+        """:meth:`_point_derivatives` of ``points``, computed."""
+        p, pr = entry.points, entry.projection
         sub = Projection(*(getattr(pr, f)[points] for f in Projection.__dataclass_fields__))
         G, H = _gap_derivatives(p[points], sub)
         # X = (p, y) -> (x_1, x_2, x_3, y) with p = sum_a N_a x_a: the chain rule block by block
@@ -830,16 +874,28 @@ class SegmentContact(AugmentedLagrangianContact):
         the sums below are those of -sum_j lambda_j g~_j) and e'' = 0."""
         if self.multiplier_method == "active_set":
             loaded = np.flatnonzero(self.multipliers_kPa != 0)
-            weights = self.mortar_weights[loaded]
-            points = np.unique(weights.indices)
+            points, weights = self._weights_of(loaded)
             G, H, dofs = self._point_derivatives(u_slave, u_master, points, second)
-            return loaded, None, weights[:, points], G, H, dofs
+            return loaded, None, weights, G, H, dofs
         shifted = self.shifted_gap(self.mean_gap(u_slave, *u_master))
         active = np.flatnonzero(shifted < self.delta)
-        weights = self.mortar_weights[active]  # (active nodes, points)
-        points = np.unique(weights.indices)
+        points, weights = self._weights_of(active)  # (active nodes, points)
         G, H, dofs = self._point_derivatives(u_slave, u_master, points, second)
-        return active, shifted[active], weights[:, points], G, H, dofs
+        return active, shifted[active], weights, G, H, dofs
+
+    def _weights_of(self, nodes: np.ndarray) -> tuple[np.ndarray, sp.csr_matrix]:
+        """The quadrature points that the slave ``nodes`` weigh, and W restricted to those
+        rows and columns; the last few sets kept (an iteration's residual, rows and tangent
+        ask for the same ones, and the active set settles)."""
+        key = nodes.tobytes()
+        for cached_key, value in self._weight_sets:
+            if cached_key == key:
+                return value
+        weights = self.mortar_weights[nodes]
+        points = np.unique(weights.indices)
+        value = (points, weights[:, points].tocsr())
+        self._weight_sets = ([(key, value)] + self._weight_sets)[:WEIGHT_SETS_KEPT]
+        return value
 
     def _slopes(self, active, g, order: int) -> np.ndarray:
         """e'(gbar) (order 1) or e''(gbar) (order 2) of the ``active`` nodes; with exact
@@ -850,13 +906,12 @@ class SegmentContact(AugmentedLagrangianContact):
 
     def constraint_rows(self, u_slave, u_master, nodes: np.ndarray) -> sp.csr_matrix:
         """dg~_j/dX of the slave ``nodes`` (um^2), rows in the dofs of ``bodies`` stacked."""
-        weights = self.mortar_weights[nodes]
-        points = np.unique(weights.indices)
+        points, weights = self._weights_of(np.asarray(nodes))
         G, _, dofs = self._point_derivatives(u_slave, u_master, points, second=False)
         gradients = sp.csr_matrix(
             (G.ravel(), (np.repeat(np.arange(len(G)), G.shape[1]), dofs.ravel())), shape=(len(G), self._ndof())
         )
-        return (weights[:, points] @ gradients).tocsr()
+        return (weights @ gradients).tocsr()
 
     def gradient(self, u_slave, *u_master) -> list[np.ndarray]:
         active, g, weights, G, _, dofs = self._active(u_slave, u_master, second=False)
