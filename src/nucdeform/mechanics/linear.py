@@ -105,27 +105,37 @@ class SaddleSolver:
         K.sort_indices()
         C = None if C is None or C.shape[0] == 0 else sp.csr_matrix(C)
         try:
-            factors = qdldl.Solver(self.upper_triangle(K, C), upper=True).factors()
+            factors = self._factorisation(self.upper_triangle(K, C)).factors()
         except RuntimeError:
             return None
         return int(np.sum(factors[1] < 0))
+
+    def _factorisation(self, upper: sp.csc_matrix):
+        """QDLDL's LDL^T of ``upper``, the last one refactorised where the pattern is the
+        same (its ordering and symbolic analysis kept: a converged Newton step's stability
+        test factorises the pattern of its last iteration); raises RuntimeError at a zero
+        pivot, and then keeps none."""
+        last = self._last
+        try:
+            if last is not None and np.array_equal(last[0], upper.indptr) and np.array_equal(last[1], upper.indices):
+                last[2].update(upper, upper=True)
+                return last[2]
+            self._last = None
+            solver = qdldl.Solver(upper, upper=True)
+        except RuntimeError:
+            self._last = None
+            raise
+        self._last = (upper.indptr, upper.indices, solver)
+        return solver
 
     def _ldl_solve(self, K: sp.csr_matrix, C: sp.csr_matrix | None, b: np.ndarray) -> np.ndarray | None:
         """By QDLDL's LDL^T of the regularised matrix and iterative refinement, refactorising
         the last factorisation when the pattern is the same; None where it meets a zero
         pivot or its residual is not at round-off."""
         upper = self.upper_triangle(K, C)
-        last = self._last
         try:
-            if last is not None and np.array_equal(last[0], upper.indptr) and np.array_equal(last[1], upper.indices):
-                solver = last[2]
-                solver.update(upper, upper=True)
-            else:
-                self._last = None
-                solver = qdldl.Solver(upper, upper=True)
-                self._last = (upper.indptr, upper.indices, solver)
+            solver = self._factorisation(upper)
         except RuntimeError:  # a zero pivot: the factorisation is not kept
-            self._last = None
             return None
         target = LDL_RESIDUAL * np.linalg.norm(b)
         matrix_norm = None  # only where the residual alone does not settle it
