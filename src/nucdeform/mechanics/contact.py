@@ -708,6 +708,8 @@ class SegmentContact(AugmentedLagrangianContact):
         g~_j = int_slave N_j g 2 pi R dS ~ sum_q W_jq g(x_q),   gbar_j = g~_j / A_j,
         W_jq = N_j(xi_q) w_q 2 pi R(xi_q) |dX/dxi|(xi_q),       A_j = sum_q W_jq,
 
+    (on an edge with an end on the axis, N_j in a modified basis: :func:`_multiplier_basis`)
+
     where the sum runs over the Gauss-Legendre points q of the edges around j
     (``points_per_edge`` each), x_q = sum_a N_a(xi_q) x_a the deformed point and g its
     signed closest-point gap to the master (as a node's; A_j is the node's tributary
@@ -887,6 +889,7 @@ class SegmentContact(AugmentedLagrangianContact):
         """The quadrature points that the slave ``nodes`` weigh, and W restricted to those
         rows and columns; the last few sets kept (an iteration's residual, rows and tangent
         ask for the same ones, and the active set settles)."""
+        nodes = np.asarray(nodes, dtype=np.int64)
         key = nodes.tobytes()
         for cached_key, value in self._weight_sets:
             if cached_key == key:
@@ -906,7 +909,7 @@ class SegmentContact(AugmentedLagrangianContact):
 
     def constraint_rows(self, u_slave, u_master, nodes: np.ndarray) -> sp.csr_matrix:
         """dg~_j/dX of the slave ``nodes`` (um^2), rows in the dofs of ``bodies`` stacked."""
-        points, weights = self._weights_of(np.asarray(nodes))
+        points, weights = self._weights_of(nodes)
         G, _, dofs = self._point_derivatives(u_slave, u_master, points, second=False)
         gradients = sp.csr_matrix(
             (G.ravel(), (np.repeat(np.arange(len(G)), G.shape[1]), dofs.ravel())), shape=(len(G), self._ndof())
