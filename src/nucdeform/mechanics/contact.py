@@ -632,6 +632,14 @@ class AugmentedLagrangianContact:
         return [[full[offsets[i] : offsets[i + 1], offsets[j] : offsets[j + 1]] for j in blocks] for i in blocks]
 
 
+def contact_augmentations(contacts, assembly, settings) -> list[Augmentation]:
+    """The contacts' augmentation loop (:func:`joint_augmentation`), or none where their
+    multipliers are exact (``settings.multipliers = "active_set"``): those need none."""
+    if settings.multipliers == "active_set":
+        return []
+    return [joint_augmentation(list(contacts), assembly, settings)]
+
+
 def joint_augmentation(contacts, assembly, settings) -> Augmentation:
     """One augmentation of several contacts inside ``assembly``: every update moves all
     their multipliers, and the violation is the largest of theirs (so the two passes
@@ -824,11 +832,11 @@ class SegmentContact(AugmentedLagrangianContact):
         numbers; each point's computed once per kept state."""
         entry = self._entry(u_slave, u_master)
         points = np.asarray(points, dtype=int)
+        if len(points) == 0:
+            return self._derivatives_at(entry, points, second)
         missing = points[~(entry.have_second if second else entry.have_first)[points]]
-        if len(missing) or len(points) == 0:
+        if len(missing):
             G, H, dofs = self._derivatives_at(entry, missing, second)
-            if len(points) == 0:
-                return G, H, dofs
             if entry.G is None:
                 n = len(entry.points)
                 entry.G, entry.dofs = np.empty((n, G.shape[1])), np.empty((n, G.shape[1]), dtype=dofs.dtype)

@@ -27,7 +27,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..mechanics.contact import AugmentedLagrangianContact, SegmentContact, joint_augmentation
+from ..mechanics.contact import AugmentedLagrangianContact, SegmentContact, contact_augmentations
 from ..mechanics.interior import IncompressibleFluid, bonded_core
 from ..mechanics.linear import SaddleSolver
 from ..mechanics.problem import Assembly, LinearConstraint, Problem
@@ -172,8 +172,7 @@ def build_assay(
         fixed.append(assembly.slice(core).start + core.mesh.dofs("axis", "r"))
     fixed_dofs = np.unique(np.concatenate(fixed))
     bonds = [] if core is None else bonded_core(assembly, shell, core, fixed_dofs)
-    exact = settings.multipliers == "active_set"  # exact multipliers need no augmentation
-    augmentations = [] if exact else [joint_augmentation(list(contacts.values()), assembly, settings)]
+    augmentations = contact_augmentations(contacts.values(), assembly, settings)
     if isinstance(fluid, IncompressibleFluid):
         augmentations.append(fluid.augmentation(assembly, settings.max_augmentations))
     return AssayModel(parameters, bodies, dict(tools), contacts, assembly, fixed_dofs, bonds, augmentations,

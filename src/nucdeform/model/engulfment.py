@@ -43,7 +43,7 @@ from typing import Callable
 import numpy as np
 
 from ..mechanics.bodies import ElasticBody
-from ..mechanics.contact import AugmentedLagrangianContact, SegmentContact, SplineSurface, joint_augmentation
+from ..mechanics.contact import AugmentedLagrangianContact, SegmentContact, SplineSurface, contact_augmentations
 from ..mechanics.events import Event, EventKind
 from ..mechanics.geometry import fine_zone_half_length_um, node_dofs, tube_mesh
 from ..mechanics.interior import CompressibleFluid, IncompressibleFluid, bonded_core
@@ -186,8 +186,7 @@ def build_full_engulfment(
 
     holding = volume_mean_axial_displacement(nucleus)
     bonds = [] if core is None else bonded_core(assembly, nucleus, core, fixed)
-    exact = parameters.contact.multipliers == "active_set"  # exact multipliers need no augmentation
-    augmentations = [] if exact else [joint_augmentation(contacts, assembly, parameters.contact)]
+    augmentations = contact_augmentations(contacts, assembly, parameters.contact)
     if isinstance(fluid, IncompressibleFluid):
         augmentations.append(fluid.augmentation(assembly, parameters.contact.max_augmentations))
     problem = Problem(assembly, fixed, prescribed, set_load, [holding] + bonds, augmentations)
